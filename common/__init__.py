@@ -1,0 +1,1 @@
+"""Contracts shared by every service: key space, messages, codec, sessions, runtime, hands."""

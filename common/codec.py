@@ -1,0 +1,82 @@
+"""msgpack codec: payload = msgpack map, zenoh encoding = ``application/msgpack;<Schema>/<v>``."""
+
+from __future__ import annotations
+
+from typing import TypeVar
+
+import msgpack
+from pydantic import ValidationError
+
+from common.messages import WIRE_TYPES, Message
+
+BASE_ENCODING = "application/msgpack"
+M = TypeVar("M", bound=Message)
+
+_BY_NAME: dict[str, type[Message]] = {cls.SCHEMA: cls for cls in WIRE_TYPES}
+
+
+class DecodeError(ValueError):
+    """A payload that is not a valid message of the expected schema."""
+
+
+def encoding_of(cls: type[Message]) -> str:
+    """The zenoh encoding string of a message type."""
+    return f"{BASE_ENCODING};{cls.SCHEMA}/{cls.VERSION}"
+
+
+def encode(msg: Message) -> bytes:
+    """Serialise a message to msgpack bytes."""
+    return msgpack.packb(msg.model_dump(mode="python"), use_bin_type=True)
+
+
+def parse_encoding(encoding: str) -> tuple[str, int]:
+    """Split ``application/msgpack;EmgFrame/1`` into ("EmgFrame", 1)."""
+    base, _, schema = encoding.partition(";")
+    if base != BASE_ENCODING or not schema:
+        raise DecodeError(f"encoding {encoding!r} is not {BASE_ENCODING};<Schema>/<version>")
+    name, _, version = schema.rpartition("/")
+    if not name or not version.isdigit():
+        raise DecodeError(f"encoding {encoding!r} has no <Schema>/<version> part")
+    return name, int(version)
+
+
+def schema_for(encoding: str) -> type[Message]:
+    """The message type named by an encoding string."""
+    name, version = parse_encoding(encoding)
+    cls = _BY_NAME.get(name)
+    if cls is None:
+        raise DecodeError(f"unknown schema {name!r} (known: {', '.join(sorted(_BY_NAME))})")
+    if version != cls.VERSION:
+        raise DecodeError(f"schema {name} version {version} is not supported (need {cls.VERSION})")
+    return cls
+
+
+def decode(payload: bytes, encoding: str, expected: type[M]) -> M:
+    """Decode and validate a payload; raise DecodeError saying what is wrong."""
+    cls = schema_for(encoding)
+    if cls is not expected:
+        raise DecodeError(f"expected {expected.SCHEMA}, got {cls.SCHEMA}")
+    return decode_as(payload, expected)
+
+
+def decode_as(payload: bytes, cls: type[M]) -> M:
+    """Decode msgpack bytes as ``cls`` without looking at an encoding."""
+    try:
+        data = msgpack.unpackb(payload, raw=False, strict_map_key=True)
+    except (ValueError, msgpack.UnpackException) as exc:
+        raise DecodeError(f"{cls.SCHEMA}: payload is not msgpack ({exc})") from exc
+    if not isinstance(data, dict):
+        raise DecodeError(f"{cls.SCHEMA}: payload is a {type(data).__name__}, not a map")
+    try:
+        return cls.model_validate(data)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first["loc"]) or "message"
+        raise DecodeError(
+            f"{cls.SCHEMA}: {where}: {first['msg']} ({exc.error_count()} error(s))"
+        ) from exc
+
+
+def decode_any(payload: bytes, encoding: str) -> Message:
+    """Decode a payload whose type is named by its encoding (for generic tools)."""
+    return decode_as(payload, schema_for(encoding))

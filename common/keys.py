@@ -1,0 +1,78 @@
+"""The zenoh key space (DESIGN.md section 7): ``<prefix>/<rig>/<topic>``."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+_SEGMENT = re.compile(r"^[A-Za-z0-9_.\-]+$")
+
+TOPICS = ("emg", "glove", "tracker", "subspace", "command", "state")
+
+
+def _check_segment(what: str, value: str) -> str:
+    if not _SEGMENT.match(value):
+        raise ValueError(
+            f"{what} {value!r} is not a valid key segment: use letters, digits, '_', '-' or '.'"
+            " (no '/', '*', '$' or spaces)"
+        )
+    return value
+
+
+@dataclass(frozen=True)
+class KeySpace:
+    """Keys of one rig. ``prefix`` may hold several segments (``lab/teleop``)."""
+
+    prefix: str = "teleop"
+    rig: str = "rig0"
+
+    def __post_init__(self) -> None:
+        for part in self.prefix.split("/"):
+            _check_segment("prefix segment", part)
+        _check_segment("rig id", self.rig)
+
+    @property
+    def root(self) -> str:
+        return f"{self.prefix}/{self.rig}"
+
+    def topic(self, name: str) -> str:
+        if name not in TOPICS:
+            raise ValueError(f"unknown topic {name!r}; known: {', '.join(TOPICS)}")
+        return f"{self.root}/{name}"
+
+    @property
+    def emg(self) -> str:
+        return self.topic("emg")
+
+    @property
+    def glove(self) -> str:
+        return self.topic("glove")
+
+    @property
+    def tracker(self) -> str:
+        return self.topic("tracker")
+
+    @property
+    def subspace(self) -> str:
+        return self.topic("subspace")
+
+    @property
+    def command(self) -> str:
+        return self.topic("command")
+
+    @property
+    def state(self) -> str:
+        return self.topic("state")
+
+    def status(self, service: str) -> str:
+        return f"{self.root}/status/{_check_segment('service', service)}"
+
+    def alive(self, service: str, instance: str) -> str:
+        return (
+            f"{self.root}/alive/{_check_segment('service', service)}/"
+            f"{_check_segment('instance', instance)}"
+        )
+
+    @property
+    def everything(self) -> str:
+        return f"{self.root}/**"

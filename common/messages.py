@@ -1,0 +1,197 @@
+"""Message schemas (pydantic). Angles in radians, positions in metres, stamps in ns since epoch.
+
+Every message names its schema and version in ``SCHEMA`` / ``VERSION``; the codec puts both in
+the zenoh encoding (``application/msgpack;EmgFrame/1``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import ClassVar, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+DecoderMode = Literal["normal", "spread", "closing", "holding"]
+
+
+class Message(BaseModel):
+    """Base of every wire message."""
+
+    model_config = ConfigDict(extra="forbid")
+    SCHEMA: ClassVar[str] = ""
+    VERSION: ClassVar[int] = 1
+
+
+def _finite(values: list[float], what: str) -> None:
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError(f"{what} holds NaN or infinite values")
+
+
+class EmgFrame(Message):
+    """k consecutive EMG samples of ``channels`` int8 values (a Myo sends k = 2)."""
+
+    SCHEMA: ClassVar[str] = "EmgFrame"
+    seq: int = Field(ge=0, description="frame sequence number, +1 per frame")
+    stamp_ns: int = Field(description="source clock time of the first sample, ns")
+    rate_hz: float = Field(gt=0, description="sample rate, Hz")
+    channels: int = Field(ge=1, le=64)
+    samples: list[list[int]] = Field(min_length=1, description="k x channels, int8 range")
+    published_ns: int = Field(description="wall clock when published, ns")
+
+    @model_validator(mode="after")
+    def _shape(self) -> EmgFrame:
+        for row in self.samples:
+            if len(row) != self.channels:
+                raise ValueError(f"a sample has {len(row)} values, expected {self.channels}")
+            if any(v < -128 or v > 127 for v in row):
+                raise ValueError("EMG sample outside the int8 range [-128, 127]")
+        return self
+
+
+class GloveFrame(Message):
+    """Data-glove joint angles in the order of the ``layout`` hand model."""
+
+    SCHEMA: ClassVar[str] = "GloveFrame"
+    seq: int = Field(ge=0)
+    stamp_ns: int
+    layout: str = "cyberglove22"
+    angles_rad: list[float] = Field(min_length=1)
+    published_ns: int
+
+    @model_validator(mode="after")
+    def _check(self) -> GloveFrame:
+        _finite(self.angles_rad, "angles_rad")
+        return self
+
+
+class TrackerPose(Message):
+    """Wrist pose in the robot's world frame: position (m) and quaternion (x, y, z, w)."""
+
+    SCHEMA: ClassVar[str] = "TrackerPose"
+    seq: int = Field(ge=0)
+    stamp_ns: int
+    position_m: list[float] = Field(min_length=3, max_length=3)
+    orientation_xyzw: list[float] = Field(min_length=4, max_length=4)
+    published_ns: int
+
+    @model_validator(mode="after")
+    def _check(self) -> TrackerPose:
+        _finite(self.position_m + self.orientation_xyzw, "pose")
+        if abs(math.sqrt(sum(q * q for q in self.orientation_xyzw)) - 1.0) > 1e-3:
+            raise ValueError("orientation_xyzw is not a unit quaternion")
+        return self
+
+
+class SubspacePoint(Message):
+    """A point psi = (alpha, sigma, epsilon) in the normalised teleoperation subspace T."""
+
+    SCHEMA: ClassVar[str] = "SubspacePoint"
+    seq: int = Field(ge=0)
+    psi: list[float] = Field(min_length=3, max_length=3, description="alpha, sigma, epsilon")
+    mode: DecoderMode
+    gesture: str = Field(description="classifier output for this frame")
+    method: str
+    source_seq: int = Field(ge=0, description="seq of the EMG frame this was decoded from")
+    source_stamp_ns: int = Field(description="stamp of that EMG frame, carried through")
+    published_ns: int
+
+    @model_validator(mode="after")
+    def _check(self) -> SubspacePoint:
+        _finite(self.psi, "psi")
+        return self
+
+
+class HandCommand(Message):
+    """Joint targets for the robot hand (rad) and, when known, the arm's target pose."""
+
+    SCHEMA: ClassVar[str] = "HandCommand"
+    seq: int = Field(ge=0)
+    hand: str
+    joint_names: list[str] = Field(min_length=1)
+    positions_rad: list[float] = Field(min_length=1)
+    arm_position_m: list[float] | None = Field(default=None, min_length=3, max_length=3)
+    arm_orientation_xyzw: list[float] | None = Field(default=None, min_length=4, max_length=4)
+    source_seq: int = Field(ge=0)
+    source_stamp_ns: int
+    subspace_published_ns: int = Field(description="published_ns of the SubspacePoint used")
+    published_ns: int
+
+    @model_validator(mode="after")
+    def _check(self) -> HandCommand:
+        if len(self.joint_names) != len(self.positions_rad):
+            raise ValueError("joint_names and positions_rad differ in length")
+        _finite(self.positions_rad, "positions_rad")
+        return self
+
+
+class TaskState(Message):
+    """What the simulated task looks like: the graspable object's height and contacts."""
+
+    SCHEMA: ClassVar[str] = "TaskState"
+    object_height_m: float = Field(description="object centre height above the table top, m")
+    fingers_in_contact: int = Field(ge=0)
+    lifted: bool = Field(description="object off the table and touching the hand")
+
+
+class RobotState(Message):
+    """Measured hand joint state with per-finger stall flags."""
+
+    SCHEMA: ClassVar[str] = "RobotState"
+    seq: int = Field(ge=0)
+    stamp_ns: int
+    joint_names: list[str]
+    positions_rad: list[float]
+    velocities_rad_s: list[float]
+    efforts_nm: list[float]
+    finger_names: list[str]
+    stalled: list[bool]
+    task: TaskState | None = None
+    commands_applied: int = Field(ge=0)
+    last_command_seq: int | None = None
+    last_command_source_stamp_ns: int | None = None
+    published_ns: int
+
+    @model_validator(mode="after")
+    def _check(self) -> RobotState:
+        n = len(self.joint_names)
+        if not (len(self.positions_rad) == len(self.velocities_rad_s) == len(self.efforts_nm) == n):
+            raise ValueError("joint arrays differ in length")
+        if len(self.finger_names) != len(self.stalled):
+            raise ValueError("finger_names and stalled differ in length")
+        return self
+
+
+class LatencyFigures(Message):
+    """Percentiles of a latency, ms, over the last ``count`` values."""
+
+    SCHEMA: ClassVar[str] = "LatencyFigures"
+    p50_ms: float
+    p99_ms: float
+    count: int = Field(ge=0)
+
+
+class Status(Message):
+    """1 Hz heartbeat of a service."""
+
+    SCHEMA: ClassVar[str] = "Status"
+    service: str
+    instance: str
+    host: str
+    pid: int
+    uptime_s: float
+    counters: dict[str, int]
+    rates_hz: dict[str, float]
+    latency: dict[str, LatencyFigures]
+    info: dict[str, str | float | int | bool]
+    published_ns: int
+
+
+WIRE_TYPES: tuple[type[Message], ...] = (
+    EmgFrame,
+    GloveFrame,
+    TrackerPose,
+    SubspacePoint,
+    HandCommand,
+    RobotState,
+    Status,
+)

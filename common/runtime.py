@@ -1,0 +1,228 @@
+"""Service runtime: liveliness token, 1 Hz heartbeat, one dispatch loop, clean shutdown.
+
+Subscriber callbacks only queue the raw sample; decoding and handling run on the service's
+main loop, one message at a time, so service cores need no locks. A payload that fails to decode,
+or that a handler refuses by raising :class:`Rejected`, is counted and logged, never fatal.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import queue
+import signal
+import socket
+import threading
+import time
+from collections import Counter, deque
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import zenoh
+
+from common.codec import DecodeError, decode, encode, encoding_of
+from common.keys import KeySpace
+from common.messages import LatencyFigures, Message, Status
+from common.session import add_session_args, keyspace_from_args, session_from_args
+
+log = logging.getLogger(__name__)
+HEARTBEAT_PERIOD_S = 1.0
+
+
+class Rejected(ValueError):
+    """Raised by a handler for a message that decoded but cannot be used."""
+
+
+def add_service_args(parser: argparse.ArgumentParser) -> None:
+    """Session flags plus --instance and --log-level."""
+    add_session_args(parser)
+    parser.add_argument(
+        "--instance", default=None, help="instance name in the liveliness key (default: host-pid)"
+    )
+    parser.add_argument(
+        "--log-level", default="INFO", choices=["DEBUG", "INFO", "WARNING", "ERROR"]
+    )
+
+
+def setup_logging(level: str, name: str) -> None:
+    logging.basicConfig(
+        level=getattr(logging, level),
+        format=f"%(asctime)s {name} %(levelname)s %(message)s",
+        datefmt="%H:%M:%S",
+    )
+
+
+class LatencyRecorder:
+    """Rolling window of latencies (ms) with p50 / p99."""
+
+    def __init__(self, window: int = 5000) -> None:
+        self._values: deque[float] = deque(maxlen=window)
+
+    def add_ns(self, delta_ns: int) -> None:
+        self._values.append(delta_ns / 1e6)
+
+    def add_ms(self, value_ms: float) -> None:
+        self._values.append(value_ms)
+
+    def figures(self) -> LatencyFigures:
+        if not self._values:
+            return LatencyFigures(p50_ms=0.0, p99_ms=0.0, count=0)
+        p50, p99 = np.percentile(np.fromiter(self._values, float), [50, 99])
+        return LatencyFigures(p50_ms=float(p50), p99_ms=float(p99), count=len(self._values))
+
+
+class Publisher:
+    """A zenoh publisher for one message type that counts what it sends."""
+
+    def __init__(self, runtime: ServiceRuntime, key: str, cls: type[Message], express: bool):
+        self._pub = runtime.session.declare_publisher(
+            key, encoding=zenoh.Encoding(encoding_of(cls)), express=express
+        )
+        self._cls = cls
+        self._runtime = runtime
+        self.key = key
+
+    def put(self, msg: Message) -> None:
+        if not isinstance(msg, self._cls):
+            raise TypeError(f"publisher of {self._cls.SCHEMA} got {type(msg).__name__}")
+        self._pub.put(encode(msg))
+        self._runtime.counters["published"] += 1
+
+
+class ServiceRuntime:
+    """One service process: session, token, heartbeat, subscriptions and periodic tasks."""
+
+    def __init__(self, name: str, args: argparse.Namespace, info: dict[str, Any] | None = None):
+        self.name = name
+        self.keys: KeySpace = keyspace_from_args(args)
+        self.host = socket.gethostname()
+        self.instance = args.instance or f"{self.host}-{os.getpid()}"
+        self.info: dict[str, Any] = dict(info or {})
+        self.counters: Counter[str] = Counter(received=0, published=0, rejected=0, errors=0)
+        self.latency: dict[str, LatencyRecorder] = {}
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._stop = threading.Event()
+        self._periodic: list[list] = []
+        self._started = time.monotonic()
+        self._last_counts: dict[str, int] = {}
+        self._last_hb = self._started
+        self._rejects_logged = 0
+        self.session = session_from_args(args)
+        self._subs: list = []
+        self._token = self.session.liveliness().declare_token(self.keys.alive(name, self.instance))
+        self._status = Publisher(self, self.keys.status(name), Status, express=False)
+        log.info("%s started as %s on %s", name, self.instance, self.keys.root)
+
+    # -- wiring ---------------------------------------------------------------------------
+    def publisher(self, key: str, cls: type[Message], express: bool = True) -> Publisher:
+        return Publisher(self, key, cls, express)
+
+    def subscribe(self, key: str, cls: type[Message], handler: Callable[[Any], None]) -> None:
+        """Call ``handler(msg)`` on the main loop for every valid ``cls`` message on ``key``."""
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            self._queue.put((cls, handler, sample.payload.to_bytes(), str(sample.encoding)))
+
+        self._subs.append(self.session.declare_subscriber(key, on_sample))
+
+    def every(self, period_s: float, fn: Callable[[], None]) -> None:
+        """Run ``fn`` every ``period_s`` seconds on the main loop (absolute schedule)."""
+        self._periodic.append([period_s, time.monotonic() + period_s, fn])
+
+    def recorder(self, name: str) -> LatencyRecorder:
+        return self.latency.setdefault(name, LatencyRecorder())
+
+    # -- loop -----------------------------------------------------------------------------
+    def stop(self, *_: object) -> None:
+        self._stop.set()
+        self._queue.put(None)
+
+    def run(self) -> None:
+        """Dispatch messages and periodic tasks until SIGINT/SIGTERM or :meth:`stop`."""
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, self.stop)
+            signal.signal(signal.SIGTERM, self.stop)
+        next_hb = time.monotonic() + HEARTBEAT_PERIOD_S
+        try:
+            while not self._stop.is_set():
+                now = time.monotonic()
+                deadline = min([next_hb] + [p[1] for p in self._periodic])
+                try:
+                    item = self._queue.get(timeout=max(0.0, deadline - now))
+                except queue.Empty:
+                    item = None
+                if item is not None:
+                    self._dispatch(*item)
+                now = time.monotonic()
+                for task in self._periodic:
+                    if now >= task[1]:
+                        task[1] += task[0]
+                        if task[1] < now - task[0]:
+                            task[1] = now + task[0]
+                            self.counters["overruns"] += 1
+                        self._guard(task[2])
+                if now >= next_hb:
+                    next_hb += HEARTBEAT_PERIOD_S
+                    self.publish_status()
+        finally:
+            self.close()
+
+    def _guard(self, fn: Callable[..., None], *a: object) -> None:
+        try:
+            fn(*a)
+        except Rejected as exc:
+            self._reject(str(exc))
+        except Exception:
+            self.counters["errors"] += 1
+            log.exception("error in %s (the service keeps running)", getattr(fn, "__name__", fn))
+
+    def _dispatch(self, cls: type[Message], handler: Callable, payload: bytes, enc: str) -> None:
+        self.counters["received"] += 1
+        try:
+            msg = decode(payload, enc, cls)
+        except DecodeError as exc:
+            self._reject(str(exc))
+            return
+        self._guard(handler, msg)
+
+    def _reject(self, why: str) -> None:
+        self.counters["rejected"] += 1
+        n = self.counters["rejected"]
+        if n <= 10 or n % 100 == 0:
+            log.warning("rejected message #%d: %s", n, why)
+
+    def status(self) -> Status:
+        now = time.monotonic()
+        dt = max(now - self._last_hb, 1e-9)
+        rates = {k: (v - self._last_counts.get(k, 0)) / dt for k, v in self.counters.items()}
+        self._last_counts = dict(self.counters)
+        self._last_hb = now
+        return Status(
+            service=self.name,
+            instance=self.instance,
+            host=self.host,
+            pid=os.getpid(),
+            uptime_s=now - self._started,
+            counters=dict(self.counters),
+            rates_hz=rates,
+            latency={k: r.figures() for k, r in self.latency.items()},
+            info=self.info,
+            published_ns=time.time_ns(),
+        )
+
+    def publish_status(self) -> None:
+        self._status.put(self.status())
+
+    def close(self) -> None:
+        if self.session.is_closed():
+            return
+        try:
+            self.publish_status()
+            self._token.undeclare()
+            for sub in self._subs:
+                sub.undeclare()
+        finally:
+            self.session.close()
+        log.info("%s stopped: %s", self.name, dict(self.counters))

@@ -1,0 +1,1 @@
+"""Decoder: EMG -> point psi in the teleoperation subspace (Method 1, the paper's hybrid)."""

@@ -1,0 +1,5 @@
+import sys
+
+from services.decoder.service import main
+
+sys.exit(main())

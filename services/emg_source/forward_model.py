@@ -1,0 +1,95 @@
+"""EMG forward model: muscle activations -> 8 electrodes, as amplitude-modulated noise.
+
+Six forearm muscle groups, each a band-limited Gaussian source (15-95 Hz, the band
+measured on the real Myo recordings in shared/data) whose amplitude
+follows its activation, are mixed into the electrodes of an armband by a gain matrix that
+depends on where each muscle lies around the forearm (Hogan & Mann 1980), then quantised to
+int8 with saturation, as a Myo reports them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+MUSCLES = ("FDS", "FDP", "EDC", "EPL_APL", "FCR", "ECR")
+# angle around the forearm (deg), angular width (deg), depth attenuation
+_ANATOMY = np.array(
+    [
+        [200.0, 45.0, 1.0],  # flexor digitorum superficialis: closes the hand
+        [235.0, 70.0, 0.6],  # flexor digitorum profundus (deep): curls the fingers
+        [20.0, 45.0, 1.0],  # extensor digitorum: opens the hand
+        [70.0, 40.0, 0.8],  # thumb extensor/abductor group: spreads thumb and fingers
+        [160.0, 40.0, 0.9],  # wrist flexor
+        [320.0, 40.0, 0.9],  # wrist extensor
+    ]
+)
+# co-contraction level of each muscle during an isometric contraction
+_CONTRACTION = np.array([0.75, 0.6, 0.7, 0.45, 0.8, 0.8])
+
+
+@dataclass(frozen=True)
+class Physiology:
+    """One operator wearing one armband: electrode gains (channels, muscles)."""
+
+    gains: np.ndarray
+    full_scale_counts: float = 45.0
+    electrode_noise_counts: float = 1.0
+
+    @classmethod
+    def for_operator(cls, operator: int, channels: int = 8) -> Physiology:
+        rng = np.random.default_rng(10_000 + operator)
+        rotation = rng.uniform(-25.0, 25.0)
+        strength = rng.uniform(0.75, 1.25, size=len(MUSCLES))
+        electrodes = np.arange(channels) * 360.0 / channels + rotation
+        delta = (electrodes[:, None] - _ANATOMY[None, :, 0] + 180.0) % 360.0 - 180.0
+        gains = _ANATOMY[:, 2] * strength * np.exp(-0.5 * (delta / _ANATOMY[:, 1]) ** 2)
+        return cls(gains=gains)
+
+    def donned(self, rng: np.random.Generator) -> Physiology:
+        """The same operator after putting the band on again: electrode contact varies 5 %."""
+        contact = 1.0 + 0.05 * rng.standard_normal(self.gains.shape[0])
+        return Physiology(self.gains * contact[:, None], self.full_scale_counts)
+
+
+def activations(latent: np.ndarray, spread_g: np.ndarray, contract_g: np.ndarray) -> np.ndarray:
+    """Muscle activations (n, 6) in [0, 1] from latent (n, 3) and gesture weights (n,)."""
+    spread, size, curl = latent[:, 0], latent[:, 1], latent[:, 2]
+    closed = 1.0 - size
+    act = np.stack(
+        [
+            0.05 + 0.55 * closed**1.3 + 0.15 * curl,
+            0.05 + 0.2 * closed + 0.5 * curl**1.2,
+            0.05 + 0.45 * size**1.5 + 0.1 * spread + 0.45 * spread_g,
+            0.04 + 0.25 * spread + 0.55 * spread_g,
+            0.05 + 0.05 * closed,
+            0.06 + 0.08 * size,
+        ],
+        axis=1,
+    )
+    act = act + contract_g[:, None] * _CONTRACTION[None, :]
+    return np.clip(act, 0.0, 1.0)
+
+
+class EmgGenerator:
+    """Stateful generator of int8 EMG (n, channels) from muscle activations (n, 6)."""
+
+    def __init__(self, physiology: Physiology, fs_hz: float, rng: np.random.Generator) -> None:
+        self.phys = physiology
+        self.source_rng, self.noise_rng = rng.spawn(2)
+        self.sos = signal.butter(
+            4, [15.0, min(95.0, 0.475 * fs_hz)], "bandpass", fs=fs_hz, output="sos"
+        )
+        impulse = signal.sosfilt(self.sos, np.r_[1.0, np.zeros(2000)])
+        self.gain = 1.0 / np.sqrt(np.sum(impulse**2))
+        self.zi = np.zeros((self.sos.shape[0], 2, len(MUSCLES)))
+
+    def generate(self, act: np.ndarray) -> np.ndarray:
+        white = self.source_rng.standard_normal(act.shape)
+        sources, self.zi = signal.sosfilt(self.sos, white, axis=0, zi=self.zi)
+        sources *= self.gain * act * self.phys.full_scale_counts
+        emg = sources @ self.phys.gains.T
+        emg += self.phys.electrode_noise_counts * self.noise_rng.standard_normal(emg.shape)
+        return np.clip(np.rint(emg), -128, 127).astype(np.int8)

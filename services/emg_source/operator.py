@@ -1,0 +1,208 @@
+"""Synthetic operator: a scripted or free-moving hand, its glove angles and its forearm EMG.
+
+A script is a list of segments. ``free`` explores the hand's range at a moderate pace; ``hold``
+keeps a latent pose (with tremor); ``spread`` spreads and opens the fingers with a strong
+extensor pattern; ``contraction`` is an isometric co-contraction: the pose stays frozen. Each
+segment may move the wrist linearly to a target position (m). Labels: 0 normal, 1 spread,
+2 contraction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from common import scene
+from common.hand_model import HandModel
+from services.emg_source.forward_model import EmgGenerator, Physiology, activations
+from services.emg_source.hand_motion import PoseModel, SmoothNoise
+
+LABEL_NAMES = ("normal", "spread", "contraction")
+SegmentKind = Literal["free", "hold", "spread", "contraction"]
+_LABEL = {"free": 0, "hold": 0, "spread": 1, "contraction": 2}
+_SPREAD_POSE = np.array([1.0, 1.0, 0.0])
+
+
+@dataclass(frozen=True)
+class Segment:
+    """``duration_s`` of one behaviour; ``latent`` for hold; ``wrist_to_m`` moves the wrist."""
+
+    kind: SegmentKind
+    duration_s: float
+    latent: tuple[float, float, float] | None = None
+    wrist_to_m: tuple[float, float, float] | None = None
+
+
+@dataclass
+class Chunk:
+    """n consecutive samples at the EMG rate."""
+
+    emg: np.ndarray  # (n, channels) int8
+    glove_rad: np.ndarray  # (n, joints)
+    latent: np.ndarray  # (n, 3)
+    labels: np.ndarray  # (n,) int8
+    wrist_m: np.ndarray  # (n, 3)
+
+
+def training_protocol(
+    minutes: float = 2.0, interval_s: float = 30.0, hold_s: float = 3.0, repeats: int = 2
+) -> list[Segment]:
+    """The paper's protocol: free motion, a prompted gesture every ``interval_s``.
+
+    Prompts alternate spread and contraction; each prompt asks for ``repeats`` holds of
+    ``hold_s`` seconds, 2 s apart, and comes ``interval_s - block`` seconds into its interval.
+    """
+    block = repeats * hold_s + (repeats - 1) * 2.0
+    if block >= interval_s:
+        raise ValueError("the gesture block does not fit in the prompt interval")
+    segments: list[Segment] = []
+    n_prompts = int(round(minutes * 60.0 / interval_s))
+    for k in range(n_prompts):
+        gesture: SegmentKind = "spread" if k % 2 == 0 else "contraction"
+        segments.append(Segment("free", interval_s - block - 1.0))
+        for r in range(repeats):
+            segments.append(Segment(gesture, hold_s))
+            segments.append(Segment("free", 2.0 if r < repeats - 1 else 1.0))
+    return segments
+
+
+def grasp_scenario(
+    object_xy_m: tuple[float, float] = scene.OBJECT_XY_M,
+    table_top_z_m: float = scene.TABLE_TOP_Z_M,
+) -> list[Segment]:
+    """Reach, spread to a three-finger shape, contract to close, lift and hold (17.5 s)."""
+    x, y = object_xy_m
+
+    def at(h: float) -> tuple[float, float, float]:
+        return (x, y, table_top_z_m + h)
+
+    open_hand = (0.3, 0.85, 0.2)
+    return [
+        Segment("hold", 2.0, open_hand, at(scene.APPROACH_HEIGHT_M)),
+        Segment("hold", 2.5, open_hand, at(scene.GRASP_HEIGHT_M)),
+        Segment("spread", 1.4),
+        Segment("hold", 1.5, open_hand),
+        Segment("contraction", 1.2),
+        Segment("hold", 3.0, open_hand),
+        Segment("hold", 2.5, open_hand, at(scene.LIFT_HEIGHT_M)),
+        Segment("hold", 3.0, open_hand),
+    ]
+
+
+def start_wrist(segments: list[Segment] | None) -> np.ndarray:
+    for seg in segments or []:
+        if seg.wrist_to_m is not None:
+            return np.asarray(seg.wrist_to_m, float)
+    x, y = scene.OBJECT_XY_M
+    return np.array([x, y, scene.TABLE_TOP_Z_M + scene.APPROACH_HEIGHT_M])
+
+
+class SyntheticOperator:
+    """Generates EMG, glove angles and wrist positions chunk by chunk at ``fs_hz``.
+
+    ``operator`` fixes the physiology (muscle-to-electrode gains); ``seed`` the session's
+    motion and noise; ``redon_seed`` (optional) models taking the band off and on again
+    between sessions (electrode contact varies). With ``segments=None`` the operator moves
+    freely forever. ``motion_cutoff_hz`` sets the pace of free motion.
+    """
+
+    def __init__(
+        self,
+        hand: HandModel,
+        segments: list[Segment] | None = None,
+        operator: int = 0,
+        seed: int = 0,
+        fs_hz: float = 200.0,
+        glove_noise_rad: float = np.radians(0.5),
+        motion_cutoff_hz: float = 0.1,
+        redon_seed: int | None = None,
+    ) -> None:
+        self.fs_hz = fs_hz
+        # one stream per purpose: the output does not depend on how it is chunked
+        motion_rng, tremor_rng, emg_rng, glove_rng = (
+            np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4)
+        )
+        self.rng = glove_rng
+        self.pose = PoseModel(hand)
+        phys = Physiology.for_operator(operator)
+        if redon_seed is not None:
+            phys = phys.donned(np.random.default_rng(redon_seed))
+        self.emg = EmgGenerator(phys, fs_hz, emg_rng)
+        self.motion = SmoothNoise(3, motion_cutoff_hz, fs_hz, motion_rng)
+        self.tremor = SmoothNoise(3, 2.0, fs_hz, tremor_rng)
+        self.glove_noise_rad = glove_noise_rad
+        self.segments = segments
+        self.sample = 0
+        self._bounds = np.cumsum([0] + [round(s.duration_s * fs_hz) for s in segments or []])
+        self._latent = np.array([0.3, 0.6, 0.3])
+        self._gestures = np.zeros(2)
+        self._frozen = self._latent.copy()
+        self._wrist = start_wrist(segments)
+        self._wrist_from = self._wrist.copy()
+        self._seg_index = -1
+
+    @property
+    def total_samples(self) -> int | None:
+        return None if self.segments is None else int(self._bounds[-1])
+
+    @property
+    def done(self) -> bool:
+        return self.segments is not None and self.sample >= self._bounds[-1]
+
+    def _segment_at(self, i: int) -> tuple[int, Segment]:
+        if self.segments is None:
+            return 0, Segment("free", np.inf)
+        k = int(np.searchsorted(self._bounds, i, side="right") - 1)
+        k = min(k, len(self.segments) - 1)
+        return k, self.segments[k]
+
+    def generate(self, n: int) -> Chunk:
+        free_z = self.motion.draw(n)
+        tremor = 0.02 * self.tremor.draw(n)
+        free = np.stack(
+            [
+                0.3 + 0.2 * np.tanh(free_z[:, 0]),
+                0.5 + 0.5 * np.tanh(1.2 * free_z[:, 1]),
+                0.5 + 0.5 * np.tanh(-0.6 * free_z[:, 1] + 0.9 * free_z[:, 2]),
+            ],
+            axis=1,
+        )
+        k_pose = 1.0 - np.exp(-1.0 / (0.12 * self.fs_hz))
+        k_gest = 1.0 - np.exp(-1.0 / (0.10 * self.fs_hz))
+        latent = np.empty((n, 3))
+        gest = np.empty((n, 2))
+        wrist = np.empty((n, 3))
+        labels = np.empty(n, np.int8)
+        for j in range(n):
+            i = self.sample + j
+            k, seg = self._segment_at(i)
+            if k != self._seg_index:
+                self._seg_index = k
+                self._frozen = self._latent.copy()
+                self._wrist_from = self._wrist.copy()
+            labels[j] = _LABEL[seg.kind]
+            if seg.kind == "free":
+                target = free[j]
+            elif seg.kind == "hold":
+                target = np.asarray(seg.latent if seg.latent else self._frozen) + tremor[j]
+            elif seg.kind == "spread":
+                target = _SPREAD_POSE
+            else:
+                target = self._frozen
+            self._latent += k_pose * (np.clip(target, 0, 1) - self._latent)
+            want = np.array([seg.kind == "spread", seg.kind == "contraction"], float)
+            self._gestures += k_gest * (want - self._gestures)
+            if seg.wrist_to_m is not None and self.segments is not None:
+                start, stop = self._bounds[k], self._bounds[k + 1]
+                f = (i + 1 - start) / max(stop - start, 1)
+                self._wrist = self._wrist_from + f * (np.asarray(seg.wrist_to_m) - self._wrist_from)
+            latent[j] = self._latent
+            gest[j] = self._gestures
+            wrist[j] = self._wrist
+        self.sample += n
+        act = activations(latent, gest[:, 0], gest[:, 1])
+        glove = self.pose.angles(latent)
+        glove = glove + self.glove_noise_rad * self.rng.standard_normal(glove.shape)
+        return Chunk(self.emg.generate(act), glove, latent, labels, wrist)

@@ -1,0 +1,37 @@
+"""Run the synthetic operator offline (faster than real time) and save a recording."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from common.hand_model import HandModel
+from common.recording import Recording
+from services.emg_source.operator import LABEL_NAMES, Segment, SyntheticOperator
+
+
+def record_synthetic(
+    hand: HandModel,
+    segments: list[Segment],
+    operator: int = 0,
+    seed: int = 0,
+    fs_hz: float = 200.0,
+    glove_every: int = 2,
+) -> Recording:
+    """Generate a whole script; glove kept at ``fs_hz / glove_every`` (100 Hz by default)."""
+    op = SyntheticOperator(hand, segments, operator=operator, seed=seed, fs_hz=fs_hz)
+    chunk = op.generate(op.total_samples)
+    t0 = time.time_ns()
+    stamps = t0 + np.rint(np.arange(len(chunk.emg)) * 1e9 / fs_hz).astype(np.int64)
+    return Recording(
+        emg=chunk.emg,
+        emg_stamp_ns=stamps,
+        labels=chunk.labels,
+        glove_rad=chunk.glove_rad[::glove_every],
+        glove_stamp_ns=stamps[::glove_every],
+        rate_hz=fs_hz,
+        label_names=LABEL_NAMES,
+        glove_layout=hand.name,
+        meta={"source": "synthetic", "operator": operator, "seed": seed},
+    )

@@ -1,0 +1,5 @@
+import sys
+
+from services.mapper.service import main
+
+sys.exit(main())

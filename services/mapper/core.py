@@ -1,0 +1,34 @@
+"""psi -> robot joint targets through a hand model (pure; no network)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from common.hand_model import HandModel
+from common.subspace import SubspaceMap
+
+PSI_BOUND = 2.0
+
+
+class PsiOutOfRange(ValueError):
+    """A psi the mapper refuses to turn into a command."""
+
+
+class HandMapper:
+    """Maps normalised psi (3,) to joint angles (N,) rad of ``hand``, within its limits."""
+
+    def __init__(self, hand: HandModel, psi_bound: float = PSI_BOUND) -> None:
+        self.map = SubspaceMap.for_hand(hand)
+        self.psi_bound = psi_bound
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.map.model.joint_names
+
+    def joints_for(self, psi: np.ndarray) -> np.ndarray:
+        psi = np.asarray(psi, float)
+        if psi.shape != (3,) or not np.all(np.isfinite(psi)):
+            raise PsiOutOfRange(f"psi must be 3 finite numbers, got {psi}")
+        if np.any(np.abs(psi) > self.psi_bound):
+            raise PsiOutOfRange(f"psi {psi.round(3)} lies outside +-{self.psi_bound}: refused")
+        return self.map.from_subspace(psi)

@@ -1,0 +1,5 @@
+import sys
+
+from services.robot_bridge.service import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""The `teleop` command: run services, the router, tools and the demo."""

@@ -1,0 +1,57 @@
+"""Entry point of the `teleop` command."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+SERVICES = ("emg_source", "decoder", "mapper", "robot_bridge")
+COMMANDS = {
+    "run": "run one service: teleop run <service> [options]",
+    "router": "run the zenoh router the services connect to",
+    "spy": "print the messages under a key expression, decoded",
+    "train": "fit a decoder model from a recording",
+    "demo": "the whole pipeline on this machine, from synthetic EMG to a simulated grasp",
+}
+_MODULES = {
+    "router": "teleop.router",
+    "spy": "teleop.spy",
+    "train": "services.decoder.train",
+    "demo": "teleop.demo",
+}
+
+USAGE = (
+    "usage: teleop <command> [options]\n\ncommands:\n"
+    + "\n".join(f"  {name:<8} {text}" for name, text in COMMANDS.items())
+    + f"\n\nservices: {', '.join(SERVICES)}\n`teleop <command> --help` tells more."
+)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(USAGE)
+        return 0
+    command, rest = argv[0], argv[1:]
+    if command == "run":
+        if not rest or rest[0] in ("-h", "--help"):
+            print(f"usage: teleop run <service> [options]\nservices: {', '.join(SERVICES)}")
+            return 0 if rest else 2
+        if rest[0] not in SERVICES:
+            print(
+                f"error: unknown service {rest[0]!r}; services: {', '.join(SERVICES)}",
+                file=sys.stderr,
+            )
+            return 2
+        module = f"services.{rest[0]}.service"
+        rest = rest[1:]
+    elif command in _MODULES:
+        module = _MODULES[command]
+    else:
+        print(f"error: unknown command {command!r}\n\n{USAGE}", file=sys.stderr)
+        return 2
+    return int(importlib.import_module(module).main(rest) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,182 @@
+"""What the demo captured on zenoh, turned into summary.json and a PNG timeline."""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import zenoh
+
+from common.codec import DecodeError, decode_any
+from common.messages import EmgFrame, HandCommand, RobotState, Status, SubspacePoint
+
+MODES = ("normal", "spread", "closing", "holding")
+LIFT_SUCCESS_M = 0.05
+
+
+class Capture:
+    """Keeps every sample seen between start() and stop() (callbacks only append)."""
+
+    def __init__(self) -> None:
+        self.raw: list[tuple[int, str, str, bytes]] = []
+        self._on = threading.Event()
+
+    def start(self) -> None:
+        self._on.set()
+
+    def stop(self) -> None:
+        self._on.clear()
+
+    def on_sample(self, s: zenoh.Sample) -> None:
+        if self._on.is_set():
+            self.raw.append(
+                (time.time_ns(), str(s.key_expr), str(s.encoding), s.payload.to_bytes())
+            )
+
+    def by_type(self) -> dict[type, list[Any]]:
+        out: dict[type, list[Any]] = defaultdict(list)
+        for _, _, enc, payload in self.raw:
+            try:
+                msg = decode_any(payload, enc)
+            except DecodeError:
+                continue
+            out[type(msg)].append(msg)
+        return out
+
+
+def _figures(status: Status | None, name: str) -> dict[str, float]:
+    if status is None or name not in status.latency:
+        return {"p50_ms": float("nan"), "p99_ms": float("nan"), "count": 0}
+    f = status.latency[name]
+    return {"p50_ms": round(f.p50_ms, 3), "p99_ms": round(f.p99_ms, 3), "count": f.count}
+
+
+def summarise(capture: Capture, method: str) -> dict[str, Any]:
+    msgs = capture.by_type()
+    emg: list[EmgFrame] = msgs[EmgFrame]
+    psi: list[SubspacePoint] = msgs[SubspacePoint]
+    states: list[RobotState] = msgs[RobotState]
+    status: dict[str, Status] = {}
+    for s in msgs[Status]:
+        status[s.service] = s
+    if not emg or not states:
+        return {
+            "method": method,
+            "success": False,
+            "error": "no EMG or no robot state captured",
+            "object_lift_m": 0.0,
+            "time_to_grasp_s": None,
+            "frames": {},
+            "latency_ms": {"emg_to_applied": _figures(None, "")},
+        }
+    t0 = emg[0].stamp_ns
+    rest = states[0].task.object_height_m if states[0].task else 0.0
+    final = states[-1]
+    lift = (final.task.object_height_m - rest) if final.task else 0.0
+
+    def first(pred) -> float | None:
+        for s in states:
+            if s.stamp_ns >= t0 and pred(s):
+                return round((s.stamp_ns - t0) / 1e9, 3)
+        return None
+
+    grasped = first(lambda s: sum(s.stalled) >= 2 and s.task and s.task.fingers_in_contact >= 2)
+    lifted = first(lambda s: s.task and s.task.lifted)
+    success = bool(final.task and final.task.lifted and lift >= LIFT_SUCCESS_M)
+    bridge, decoder, mapper = (status.get(n) for n in ("robot_bridge", "decoder", "mapper"))
+    return {
+        "method": method,
+        "success": success,
+        "object_lift_m": round(lift, 4),
+        "time_to_grasp_s": grasped,
+        "time_to_lift_s": lifted,
+        "scenario_s": round((emg[-1].stamp_ns - t0) / 1e9, 2),
+        "frames": {
+            "published": len(emg),
+            "decoded": len(psi),
+            "commands": len(msgs[HandCommand]),
+            "applied": final.commands_applied,
+        },
+        "rejected": {name: s.counters.get("rejected", 0) for name, s in status.items()},
+        "latency_ms": {
+            "emg_to_decoder": _figures(decoder, "emg_to_decoder"),
+            "decoder_to_mapper": _figures(mapper, "decoder_to_mapper"),
+            "mapper_to_bridge": _figures(bridge, "mapper_to_bridge"),
+            "emg_to_applied": _figures(bridge, "emg_to_applied"),
+        },
+        "decoder_compute_ms": _figures(decoder, "decode_compute"),
+        "notes": (
+            "latencies are measured by the receiving service from the sender's published_ns "
+            "(emg_to_applied: from the EMG frame's source stamp to the command being applied "
+            "in the simulation); time_to_grasp_s counts from the first EMG frame of the grasp"
+        ),
+    }
+
+
+def write_timeline(capture: Capture, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from services.decoder.filters import EnvelopeFilter
+
+    msgs = capture.by_type()
+    emg: list[EmgFrame] = sorted(msgs[EmgFrame], key=lambda m: m.seq)
+    psi: list[SubspacePoint] = msgs[SubspacePoint]
+    states: list[RobotState] = msgs[RobotState]
+    fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
+    if not emg:
+        fig.savefig(path)
+        plt.close(fig)
+        return
+    t0 = emg[0].stamp_ns
+    samples = np.array([row for m in emg for row in m.samples], float)
+    ts = (np.array([m.stamp_ns for m in emg for _ in m.samples]) - t0) / 1e9
+    ts = ts + np.tile(np.arange(len(emg[0].samples)), len(emg)) / emg[0].rate_hz
+    env = EnvelopeFilter(emg[0].rate_hz, samples.shape[1])(samples)
+    axes[0].plot(ts, env, lw=0.8)
+    axes[0].set_ylabel("EMG envelope\n(int8 counts)")
+    tp = (np.array([m.published_ns for m in psi]) - t0) / 1e9
+    axes[1].step(tp, [MODES.index(m.mode) for m in psi], where="post", color="k")
+    colours = {"spread": "tab:green", "contraction": "tab:red"}
+    for gesture, colour in colours.items():
+        seen = np.array([m.gesture == gesture for m in psi])
+        axes[1].fill_between(
+            tp,
+            -0.3,
+            len(MODES) - 0.7,
+            where=seen,
+            step="post",
+            color=colour,
+            alpha=0.25,
+            label=f"classifier: {gesture}",
+        )
+    axes[1].set_yticks(range(len(MODES)), MODES)
+    axes[1].set_ylabel("decoder mode")
+    axes[1].legend(loc="upper left", fontsize=8)
+    p = np.array([m.psi for m in psi])
+    for k, name in enumerate(("alpha (spread)", "sigma (size)", "epsilon (curl)")):
+        axes[2].plot(tp, p[:, k], label=name)
+    axes[2].set_ylabel("psi (normalised)")
+    axes[2].legend(loc="upper left", fontsize=8)
+    tq = (np.array([s.stamp_ns for s in states]) - t0) / 1e9
+    q = np.array([s.positions_rad for s in states])
+    for k, name in enumerate(states[0].joint_names):
+        axes[3].plot(tq, q[:, k], label=name)
+    axes[3].set_ylabel("SDH joints (rad)")
+    axes[3].legend(loc="upper left", fontsize=7, ncol=4)
+    ax2 = axes[3].twinx()
+    ax2.plot(
+        tq, [s.task.object_height_m if s.task else np.nan for s in states], "k--", label="object"
+    )
+    ax2.set_ylabel("object height (m)")
+    axes[3].set_xlabel("time since the first EMG frame (s)")
+    fig.suptitle("teleop demo: synthetic EMG -> Method 1 -> SDH (pybullet)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

@@ -1,0 +1,53 @@
+"""`teleop router`: a zenoh router as a Python session (no zenohd binary is needed)."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+
+import zenoh
+
+from common.session import add_session_args, build_config
+
+DEFAULT_LISTEN = "tcp/127.0.0.1:7447"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="teleop router",
+        description=(
+            "Run a zenoh router that services connect to. Default: listen on "
+            f"{DEFAULT_LISTEN} (this machine only), multicast scouting off. To serve other "
+            "hosts, listen on a reachable address, e.g. --listen tcp/0.0.0.0:7447."
+        ),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    add_session_args(ap, default_mode="router")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if not args.listen and args.config is None:
+        args.listen = [DEFAULT_LISTEN]
+    config = build_config(args)
+    try:
+        session = zenoh.open(config)
+    except zenoh.ZError as exc:
+        raise SystemExit(
+            f"error: cannot start the router: {exc}\n"
+            "Is another router already listening there? Pick another --listen endpoint."
+        ) from exc
+    stop = threading.Event()
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    print(f"zenoh router {session.zid()} listening on {', '.join(args.listen or [])}", flush=True)
+    stop.wait()
+    session.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

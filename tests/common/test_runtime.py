@@ -1,0 +1,91 @@
+"""A real service process on a real router: bad input is counted, never fatal; clean exit."""
+
+import subprocess
+import sys
+import threading
+import time
+
+import zenoh
+
+from common.codec import decode_any, encode, encoding_of
+from common.messages import HandCommand, Status, SubspacePoint
+from tests.conftest import teleop
+
+
+def psi_msg(psi, seq=0) -> SubspacePoint:
+    return SubspacePoint(
+        seq=seq, psi=psi, mode="normal", gesture="normal", method="test", source_seq=seq,
+        source_stamp_ns=time.time_ns(), published_ns=time.time_ns(),
+    )
+
+
+def wait_for(predicate, timeout=15.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_malformed_messages_are_counted_and_the_service_keeps_running(router, session):
+    got: dict[str, list] = {"command": [], "status": [], "alive": []}
+    lock = threading.Lock()
+
+    def keep(kind):
+        def on(sample):
+            with lock:
+                got[kind].append(decode_any(sample.payload.to_bytes(), str(sample.encoding)))
+        return on
+
+    session.declare_subscriber("teleop/rig0/command", keep("command"))
+    session.declare_subscriber("teleop/rig0/status/mapper", keep("status"))
+    session.liveliness().declare_subscriber(
+        "teleop/rig0/alive/mapper/*", lambda s: got["alive"].append(s.kind), history=True
+    )
+    proc = subprocess.Popen(
+        teleop("run", "mapper", "--connect", router), stdout=subprocess.PIPE, stderr=subprocess.STDOUT
+    )
+    try:
+        assert wait_for(lambda: zenoh.SampleKind.PUT in got["alive"]), "mapper never came up"
+        pub = session.declare_publisher(
+            "teleop/rig0/subspace", encoding=zenoh.Encoding(encoding_of(SubspacePoint))
+        )
+        pub.put(b"\xc1 not msgpack")
+        pub.put(encode(psi_msg([0.0, 0.2, 0.0])).replace(b"normal", b"wobble"))
+        pub.put(encode(psi_msg([0.0, 9.0, 0.0])))  # decodes, but out of range
+        session.put("teleop/rig0/subspace", b"{}", encoding=zenoh.Encoding("application/json"))
+        pub.put(encode(psi_msg([0.5, 0.3, 0.2], seq=7)))
+        assert wait_for(lambda: len(got["command"]) == 1)
+        cmd: HandCommand = got["command"][0]
+        assert cmd.source_seq == 7 and cmd.joint_names[0] == "knuckle"
+
+        def rejected():
+            st = [s for s in got["status"] if isinstance(s, Status)]
+            return st and st[-1].counters["rejected"] == 4
+        assert wait_for(rejected, 5), got["status"][-1:]
+        assert proc.poll() is None
+    finally:
+        proc.terminate()
+        out = proc.communicate(timeout=15)[0].decode()
+    assert proc.returncode == 0, out
+    assert "rejected message #1" in out and "not msgpack" in out
+    assert wait_for(lambda: zenoh.SampleKind.DELETE in got["alive"], 5)
+
+
+def test_each_service_starts_alone_with_help():
+    for name in ("emg_source", "decoder", "mapper", "robot_bridge"):
+        for argv in (teleop("run", name, "--help"), [sys.executable, "-m", f"services.{name}", "-h"]):
+            res = subprocess.run(argv, capture_output=True, text=True, timeout=60)
+            assert res.returncode == 0 and "--connect" in res.stdout and "--rig" in res.stdout
+
+
+def test_bad_arguments_say_what_is_wrong(tmp_path):
+    res = subprocess.run(teleop("run", "decoder", "--model", str(tmp_path / "x.npz")),
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode != 0 and "does not exist" in res.stderr
+    res = subprocess.run(teleop("run", "nope"), capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2 and "unknown service" in res.stderr
+    res = subprocess.run(teleop("train", str(tmp_path / "none.npz"), "--out", "m.npz"),
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode != 0 and "does not exist" in res.stderr

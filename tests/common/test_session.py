@@ -1,0 +1,63 @@
+"""Default configurations keep zenoh on loopback with multicast scouting off."""
+
+import argparse
+import json
+
+import pytest
+
+from common.session import DEFAULT_ROUTER, add_session_args, build_config
+from teleop import router as router_cli
+
+
+def parse(*argv: str, default_mode: str = "client") -> argparse.Namespace:
+    ap = argparse.ArgumentParser()
+    add_session_args(ap, default_mode=default_mode)
+    return ap.parse_args(argv)
+
+
+def get(config, key):
+    return json.loads(config.get_json(key))
+
+
+def test_default_is_a_client_of_the_local_router_without_multicast():
+    c = build_config(parse())
+    assert get(c, "mode") == "client"
+    assert get(c, "connect/endpoints") == [DEFAULT_ROUTER] == ["tcp/127.0.0.1:7447"]
+    assert get(c, "scouting/multicast/enabled") is False
+
+
+def test_flags_override_and_multicast_stays_off():
+    c = build_config(parse("--mode", "peer", "--connect", "tcp/10.0.0.2:7447", "--listen", "tcp/127.0.0.1:0"))
+    assert get(c, "mode") == "peer"
+    assert get(c, "connect/endpoints") == ["tcp/10.0.0.2:7447"]
+    assert get(c, "scouting/multicast/enabled") is False
+
+
+def test_config_file_is_read_and_its_explicit_multicast_choice_kept(tmp_path):
+    f = tmp_path / "z.json5"
+    f.write_text('{mode: "peer", scouting: {multicast: {enabled: true}}}')
+    c = build_config(parse("--config", str(f)))
+    assert get(c, "mode") == "peer" and get(c, "scouting/multicast/enabled") is True
+    f.write_text('{mode: "client", connect: {endpoints: ["tcp/127.0.0.1:9999"]}}')
+    c = build_config(parse("--config", str(f)))
+    assert get(c, "connect/endpoints") == ["tcp/127.0.0.1:9999"]
+    assert get(c, "scouting/multicast/enabled") is False
+
+
+def test_missing_or_bad_config_file_is_a_clear_error(tmp_path):
+    with pytest.raises(SystemExit, match="does not exist"):
+        build_config(parse("--config", str(tmp_path / "none.json5")))
+    bad = tmp_path / "bad.json5"
+    bad.write_text("{mode: ")
+    with pytest.raises(SystemExit, match="invalid"):
+        build_config(parse("--config", str(bad)))
+
+
+def test_router_defaults_listen_on_loopback_without_multicast():
+    args = router_cli.build_parser().parse_args([])
+    assert args.mode is None and args._default_mode == "router"
+    args.listen = [router_cli.DEFAULT_LISTEN]
+    c = build_config(args)
+    assert get(c, "mode") == "router"
+    assert get(c, "listen/endpoints") == ["tcp/127.0.0.1:7447"]
+    assert get(c, "scouting/multicast/enabled") is False

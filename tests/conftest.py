@@ -1,0 +1,68 @@
+"""Shared fixtures: a real `teleop router` on a free loopback port, client sessions, data."""
+
+from __future__ import annotations
+
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+import zenoh
+
+from common.hand_model import load_hand
+from common.session import client_config
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+LIBEMG = SHARED / "data" / "libemg_myo"
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def teleop(*args: str) -> list[str]:
+    return [sys.executable, "-m", "teleop.cli", *args]
+
+
+@pytest.fixture
+def router() -> Iterator[str]:
+    """Endpoint of a freshly started `teleop router` on 127.0.0.1."""
+    port = free_port()
+    endpoint = f"tcp/127.0.0.1:{port}"
+    proc = subprocess.Popen(teleop("router", "--listen", endpoint), stdout=subprocess.PIPE)
+    deadline = time.monotonic() + 15
+    while True:
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                break
+        if time.monotonic() > deadline or proc.poll() is not None:
+            proc.kill()
+            pytest.fail("teleop router did not start")
+        time.sleep(0.05)
+    yield endpoint
+    proc.terminate()
+    proc.wait(10)
+
+
+@pytest.fixture
+def session(router: str) -> Iterator[zenoh.Session]:
+    s = zenoh.open(client_config([router]))
+    yield s
+    s.close()
+
+
+@pytest.fixture(scope="session")
+def human():
+    return load_hand("human")
+
+
+@pytest.fixture(scope="session")
+def libemg_dir() -> Path:
+    if not LIBEMG.is_dir():
+        pytest.skip(f"{LIBEMG} is not here")
+    return LIBEMG

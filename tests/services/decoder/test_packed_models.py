@@ -1,0 +1,28 @@
+import numpy as np
+from sklearn.ensemble import RandomForestClassifier
+from sklearn.kernel_ridge import KernelRidge
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
+
+from services.decoder.packed_models import PackedForest, PackedKernelRidge
+
+
+def test_packed_forest_equals_scikit_learn():
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(600, 8)) * [1, 2, 3, 4, 5, 6, 7, 8]
+    y = (x[:, 0] + x[:, 3] > 0).astype(int) + (x[:, 5] > 4)
+    rf = RandomForestClassifier(25, min_samples_leaf=3, random_state=0).fit(x, y)
+    packed = PackedForest(PackedForest.from_sklearn(rf).arrays())
+    test = rng.normal(size=(300, 8)) * [1, 2, 3, 4, 5, 6, 7, 8]
+    np.testing.assert_allclose(packed.predict_proba(test), rf.predict_proba(test), atol=1e-12)
+    np.testing.assert_array_equal(packed.predict(test), rf.predict(test))
+
+
+def test_packed_kernel_ridge_equals_scikit_learn():
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=(300, 8)) * 10 + 3
+    y = np.c_[np.sin(x[:, 0] / 10), x[:, 1] * x[:, 2] / 100]
+    pipe = make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", alpha=0.1, gamma=0.2)).fit(x, y)
+    packed = PackedKernelRidge(PackedKernelRidge.from_sklearn(pipe).arrays())
+    test = rng.normal(size=(50, 8)) * 10 + 3
+    np.testing.assert_allclose(packed.predict(test), pipe.predict(test), atol=1e-9)

@@ -1,0 +1,72 @@
+import numpy as np
+import pytest
+
+from common.recording import RecordingError, load_recording
+from common.subspace import SubspaceMap
+from services.emg_source.operator import (
+    SyntheticOperator,
+    grasp_scenario,
+    training_protocol,
+)
+from services.emg_source.session_file import record_synthetic
+
+
+def test_emg_is_int8_eight_channels_and_chunking_does_not_matter(human):
+    a = SyntheticOperator(human, seed=3)
+    b = SyntheticOperator(human, seed=3)
+    whole = a.generate(400)
+    parts = [b.generate(2) for _ in range(200)]
+    assert whole.emg.dtype == np.int8 and whole.emg.shape == (400, 8)
+    np.testing.assert_array_equal(np.concatenate([p.emg for p in parts]), whole.emg)
+    assert whole.glove_rad.shape == (400, 22)
+
+
+def test_training_protocol_prompts_a_gesture_every_30_s():
+    segs = training_protocol()
+    assert sum(s.duration_s for s in segs) == pytest.approx(120.0)
+    gestures = [s.kind for s in segs if s.kind in ("spread", "contraction")]
+    assert gestures == ["spread"] * 2 + ["contraction"] * 2 + ["spread"] * 2 + ["contraction"] * 2
+
+
+def test_gestures_have_distinct_emg_and_contraction_is_isometric(human):
+    op = SyntheticOperator(human, training_protocol(), seed=4)
+    c = op.generate(op.total_samples)
+    level = [np.abs(c.emg[c.labels == k].astype(float)).mean(axis=0) for k in range(3)]
+    assert level[2].mean() > 2 * level[0].mean()  # co-contraction is strong everywhere
+    assert not np.allclose(level[1] / level[1].sum(), level[0] / level[0].sum(), atol=0.02)
+    onsets = np.flatnonzero(np.diff((c.labels == 2).astype(int)) == 1)
+    for i in onsets:
+        drift = np.abs(c.latent[i + 200] - c.latent[i + 1]).max()
+        assert drift < 0.01  # the hand does not move during an isometric contraction
+
+
+def test_glove_projects_to_the_latent_hand_shape(human):
+    op = SyntheticOperator(human, seed=5)
+    c = op.generate(4000)
+    psi = SubspaceMap.for_hand(human).to_subspace(c.glove_rad)
+    assert np.corrcoef(psi[:, 1], c.latent[:, 1])[0, 1] > 0.99  # size
+    assert np.corrcoef(psi[:, 2], c.latent[:, 2])[0, 1] > 0.99  # curl
+
+
+def test_grasp_scenario_moves_the_wrist_and_ends(human):
+    op = SyntheticOperator(human, grasp_scenario(), seed=6)
+    c = op.generate(op.total_samples)
+    assert op.done
+    assert c.wrist_m[:, 2].min() < c.wrist_m[0, 2] < c.wrist_m[-1, 2]
+    assert {0, 1, 2} == set(np.unique(c.labels))
+
+
+def test_recording_round_trip_and_errors(human, tmp_path):
+    rec = record_synthetic(human, training_protocol(minutes=0.5), seed=7)
+    path = rec.save(tmp_path / "s.npz")
+    back = load_recording(path)
+    np.testing.assert_array_equal(back.emg, rec.emg)
+    np.testing.assert_array_equal(back.labels, rec.labels)
+    assert back.label_names == ("normal", "spread", "contraction")
+    assert back.glove_rad.shape[1] == 22 and back.rate_hz == 200.0
+    np.testing.assert_allclose(back.glove_at_emg()[::2], rec.glove_rad, atol=1e-6)
+    with pytest.raises(RecordingError, match="does not exist"):
+        load_recording(tmp_path / "none.npz")
+    (tmp_path / "bad.npz").write_text("hello")
+    with pytest.raises(RecordingError, match="not a teleop recording"):
+        load_recording(tmp_path / "bad.npz")

@@ -1,0 +1,59 @@
+"""The pybullet SDH: gear-coupled knuckles, position control, stall on a real grasp, lift."""
+
+import numpy as np
+import pytest
+
+from common import scene
+from common.hand_model import load_hand
+from common.subspace import SubspaceMap
+from services.robot_bridge.sim import HAND_JOINTS, SdhSimulation
+
+SDH = SubspaceMap.for_hand(load_hand("sdh"))
+
+
+@pytest.fixture
+def sim():
+    s = SdhSimulation()
+    yield s
+    s.close()
+
+
+def command(sim, psi):
+    sim.set_hand_targets(dict(zip(HAND_JOINTS, SDH.from_subspace(np.array(psi)), strict=True)))
+
+
+def test_position_control_reaches_targets_and_knuckles_stay_coupled(sim):
+    command(sim, [0.67, 0.5, 0.4])
+    sim.step(1500)
+    pos, _, _ = sim.joint_state()
+    np.testing.assert_allclose(pos, SDH.from_subspace(np.array([0.67, 0.5, 0.4])), atol=0.02)
+    p = sim.p
+    k1 = p.getJointState(sim.hand, sim.joint_index["knuckle"])[0]
+    k2 = p.getJointState(sim.hand, sim.joint_index["f2_knuckle"])[0]
+    assert abs(k1 - k2) < 0.01
+    assert not any(sim.stalled.values())
+
+
+def test_closing_on_the_object_stalls_the_fingers_and_lifts_it(sim):
+    command(sim, [0.6, 0.6, 0.2])
+    sim.step(500)
+    sim.set_wrist_target([0, 0, scene.TABLE_TOP_Z_M + scene.GRASP_HEIGHT_M])
+    sim.step(1000)
+    sigma = 0.6
+    for _ in range(300):
+        if sum(sim.stalled.values()) < 2:
+            sigma -= 0.003
+        command(sim, [0.6, sigma, 0.2])
+        sim.step(5)
+    assert sum(sim.stalled.values()) >= 2
+    assert sim.fingers_touching_object() == {"f1", "f2", "thumb"}
+    assert sigma > 0.0  # stopped on contact, before the fully closed end
+    sim.set_wrist_target([0, 0, scene.TABLE_TOP_Z_M + scene.LIFT_HEIGHT_M])
+    sim.step(1500)
+    assert sim.object_lifted()
+    assert sim.object_height_m() > scene.LIFT_HEIGHT_M - scene.GRASP_HEIGHT_M
+
+
+def test_unknown_joint_is_refused(sim):
+    with pytest.raises(ValueError, match="unknown hand joints"):
+        sim.set_hand_targets({"index_mcp": 0.1})

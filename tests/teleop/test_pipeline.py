@@ -1,0 +1,86 @@
+"""The whole pipeline as a user runs it: `teleop demo`, one process per service, over zenoh."""
+
+import json
+import os
+import socket
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import free_port, teleop
+
+SERVICES = ("emg_source", "decoder", "mapper", "robot_bridge")
+
+
+def service_processes() -> dict[str, set[int]]:
+    found: dict[str, set[int]] = {name: set() for name in (*SERVICES, "router")}
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        words = [a.decode(errors="replace") for a in argv]
+        if "teleop.cli" not in words:
+            continue
+        if "router" in words:
+            found["router"].add(int(pid))
+        for name in SERVICES:
+            if "run" in words and name in words:
+                found[name].add(int(pid))
+    return found
+
+
+@pytest.mark.slow
+def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
+    port = free_port()
+    out = tmp_path / "demo"
+    demo = subprocess.Popen(
+        teleop("demo", "--out", str(out), "--port", str(port)),
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+    deadline = time.monotonic() + 150
+    while True:  # the router starts after training
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                break
+        assert demo.poll() is None and time.monotonic() < deadline, demo.stdout.read()
+        time.sleep(0.2)
+    spy = subprocess.Popen(
+        teleop("spy", "teleop/**", "--connect", f"tcp/127.0.0.1:{port}", "--duration", "25"),
+        stdout=subprocess.PIPE, text=True,
+    )
+    seen: dict[str, set[int]] = {}
+    while demo.poll() is None and time.monotonic() < deadline + 60:
+        for name, pids in service_processes().items():
+            seen.setdefault(name, set()).update(pids)
+        time.sleep(0.5)
+    demo_out = demo.communicate(timeout=60)[0]
+    spy_out = spy.communicate(timeout=60)[0]
+    assert demo.returncode == 0, demo_out
+    assert "SUCCESS" in demo_out
+
+    # one process per service, each its own pid
+    pids = [seen[name] for name in (*SERVICES, "router")]
+    assert all(len(p) == 1 for p in pids), seen
+    assert len(set.union(*pids)) == 5
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["success"] and summary["object_lift_m"] > 0.05
+    frames = summary["frames"]
+    assert frames["published"] >= 1600 and frames["decoded"] == frames["published"]
+    assert frames["commands"] == frames["decoded"] and frames["applied"] > 0.8 * frames["commands"]
+    for hop in ("emg_to_decoder", "decoder_to_mapper", "mapper_to_bridge", "emg_to_applied"):
+        assert summary["latency_ms"][hop]["count"] > 1000
+        assert 0 < summary["latency_ms"][hop]["p50_ms"] <= summary["latency_ms"][hop]["p99_ms"]
+    assert summary["decoder_compute_ms"]["p50_ms"] > 0
+    assert all(v == 0 for v in summary["rejected"].values())
+    assert (out / "timeline.png").stat().st_size > 10_000
+    assert summary["demo_wall_time_s"] < 180
+
+    schemas = {json.loads(line).get("schema") for line in spy_out.splitlines()}
+    assert {"EmgFrame", "GloveFrame", "TrackerPose", "SubspacePoint", "HandCommand",
+            "RobotState", "Status"} <= schemas
