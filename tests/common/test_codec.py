@@ -7,7 +7,11 @@ from common.messages import EmgFrame, SubspacePoint
 
 def frame(**kw) -> EmgFrame:
     base = dict(
-        seq=3, stamp_ns=10, rate_hz=200.0, channels=8, samples=[[1] * 8, [-128] * 8],
+        seq=3,
+        stamp_ns=10,
+        rate_hz=200.0,
+        channels=8,
+        samples=[[1] * 8, [-128] * 8],
         published_ns=11,
     )
     return EmgFrame(**{**base, **kw})
@@ -53,8 +57,14 @@ def test_rejects_values_outside_int8_and_wrong_shape():
 
 def test_rejects_nan_psi():
     good = SubspacePoint(
-        seq=0, psi=[0.1, 0.2, 0.3], mode="normal", gesture="normal", method="hybrid",
-        source_seq=0, source_stamp_ns=0, published_ns=0,
+        seq=0,
+        psi=[0.1, 0.2, 0.3],
+        mode="normal",
+        gesture="normal",
+        method="hybrid",
+        source_seq=0,
+        source_stamp_ns=0,
+        published_ns=0,
     ).model_dump()
     good["psi"] = [float("nan"), 0, 0]
     with pytest.raises(DecodeError, match="NaN"):

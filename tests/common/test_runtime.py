@@ -14,8 +14,14 @@ from tests.conftest import teleop
 
 def psi_msg(psi, seq=0) -> SubspacePoint:
     return SubspacePoint(
-        seq=seq, psi=psi, mode="normal", gesture="normal", method="test", source_seq=seq,
-        source_stamp_ns=time.time_ns(), published_ns=time.time_ns(),
+        seq=seq,
+        psi=psi,
+        mode="normal",
+        gesture="normal",
+        method="test",
+        source_seq=seq,
+        source_stamp_ns=time.time_ns(),
+        published_ns=time.time_ns(),
     )
 
 
@@ -36,6 +42,7 @@ def test_malformed_messages_are_counted_and_the_service_keeps_running(router, se
         def on(sample):
             with lock:
                 got[kind].append(decode_any(sample.payload.to_bytes(), str(sample.encoding)))
+
         return on
 
     session.declare_subscriber("teleop/rig0/command", keep("command"))
@@ -44,7 +51,9 @@ def test_malformed_messages_are_counted_and_the_service_keeps_running(router, se
         "teleop/rig0/alive/mapper/*", lambda s: got["alive"].append(s.kind), history=True
     )
     proc = subprocess.Popen(
-        teleop("run", "mapper", "--connect", router), stdout=subprocess.PIPE, stderr=subprocess.STDOUT
+        teleop("run", "mapper", "--connect", router),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
     )
     try:
         assert wait_for(lambda: zenoh.SampleKind.PUT in got["alive"]), "mapper never came up"
@@ -63,6 +72,7 @@ def test_malformed_messages_are_counted_and_the_service_keeps_running(router, se
         def rejected():
             st = [s for s in got["status"] if isinstance(s, Status)]
             return st and st[-1].counters["rejected"] == 4
+
         assert wait_for(rejected, 5), got["status"][-1:]
         assert proc.poll() is None
     finally:
@@ -75,17 +85,28 @@ def test_malformed_messages_are_counted_and_the_service_keeps_running(router, se
 
 def test_each_service_starts_alone_with_help():
     for name in ("emg_source", "decoder", "mapper", "robot_bridge"):
-        for argv in (teleop("run", name, "--help"), [sys.executable, "-m", f"services.{name}", "-h"]):
+        for argv in (
+            teleop("run", name, "--help"),
+            [sys.executable, "-m", f"services.{name}", "-h"],
+        ):
             res = subprocess.run(argv, capture_output=True, text=True, timeout=60)
             assert res.returncode == 0 and "--connect" in res.stdout and "--rig" in res.stdout
 
 
 def test_bad_arguments_say_what_is_wrong(tmp_path):
-    res = subprocess.run(teleop("run", "decoder", "--model", str(tmp_path / "x.npz")),
-                         capture_output=True, text=True, timeout=60)
+    res = subprocess.run(
+        teleop("run", "decoder", "--model", str(tmp_path / "x.npz")),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert res.returncode != 0 and "does not exist" in res.stderr
     res = subprocess.run(teleop("run", "nope"), capture_output=True, text=True, timeout=60)
     assert res.returncode == 2 and "unknown service" in res.stderr
-    res = subprocess.run(teleop("train", str(tmp_path / "none.npz"), "--out", "m.npz"),
-                         capture_output=True, text=True, timeout=60)
+    res = subprocess.run(
+        teleop("train", str(tmp_path / "none.npz"), "--out", "m.npz"),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert res.returncode != 0 and "does not exist" in res.stderr

@@ -27,7 +27,9 @@ def test_default_is_a_client_of_the_local_router_without_multicast():
 
 
 def test_flags_override_and_multicast_stays_off():
-    c = build_config(parse("--mode", "peer", "--connect", "tcp/10.0.0.2:7447", "--listen", "tcp/127.0.0.1:0"))
+    c = build_config(
+        parse("--mode", "peer", "--connect", "tcp/10.0.0.2:7447", "--listen", "tcp/127.0.0.1:0")
+    )
     assert get(c, "mode") == "peer"
     assert get(c, "connect/endpoints") == ["tcp/10.0.0.2:7447"]
     assert get(c, "scouting/multicast/enabled") is False

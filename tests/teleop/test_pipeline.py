@@ -40,7 +40,9 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
     out = tmp_path / "demo"
     demo = subprocess.Popen(
         teleop("demo", "--out", str(out), "--port", str(port)),
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
     )
     deadline = time.monotonic() + 150
     while True:  # the router starts after training
@@ -51,7 +53,8 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
         time.sleep(0.2)
     spy = subprocess.Popen(
         teleop("spy", "teleop/**", "--connect", f"tcp/127.0.0.1:{port}", "--duration", "25"),
-        stdout=subprocess.PIPE, text=True,
+        stdout=subprocess.PIPE,
+        text=True,
     )
     seen: dict[str, set[int]] = {}
     while demo.poll() is None and time.monotonic() < deadline + 60:
@@ -82,5 +85,12 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
     assert summary["demo_wall_time_s"] < 180
 
     schemas = {json.loads(line).get("schema") for line in spy_out.splitlines()}
-    assert {"EmgFrame", "GloveFrame", "TrackerPose", "SubspacePoint", "HandCommand",
-            "RobotState", "Status"} <= schemas
+    assert {
+        "EmgFrame",
+        "GloveFrame",
+        "TrackerPose",
+        "SubspacePoint",
+        "HandCommand",
+        "RobotState",
+        "Status",
+    } <= schemas

@@ -12,11 +12,13 @@ from tests.conftest import teleop
 def test_spy_prints_decoded_messages_and_flags_bad_ones(router, session):
     proc = subprocess.Popen(
         teleop("spy", "teleop/**", "--connect", router, "--count", "2", "--duration", "20"),
-        stdout=subprocess.PIPE, text=True,
+        stdout=subprocess.PIPE,
+        text=True,
     )
     time.sleep(2.0)
-    frame = EmgFrame(seq=1, stamp_ns=5, rate_hz=200, channels=8, samples=[[1] * 8] * 2,
-                     published_ns=6)
+    frame = EmgFrame(
+        seq=1, stamp_ns=5, rate_hz=200, channels=8, samples=[[1] * 8] * 2, published_ns=6
+    )
     enc = zenoh.Encoding(encoding_of(EmgFrame))
     session.put("teleop/rig0/emg", encode(frame), encoding=enc)
     time.sleep(0.2)

@@ -27,6 +27,7 @@ def trained(human, tmp_path_factory):
     return HybridModel.load(path)
 
 
+@pytest.mark.slow
 def test_meets_the_issue_targets_on_another_session(trained, human):
     test = record_synthetic(human, training_protocol(), operator=0, seed=12)
     x = envelope_features(test, trained.params)
@@ -43,6 +44,7 @@ def test_meets_the_issue_targets_on_another_session(trained, human):
         assert (guess[labels == name] == name).mean() >= 0.75
 
 
+@pytest.mark.slow
 def test_regressor_beats_predicting_the_mean(trained, human):
     test = record_synthetic(human, training_protocol(minutes=1), operator=0, seed=13)
     x = envelope_features(test, trained.params)

@@ -22,7 +22,9 @@ def test_packed_kernel_ridge_equals_scikit_learn():
     rng = np.random.default_rng(1)
     x = rng.normal(size=(300, 8)) * 10 + 3
     y = np.c_[np.sin(x[:, 0] / 10), x[:, 1] * x[:, 2] / 100]
-    pipe = make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", alpha=0.1, gamma=0.2)).fit(x, y)
+    pipe = make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", alpha=0.1, gamma=0.2)).fit(
+        x, y
+    )
     packed = PackedKernelRidge(PackedKernelRidge.from_sklearn(pipe).arrays())
     test = rng.normal(size=(50, 8)) * 10 + 3
     np.testing.assert_allclose(packed.predict(test), pipe.predict(test), atol=1e-9)
