@@ -15,12 +15,13 @@ Written by the synthetic training protocol and read by ``teleop train``.
 from __future__ import annotations
 
 import json
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from common.npz_files import read_npz
 
 FORMAT = "teleop-recording"
 VERSION = 1
@@ -81,13 +82,7 @@ class Recording:
 
 def load_recording(path: str | Path) -> Recording:
     path = Path(path)
-    if not path.is_file():
-        raise RecordingError(f"recording {path} does not exist")
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise RecordingError(f"{path} is not a teleop recording (.npz): {exc}") from exc
+    arrays = read_npz(path, "recording", RecordingError)
     need = ("emg", "emg_stamp_ns", "labels", "glove_rad", "glove_stamp_ns", "meta")
     missing = [k for k in need if k not in arrays]
     if missing:

@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import json
 import platform
-import zipfile
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from common.npz_files import read_npz
 
 FORMAT = "teleop-model"
 VERSION = 1
@@ -48,13 +49,7 @@ def save_artifact(
 def load_artifact(path: str | Path, method: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Read a model file and check it was made for ``method``."""
     path = Path(path)
-    if not path.is_file():
-        raise ArtifactError(f"model file {path} does not exist")
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise ArtifactError(f"{path} is not a teleop model file: {exc}") from exc
+    arrays = read_npz(path, "model file", ArtifactError)
     if "header" not in arrays:
         raise ArtifactError(f"{path} has no header: not a teleop model file")
     header = json.loads(str(arrays.pop("header")))
