@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import free_port, teleop
+from tests.netcheck import zenoh_multicast_in_use
 
 SERVICES = ("emg_source", "decoder", "mapper", "robot_bridge")
 
@@ -57,14 +58,17 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
         text=True,
     )
     seen: dict[str, set[int]] = {}
+    multicast = False
     while demo.poll() is None and time.monotonic() < deadline + 60:
         for name, pids in service_processes().items():
             seen.setdefault(name, set()).update(pids)
+        multicast |= zenoh_multicast_in_use()
         time.sleep(0.5)
     demo_out = demo.communicate(timeout=60)[0]
     spy_out = spy.communicate(timeout=60)[0]
     assert demo.returncode == 0, demo_out
     assert "SUCCESS" in demo_out
+    assert not multicast, "a process opened zenoh multicast scouting"
 
     # one process per service, each its own pid
     pids = [seen[name] for name in (*SERVICES, "router")]
