@@ -23,13 +23,12 @@ class PoseModel:
             raise ValueError(f"hand model {model.name} has no calibration poses")
         p = model.calibration_rad
         self.model = model
-        self.base = p["distal_extended"].copy()
         lo = np.stack([p["l_shape"], p["fist"], p["distal_extended"]])
         hi = np.stack([p["spread"], p["l_shape"], p["curl"]])
         self.masks = (model.A != 0).T.astype(float)  # (3, N)
         self.lo = lo * self.masks
         self.hi = hi * self.masks
-        self.base = self.base * (1.0 - self.masks.sum(axis=0).clip(0, 1))
+        self.base = p["distal_extended"] * (1.0 - self.masks.sum(axis=0).clip(0, 1))
 
     def angles(self, latent: np.ndarray) -> np.ndarray:
         lat = np.asarray(latent, float)[..., :, None]
