@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 _SEGMENT = re.compile(r"^[A-Za-z0-9_.\-]+$")
 
-TOPICS = ("emg", "glove", "tracker", "subspace", "command", "state")
+TOPICS = ("emg", "glove", "tracker", "subspace", "command", "state", "calibration")
 
 
 def _check_segment(what: str, value: str) -> str:
@@ -63,6 +63,10 @@ class KeySpace:
     @property
     def state(self) -> str:
         return self.topic("state")
+
+    @property
+    def calibration(self) -> str:
+        return self.topic("calibration")
 
     def status(self, service: str) -> str:
         return f"{self.root}/status/{_check_segment('service', service)}"

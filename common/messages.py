@@ -161,6 +161,19 @@ class RobotState(Message):
         return self
 
 
+class CalibrationPrompt(Message):
+    """What `teleop calibrate` asks the operator to do now (so a simulated operator can follow)."""
+
+    SCHEMA: ClassVar[str] = "CalibrationPrompt"
+    seq: int = Field(ge=0)
+    pose: str
+    index: int = Field(ge=0, description="0-based position of the pose in the sequence")
+    total: int = Field(ge=1)
+    phase: Literal["move", "hold", "done"]
+    instruction: str
+    published_ns: int
+
+
 class LatencyFigures(Message):
     """Percentiles of a latency, ms, over the last ``count`` values."""
 
@@ -194,4 +207,5 @@ WIRE_TYPES: tuple[type[Message], ...] = (
     HandCommand,
     RobotState,
     Status,
+    CalibrationPrompt,
 )

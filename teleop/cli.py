@@ -11,6 +11,8 @@ COMMANDS = {
     "router": "run the zenoh router the services connect to",
     "spy": "print the messages under a key expression, decoded",
     "train": "fit a decoder model from a recording",
+    "hands": "list the hand models with DOF, per-axis ranges and slopes",
+    "calibrate": "calibrate an operator's glove with the five poses",
     "demo": "the whole pipeline on this machine, from synthetic EMG to a simulated grasp",
 }
 _MODULES = {
@@ -18,6 +20,8 @@ _MODULES = {
     "spy": "teleop.spy",
     "train": "services.decoder.train",
     "demo": "teleop.demo",
+    "hands": "teleop.hands",
+    "calibrate": "teleop.calibrate",
 }
 
 USAGE = (

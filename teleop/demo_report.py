@@ -103,7 +103,7 @@ def summarise(capture: Capture, method: str) -> dict[str, Any]:
         },
         "rejected": {name: s.counters.get("rejected", 0) for name, s in status.items()},
         "latency_ms": {
-            "emg_to_decoder": _figures(decoder, "emg_to_decoder"),
+            "input_to_decoder": _figures(decoder, "input_to_decoder"),
             "decoder_to_mapper": _figures(mapper, "decoder_to_mapper"),
             "mapper_to_bridge": _figures(bridge, "mapper_to_bridge"),
             "emg_to_applied": _figures(bridge, "emg_to_applied"),

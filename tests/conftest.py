@@ -66,3 +66,26 @@ def libemg_dir() -> Path:
     if not LIBEMG.is_dir():
         pytest.skip(f"{LIBEMG} is not here")
     return LIBEMG
+
+
+@pytest.fixture
+def spawn(tmp_path):
+    """Start `teleop ...` child processes (logs in tmp_path); all stopped at the end."""
+    children: list[tuple[subprocess.Popen, Path]] = []
+
+    def start(*args: str) -> subprocess.Popen:
+        log = tmp_path / f"{len(children)}-{args[0]}-{args[1] if len(args) > 1 else ''}.log"
+        proc = subprocess.Popen(teleop(*args), stdout=log.open("w"), stderr=subprocess.STDOUT)
+        children.append((proc, log))
+        return proc
+
+    yield start
+    for proc, _ in reversed(children):
+        if proc.poll() is None:
+            proc.terminate()
+    for proc, log in children:
+        try:
+            proc.wait(10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            print(log.read_text())

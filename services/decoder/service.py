@@ -1,6 +1,8 @@
-"""decoder service: EMG frames in, one point psi in T out per frame (Method 1, hybrid).
+"""decoder service: EMG (or glove) in, one point psi in T out per frame.
 
-Listens to the robot's state for finger stalls, which end the closing ramp.
+Methods: ``hybrid`` (the paper's Method 1: EMG -> classifier + regressor + state machine; it
+listens to the robot's state for finger stalls) and ``glove`` (dataglove control: glove angles
+projected into T through the operator's calibration).
 """
 
 from __future__ import annotations
@@ -11,54 +13,64 @@ import sys
 import time
 from pathlib import Path
 
-from common.messages import EmgFrame, RobotState, SubspacePoint
+from common.calibration import CalibrationError, human_map
+from common.hand_model import HandModelError, load_hand
+from common.messages import EmgFrame, GloveFrame, RobotState, SubspacePoint
 from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
+from services.decoder import glove, hybrid
 from services.decoder.artifact import ArtifactError
-from services.decoder.hybrid import METHOD, HybridModel
 from services.decoder.online import OnlineHybridDecoder
 from services.decoder.state_machine import StateMachineConfig
 
 log = logging.getLogger("decoder")
+METHODS = (hybrid.METHOD, glove.METHOD)
 
 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="teleop run decoder",
         description=(
-            "Decode EMG into the teleoperation subspace T with the paper's hybrid method: a "
-            "random-forest gesture classifier (normal / spread / contraction), RBF kernel "
-            "ridge for sigma and epsilon, a 200 ms median filter and the spread / closing "
-            "state machine. Train a model first with `teleop train`."
+            "Decode the operator into the teleoperation subspace T. --method hybrid (default) is "
+            "the paper's Method 1 on EMG: a random-forest gesture classifier (normal / spread / "
+            "contraction), RBF kernel ridge for sigma and epsilon, a 200 ms median filter and "
+            "the spread / closing state machine; train a model first with `teleop train`. "
+            "--method glove is dataglove control: glove angles projected into T."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
+    ap.add_argument("--method", choices=METHODS, default=hybrid.METHOD, help="decoding method")
+    ap.add_argument("--model", type=Path, metavar="FILE", help="hybrid: model from teleop train")
     ap.add_argument(
-        "--model", type=Path, required=True, metavar="FILE", help="model from teleop train"
+        "--calibration",
+        type=Path,
+        metavar="FILE",
+        help="glove: operator calibration from teleop calibrate (default: the nominal poses)",
     )
-    ap.add_argument("--method", choices=[METHOD], default=METHOD, help="decoding method")
-    ap.add_argument(
+    ap.add_argument("--human", default="human_cyberglove22", help="glove: human hand model")
+    g = ap.add_argument_group("hybrid state machine")
+    g.add_argument(
         "--spread-rate",
         type=float,
         default=0.5,
         metavar="PER_S",
         help="Delta: alpha change per second while spreading (normalised T units)",
     )
-    ap.add_argument(
+    g.add_argument(
         "--close-rate",
         type=float,
         default=0.3,
         metavar="PER_S",
         help="gamma: sigma change per second while closing (normalised T units)",
     )
-    ap.add_argument("--median-window", type=float, default=0.2, metavar="S", help="median filter")
-    ap.add_argument(
+    g.add_argument("--median-window", type=float, default=0.2, metavar="S", help="median filter")
+    g.add_argument(
         "--min-gesture",
         type=float,
         default=0.15,
         metavar="S",
         help="a gesture counts after lasting this long",
     )
-    ap.add_argument(
+    g.add_argument(
         "--stall-fingers",
         type=int,
         default=2,
@@ -69,15 +81,45 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-class DecoderNode:
+class Output:
+    """Publishes psi with the provenance of the frame it came from."""
+
+    def __init__(self, rt: ServiceRuntime, method: str):
+        self.rt, self.method = rt, method
+        self.pub = rt.publisher(rt.keys.subspace, SubspacePoint)
+        self.seq = 0
+        self.hop = rt.recorder("input_to_decoder")
+        self.compute = rt.recorder("decode_compute")
+        self.last_input_seq: int | None = None
+
+    def received(self, seq: int, published_ns: int) -> None:
+        self.hop.add_ns(time.time_ns() - published_ns)
+        if self.last_input_seq is not None and seq != self.last_input_seq + 1:
+            self.rt.counters["gaps"] += 1
+        self.last_input_seq = seq
+
+    def put(self, psi, mode: str, gesture: str, source_seq: int, source_stamp_ns: int) -> None:
+        self.pub.put(
+            SubspacePoint(
+                seq=self.seq,
+                psi=[float(v) for v in psi],
+                mode=mode,
+                gesture=gesture,
+                method=self.method,
+                source_seq=source_seq,
+                source_stamp_ns=source_stamp_ns,
+                published_ns=time.time_ns(),
+            )
+        )
+        self.seq += 1
+        self.rt.info["mode"] = mode
+
+
+class HybridNode:
     def __init__(self, rt: ServiceRuntime, decoder: OnlineHybridDecoder, stall_fingers: int):
         self.rt, self.decoder, self.stall_fingers = rt, decoder, stall_fingers
-        self.out = rt.publisher(rt.keys.subspace, SubspacePoint)
+        self.out = Output(rt, hybrid.METHOD)
         self.stalled = False
-        self.seq = 0
-        self.last_emg_seq: int | None = None
-        self.hop = rt.recorder("emg_to_decoder")
-        self.compute = rt.recorder("decode_compute")
         rt.subscribe(rt.keys.emg, EmgFrame, self.on_emg)
         rt.subscribe(rt.keys.state, RobotState, self.on_state)
 
@@ -85,57 +127,68 @@ class DecoderNode:
         self.stalled = sum(msg.stalled) >= self.stall_fingers
 
     def on_emg(self, msg: EmgFrame) -> None:
-        received = time.time_ns()
-        self.hop.add_ns(received - msg.published_ns)
-        if msg.channels != self.decoder.model.channels:
+        self.out.received(msg.seq, msg.published_ns)
+        model = self.decoder.model
+        if msg.channels != model.channels:
+            raise Rejected(f"frame has {msg.channels} channels, the model {model.channels}")
+        if abs(msg.rate_hz - model.rate_hz) > 1e-6:
             raise Rejected(
-                f"frame has {msg.channels} channels, the model {self.decoder.model.channels}"
+                f"frame at {msg.rate_hz} Hz, the model was trained at {model.rate_hz} Hz"
             )
-        if abs(msg.rate_hz - self.decoder.model.rate_hz) > 1e-6:
-            raise Rejected(
-                f"frame at {msg.rate_hz} Hz, the model was trained at "
-                f"{self.decoder.model.rate_hz} Hz"
-            )
-        if self.last_emg_seq is not None and msg.seq != self.last_emg_seq + 1:
-            self.rt.counters["gaps"] += 1
-        self.last_emg_seq = msg.seq
         t = time.perf_counter()
         result = self.decoder.step(msg.samples, self.stalled)
-        self.compute.add_ms((time.perf_counter() - t) * 1e3)
-        self.out.put(
-            SubspacePoint(
-                seq=self.seq,
-                psi=[float(v) for v in result.psi],
-                mode=result.mode,
-                gesture=result.gesture,
-                method=METHOD,
-                source_seq=msg.seq,
-                source_stamp_ns=msg.stamp_ns,
-                published_ns=time.time_ns(),
+        self.out.compute.add_ms((time.perf_counter() - t) * 1e3)
+        self.out.put(result.psi, result.mode, result.gesture, msg.seq, msg.stamp_ns)
+
+
+class GloveNode:
+    def __init__(self, rt: ServiceRuntime, decoder: glove.GloveDecoder):
+        self.rt, self.decoder = rt, decoder
+        self.out = Output(rt, glove.METHOD)
+        rt.subscribe(rt.keys.glove, GloveFrame, self.on_glove)
+
+    def on_glove(self, msg: GloveFrame) -> None:
+        self.out.received(msg.seq, msg.published_ns)
+        if msg.layout != self.decoder.layout:
+            raise Rejected(
+                f"glove layout {msg.layout!r}, this decoder reads {self.decoder.layout!r}"
             )
-        )
-        self.seq += 1
-        self.rt.info["mode"] = result.mode
+        t = time.perf_counter()
+        try:
+            psi = self.decoder.decode(msg.angles_rad)
+        except ValueError as exc:
+            raise Rejected(str(exc)) from exc
+        self.out.compute.add_ms((time.perf_counter() - t) * 1e3)
+        self.out.put(psi, "normal", "none", msg.seq, msg.stamp_ns)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     setup_logging(args.log_level, "decoder")
+    info = {"method": args.method, "mode": "normal"}
     try:
-        model = HybridModel.load(args.model)
-        config = StateMachineConfig(
-            spread_rate_per_s=args.spread_rate,
-            close_rate_per_s=args.close_rate,
-            min_gesture_s=args.min_gesture,
-            settle_s=model.params.filter_window_s,
-        )
-    except (ArtifactError, ValueError) as exc:
+        if args.method == hybrid.METHOD:
+            if args.model is None:
+                raise SystemExit("error: --method hybrid needs --model FILE (from teleop train)")
+            model = hybrid.HybridModel.load(args.model)
+            config = StateMachineConfig(
+                spread_rate_per_s=args.spread_rate,
+                close_rate_per_s=args.close_rate,
+                min_gesture_s=args.min_gesture,
+                settle_s=model.params.filter_window_s,
+            )
+            core = OnlineHybridDecoder(model, config, args.median_window)
+            info["model"] = str(args.model)
+        else:
+            core = glove.GloveDecoder(human_map(load_hand(args.human), args.calibration))
+            info["calibration"] = str(args.calibration or "nominal")
+    except (ArtifactError, CalibrationError, HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
-    decoder = OnlineHybridDecoder(model, config, args.median_window)
-    rt = ServiceRuntime(
-        "decoder", args, {"method": METHOD, "model": str(args.model), "mode": "normal"}
-    )
-    DecoderNode(rt, decoder, args.stall_fingers)
+    rt = ServiceRuntime("decoder", args, info)
+    if args.method == hybrid.METHOD:
+        HybridNode(rt, core, args.stall_fingers)
+    else:
+        GloveNode(rt, core)
     rt.run()
     return 0
 

@@ -7,9 +7,9 @@ import json
 import sys
 from pathlib import Path
 
+from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
 from common.recording import RecordingError, load_recording
-from common.subspace import SubspaceMap
 from services.decoder.hybrid import METHOD, HybridParams, fit_hybrid
 
 
@@ -27,6 +27,12 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--out", type=Path, required=True, help="model file to write (.npz)")
     ap.add_argument("--method", choices=[METHOD], default=METHOD)
     ap.add_argument("--human", default="human", help="human hand model of the glove")
+    ap.add_argument(
+        "--calibration",
+        type=Path,
+        metavar="FILE",
+        help="operator calibration (teleop calibrate) used to project the glove into T",
+    )
     ap.add_argument("--filter-window", type=float, default=0.5, metavar="S", help="low-pass window")
     ap.add_argument(
         "--filter-cutoff", type=float, default=2.0, metavar="HZ", help="low-pass cutoff"
@@ -46,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         rec = load_recording(args.recording)
-        human = SubspaceMap.for_hand(load_hand(args.human))
+        human = human_map(load_hand(args.human), args.calibration)
         params = HybridParams(
             filter_window_s=args.filter_window,
             filter_cutoff_hz=args.filter_cutoff,
@@ -61,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"the human model is {human.model.name!r} (pass --human)"
             )
         model = fit_hybrid(rec, human, params, progress=lambda m: print(f"  {m}", flush=True))
-    except (RecordingError, HandModelError, ValueError) as exc:
+    except (RecordingError, HandModelError, CalibrationError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
     model.save(args.out)
     s = model.summary

@@ -15,13 +15,33 @@ from common.hand_model import HandModel
 LATENT_AXES = ("spread", "size", "curl")
 
 
-class PoseModel:
-    """Latent (..., 3) in [0, 1] -> joint angles (..., N) rad of a human hand model."""
+def operator_poses(model: HandModel, operator: int) -> dict[str, np.ndarray]:
+    """The five calibration poses as operator ``operator`` really makes them (rad).
 
-    def __init__(self, model: HandModel) -> None:
-        if not model.calibration_rad:
+    Operator 0 makes exactly the model's nominal poses; every other operator differs by a few
+    degrees per joint and flexes more or less deeply, so calibrating them matters.
+    """
+    if not model.calibration_rad:
+        raise ValueError(f"hand model {model.name} has no calibration poses")
+    if operator == 0:
+        return {k: v.copy() for k, v in model.calibration_rad.items()}
+    rng = np.random.default_rng(20_000 + operator)
+    depth = rng.uniform(0.8, 1.15)
+    out = {}
+    for name, q in model.calibration_rad.items():
+        q = q * (depth if name in ("fist", "curl") else 1.0)
+        out[name] = model.clip(q + np.radians(rng.normal(0.0, 6.0, size=q.shape)))
+    return out
+
+
+class PoseModel:
+    """Latent (..., 3) in [0, 1] -> joint angles (..., N) rad, blending an operator's poses."""
+
+    def __init__(self, model: HandModel, poses: dict[str, np.ndarray] | None = None) -> None:
+        p = poses or model.calibration_rad
+        if not p:
             raise ValueError(f"hand model {model.name} has no calibration poses")
-        p = model.calibration_rad
+        self.poses = p
         self.model = model
         lo = np.stack([p["l_shape"], p["fist"], p["distal_extended"]])
         hi = np.stack([p["spread"], p["l_shape"], p["curl"]])

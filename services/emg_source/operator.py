@@ -17,7 +17,7 @@ import numpy as np
 from common import scene
 from common.hand_model import HandModel
 from services.emg_source.forward_model import EmgGenerator, Physiology, activations
-from services.emg_source.hand_motion import PoseModel, SmoothNoise
+from services.emg_source.hand_motion import PoseModel, SmoothNoise, operator_poses
 
 LABEL_NAMES = ("normal", "spread", "contraction")
 SegmentKind = Literal["free", "hold", "spread", "contraction"]
@@ -91,6 +91,11 @@ def grasp_scenario(
     ]
 
 
+def close_scenario() -> list[Segment]:
+    """Hand open for 3 s, then closing into a fist and holding it (7 s): for glove control."""
+    return [Segment("hold", 3.0, (0.3, 0.9, 0.1)), Segment("hold", 4.0, (0.3, 0.0, 0.9))]
+
+
 def start_wrist(segments: list[Segment] | None) -> np.ndarray:
     for seg in segments or []:
         if seg.wrist_to_m is not None:
@@ -125,7 +130,7 @@ class SyntheticOperator:
             np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4)
         )
         self.rng = glove_rng
-        self.pose = PoseModel(hand)
+        self.pose = PoseModel(hand, operator_poses(hand, operator))
         phys = Physiology.for_operator(operator)
         if redon_seed is not None:
             phys = phys.donned(np.random.default_rng(redon_seed))
@@ -142,6 +147,12 @@ class SyntheticOperator:
         self._wrist = start_wrist(segments)
         self._wrist_from = self._wrist.copy()
         self._seg_index = -1
+        self._pose_target: np.ndarray | None = None
+        self._glove_state: np.ndarray | None = None
+
+    def hold_pose(self, name: str | None) -> None:
+        """Move the hand to one of the operator's calibration poses (None: back to the script)."""
+        self._pose_target = None if name is None else self.pose.poses[name]
 
     @property
     def total_samples(self) -> int | None:
@@ -204,5 +215,11 @@ class SyntheticOperator:
         self.sample += n
         act = activations(latent, gest[:, 0], gest[:, 1])
         glove = self.pose.angles(latent)
+        if self._pose_target is not None:
+            start = glove[0] if self._glove_state is None else self._glove_state
+            decay = (1.0 - k_pose) ** np.arange(1, n + 1)[:, None]
+            glove = self._pose_target + (start - self._pose_target) * decay
+        if n:
+            self._glove_state = glove[-1].copy()
         glove = glove + self.glove_noise_rad * self.rng.standard_normal(glove.shape)
         return Chunk(self.emg.generate(act), glove, latent, labels, wrist)

@@ -16,20 +16,22 @@ import numpy as np
 
 from common import scene
 from common.hand_model import HandModelError, load_hand
-from common.messages import EmgFrame, GloveFrame, TrackerPose
+from common.messages import CalibrationPrompt, EmgFrame, GloveFrame, TrackerPose
 from common.recording import Recording
-from common.runtime import ServiceRuntime, add_service_args, setup_logging
+from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
 from services.emg_source.operator import (
     LABEL_NAMES,
     Chunk,
     SyntheticOperator,
+    close_scenario,
     grasp_scenario,
     training_protocol,
 )
 from services.emg_source.session_file import record_synthetic
 
 log = logging.getLogger("emg_source")
-SCENARIOS = ("free", "grasp", "training")
+SCENARIOS = ("free", "grasp", "training", "close", "calibration")
+CHUNK_S = 0.1  # generated ahead of publishing: also the reaction time to a prompt
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -39,7 +41,9 @@ def build_parser() -> argparse.ArgumentParser:
             "Publish forearm EMG (and glove angles and wrist pose) from a synthetic operator. "
             "Scenarios: 'free' moves freely forever; 'grasp' reaches, spreads, contracts to "
             "close, lifts and holds (17.5 s), then exits; 'training' is the paper's protocol "
-            "(free motion with a prompted gesture every 30 s)."
+            "(free motion with a prompted gesture every 30 s); 'close' opens the hand, then "
+            "closes it into a fist (7 s); 'calibration' makes the poses that `teleop "
+            "calibrate` prompts on the calibration key, then exits."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -68,6 +72,8 @@ def _segments(args: argparse.Namespace):
         return grasp_scenario()
     if args.scenario == "training":
         return training_protocol(minutes=args.minutes)
+    if args.scenario == "close":
+        return close_scenario()
     return None
 
 
@@ -88,9 +94,20 @@ class SyntheticSource:
         self.buffer: Chunk | None = None
         self.offset = 0
         self.saved: list[Chunk] = []
+        if args.scenario == "calibration":
+            rt.subscribe(rt.keys.calibration, CalibrationPrompt, self.on_prompt)
+
+    def on_prompt(self, msg: CalibrationPrompt) -> None:
+        if msg.phase == "done":
+            self.rt.stop()
+        elif msg.pose not in self.op.pose.poses:
+            raise Rejected(f"unknown calibration pose {msg.pose!r}")
+        else:
+            self.op.hold_pose(msg.pose)
+            self.rt.info["pose"] = msg.pose
 
     def _refill(self) -> None:
-        n = int(self.args.rate_hz)
+        n = max(self.k, int(self.args.rate_hz * CHUNK_S))
         if self.op.total_samples is not None:
             n = min(n, self.op.total_samples - self.op.sample)
         n -= n % self.k

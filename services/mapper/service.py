@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from common.hand_model import HandModelError, load_hand
+from common.hand_model import HandModelError, available_hands, load_hand
 from common.messages import HandCommand, SubspacePoint, TrackerPose
 from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
 from services.mapper.core import HandMapper, PsiOutOfRange
@@ -22,7 +22,12 @@ def build_parser() -> argparse.ArgumentParser:
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    ap.add_argument("--hand", default="schunk_sdh", help="robot hand model: bundled name or file")
+    bundled = ", ".join(sorted({p.stem for p in available_hands().values()}))
+    ap.add_argument(
+        "--hand",
+        default="schunk_sdh",
+        help=f"robot hand model: a bundled name ({bundled}) or a model file; see `teleop hands`",
+    )
     add_service_args(ap)
     return ap
 
@@ -68,6 +73,8 @@ def main(argv: list[str] | None = None) -> int:
     setup_logging(args.log_level, "mapper")
     try:
         hand = load_hand(args.hand)
+        if hand.kind != "robot":
+            raise SystemExit(f"error: {hand.name} is a {hand.kind} hand model, not a robot hand")
         mapper = HandMapper(hand)
     except (HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc

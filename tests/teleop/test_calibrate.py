@@ -1,0 +1,61 @@
+"""`teleop calibrate` against the synthetic operator over zenoh."""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from common.calibration import human_map, load_calibration
+from common.hand_model import load_hand
+from services.emg_source.hand_motion import operator_poses
+from tests.conftest import teleop
+
+
+@pytest.mark.slow
+def test_calibrate_a_synthetic_operator_and_the_file_changes_the_mapping(router, spawn, tmp_path):
+    source = spawn(
+        "run",
+        "emg_source",
+        "--scenario",
+        "calibration",
+        "--operator",
+        "3",
+        "--glove-rate-hz",
+        "50",
+        "--connect",
+        router,
+    )
+    out = tmp_path / "op3.json"
+    res = subprocess.run(
+        teleop(
+            "calibrate",
+            "--out",
+            str(out),
+            "--operator",
+            "op3",
+            "--settle",
+            "0.8",
+            "--hold",
+            "0.8",
+            "--connect",
+            router,
+        ),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "[5/5] distal_extended" in res.stdout and "wrote" in res.stdout
+    assert source.wait(10) == 0  # the operator stops when calibration is done
+
+    calib = load_calibration(out)
+    human = load_hand("human")
+    truth = operator_poses(human, 3)
+    for pose, q in calib.poses.items():
+        np.testing.assert_allclose(q, truth[pose], atol=np.radians(1.0))
+    mine, nominal = human_map(human, out), human_map(human, None)
+    # with the file, this operator's fist and curl reach the ends of T; without it they do not
+    assert mine.to_subspace(truth["curl"])[2] == pytest.approx(1.0, abs=0.01)
+    assert abs(nominal.to_subspace(truth["curl"])[2] - 1.0) > 0.02
+    np.testing.assert_allclose(mine.to_subspace(truth["distal_extended"]), 0, atol=0.01)
+    assert np.abs(mine.ranges_rad / nominal.ranges_rad - 1).max() > 0.05

@@ -1,0 +1,62 @@
+"""Dataglove control end to end: glove -> decoder --method glove -> mapper -> pybullet SDH."""
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from common.codec import decode_any
+from common.messages import RobotState, SubspacePoint
+
+PROX = ("f1_prox", "thumb_prox", "f2_prox")
+
+
+@pytest.mark.slow
+def test_the_robot_hand_closes_when_the_operators_hand_closes(router, session, spawn):
+    states: list[tuple[float, RobotState]] = []
+    psis: list[SubspacePoint] = []
+    lock = threading.Lock()
+
+    def on_state(sample):
+        with lock:
+            states.append(
+                (time.monotonic(), decode_any(sample.payload.to_bytes(), str(sample.encoding)))
+            )
+
+    session.declare_subscriber("teleop/rig0/state", on_state)
+    session.declare_subscriber(
+        "teleop/rig0/subspace",
+        lambda s: psis.append(decode_any(s.payload.to_bytes(), str(s.encoding))),
+    )
+    alive = set()
+    session.liveliness().declare_subscriber(
+        "teleop/rig0/alive/**", lambda s: alive.add(str(s.key_expr).split("/")[-2]), history=True
+    )
+    spawn("run", "robot_bridge", "--connect", router)
+    spawn("run", "mapper", "--hand", "schunk_sdh", "--connect", router)
+    spawn("run", "decoder", "--method", "glove", "--connect", router)
+    deadline = time.monotonic() + 60
+    while not {"robot_bridge", "mapper", "decoder"} <= alive:
+        assert time.monotonic() < deadline, alive
+        time.sleep(0.1)
+    source = spawn(
+        "run", "emg_source", "--scenario", "close", "--glove-rate-hz", "100", "--connect", router
+    )
+    start = time.monotonic()
+    assert source.wait(30) == 0
+    time.sleep(1.0)
+    with lock:
+        timeline = list(states)
+    idx = [timeline[0][1].joint_names.index(j) for j in PROX]
+
+    def prox_at(t):
+        near = min(timeline, key=lambda e: abs(e[0] - start - t))[1]
+        return np.array(near.positions_rad)[idx]
+
+    open_q, closed_q = prox_at(2.5), prox_at(7.5)
+    assert np.all(open_q < np.radians(-40))  # open hand: fingers turned out
+    assert np.all(closed_q > open_q + np.radians(60))  # fist: fingers closed in
+    assert {p.method for p in psis} == {"glove"}
+    sigma = [p.psi[1] for p in psis]
+    assert max(sigma[: len(sigma) // 3]) > 0.5 and sigma[-1] < 0.0  # open, then a fist
