@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 _SEGMENT = re.compile(r"^[A-Za-z0-9_.\-]+$")
 
-TOPICS = ("emg", "glove", "tracker", "subspace", "command", "state", "calibration")
+TOPICS = ("emg", "glove", "tracker", "subspace", "command", "state", "calibration", "gesture")
 
 
 def _check_segment(what: str, value: str) -> str:
@@ -67,6 +67,10 @@ class KeySpace:
     @property
     def calibration(self) -> str:
         return self.topic("calibration")
+
+    @property
+    def gesture(self) -> str:
+        return self.topic("gesture")
 
     def status(self, service: str) -> str:
         return f"{self.root}/status/{_check_segment('service', service)}"

@@ -161,6 +161,17 @@ class RobotState(Message):
         return self
 
 
+class GestureLabel(Message):
+    """A gesture prompt or label event: ``start`` .. ``stop`` brackets one gesture."""
+
+    SCHEMA: ClassVar[str] = "GestureLabel"
+    seq: int = Field(ge=0)
+    stamp_ns: int = Field(description="when the gesture starts or stops (source clock), ns")
+    label: str
+    phase: Literal["cue", "start", "stop", "done"]
+    published_ns: int
+
+
 class CalibrationPrompt(Message):
     """What `teleop calibrate` asks the operator to do now (so a simulated operator can follow)."""
 
@@ -208,4 +219,5 @@ WIRE_TYPES: tuple[type[Message], ...] = (
     RobotState,
     Status,
     CalibrationPrompt,
+    GestureLabel,
 )

@@ -1,15 +1,10 @@
-"""The project's session recording file (``.npz``, no pickled objects).
+"""Sessions in memory (EMG, glove, gesture labels) and the project's recording format: MCAP.
 
-Arrays:
-
-* ``emg`` (N, C) int8 and ``emg_stamp_ns`` (N,) int64: every EMG sample with its source stamp.
-* ``labels`` (N,) int8: gesture label per EMG sample (index into ``label_names``; -1 unknown).
-* ``glove_rad`` (M, J) float32 and ``glove_stamp_ns`` (M,) int64: glove angles, radians, in the
-  order of the ``glove_layout`` hand model (M may be 0).
-* ``meta``: a JSON string with ``format`` ("teleop-recording"), ``version``, ``rate_hz``,
-  ``channels``, ``label_names``, ``glove_layout``, ``source`` and free-form provenance.
-
-Written by the synthetic training protocol and read by ``teleop train``.
+A recording file is an MCAP file as `teleop record` writes it (see common/mcap_log.py): EmgFrame
+messages on ``<prefix>/<rig>/emg``, GloveFrame on ``.../glove`` and GestureLabel events on
+``.../gesture`` (``start``/``stop`` bracket a gesture). The synthetic training protocol writes
+the same, plus a ``teleop`` metadata record (rate, label names, provenance). Other formats
+(CSV folders, NinaPro .mat) are read by common/recording_files.py.
 """
 
 from __future__ import annotations
@@ -21,18 +16,22 @@ from typing import Any
 
 import numpy as np
 
-from common.npz_files import read_npz
+from common.keys import KeySpace
+from common.mcap_log import McapLog, McapLogError, read_mcap, read_metadata
+from common.messages import EmgFrame, GestureLabel, GloveFrame
 
-FORMAT = "teleop-recording"
-VERSION = 1
+DEFAULT_LABELS = ("normal", "spread", "contraction")
 
 
 class RecordingError(ValueError):
-    """A recording file that cannot be read; the message says why."""
+    """A recording that cannot be read; the message says why."""
 
 
 @dataclass
 class Recording:
+    """emg (N, C) int8 with stamps (N,) ns; labels (N,) index into label_names or -1;
+    glove_rad (M, J) with stamps (M,) ns (M may be 0)."""
+
     emg: np.ndarray
     emg_stamp_ns: np.ndarray
     labels: np.ndarray
@@ -47,69 +46,140 @@ class Recording:
     def duration_s(self) -> float:
         return len(self.emg) / self.rate_hz
 
+    @property
+    def has_glove(self) -> bool:
+        return len(self.glove_rad) >= 2
+
     def glove_at_emg(self) -> np.ndarray:
         """Glove angles (N, J) linearly interpolated at the EMG sample stamps."""
-        if len(self.glove_rad) < 2:
+        if not self.has_glove:
             raise RecordingError("the recording has no glove data")
         t = (self.emg_stamp_ns - self.glove_stamp_ns[0]) / 1e9
         tg = (self.glove_stamp_ns - self.glove_stamp_ns[0]) / 1e9
         return np.stack([np.interp(t, tg, g) for g in self.glove_rad.T], axis=1)
 
-    def save(self, path: str | Path) -> Path:
-        path = Path(path)
+    def label_events(self) -> list[tuple[int, str, str]]:
+        """(stamp_ns, label, phase) at every change of the per-sample labels."""
+        events = []
+        current = -1
+        for i in np.flatnonzero(np.diff(np.r_[-1, self.labels]) != 0):
+            new = int(self.labels[i])
+            if current >= 0 and self.label_names[current] != "normal":
+                events.append((int(self.emg_stamp_ns[i]), self.label_names[current], "stop"))
+            if new >= 0 and self.label_names[new] != "normal":
+                events.append((int(self.emg_stamp_ns[i]), self.label_names[new], "start"))
+            current = new
+        return events
+
+    def save(
+        self, path: str | Path, keys: KeySpace | None = None, samples_per_frame: int = 2
+    ) -> Path:
+        """Write the session as MCAP, EMG in frames of ``samples_per_frame`` like a Myo."""
+        keys = keys or KeySpace()
         meta = dict(self.meta)
         meta.update(
-            format=FORMAT,
-            version=VERSION,
             rate_hz=self.rate_hz,
-            channels=int(self.emg.shape[1]),
             label_names=list(self.label_names),
             glove_layout=self.glove_layout,
         )
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("wb") as fh:
-            np.savez_compressed(
-                fh,
-                emg=self.emg.astype(np.int8),
-                emg_stamp_ns=self.emg_stamp_ns.astype(np.int64),
-                labels=self.labels.astype(np.int8),
-                glove_rad=self.glove_rad.astype(np.float32),
-                glove_stamp_ns=self.glove_stamp_ns.astype(np.int64),
-                meta=np.array(json.dumps(meta)),
-            )
-        return path
+        log = McapLog(path, {"recording": json.dumps(meta)})
+        try:
+            k = samples_per_frame
+            glove_i = 0
+            events = self.label_events()
+            event_i = 0
+            for seq, i in enumerate(range(0, len(self.emg), k)):
+                stamp = int(self.emg_stamp_ns[i])
+                while event_i < len(events) and events[event_i][0] <= stamp:
+                    t, label, phase = events[event_i]
+                    log.write_message(
+                        keys.gesture,
+                        GestureLabel(
+                            seq=event_i, stamp_ns=t, label=label, phase=phase, published_ns=t
+                        ),
+                        t,
+                    )
+                    event_i += 1
+                last = int(self.emg_stamp_ns[min(i + k, len(self.emg)) - 1])
+                while glove_i < len(self.glove_rad) and self.glove_stamp_ns[glove_i] <= last:
+                    t = int(self.glove_stamp_ns[glove_i])
+                    log.write_message(
+                        keys.glove,
+                        GloveFrame(
+                            seq=glove_i,
+                            stamp_ns=t,
+                            layout=self.glove_layout or "unknown",
+                            angles_rad=self.glove_rad[glove_i].tolist(),
+                            published_ns=t,
+                        ),
+                        t,
+                    )
+                    glove_i += 1
+                log.write_message(
+                    keys.emg,
+                    EmgFrame(
+                        seq=seq,
+                        stamp_ns=stamp,
+                        rate_hz=self.rate_hz,
+                        channels=self.emg.shape[1],
+                        samples=self.emg[i : i + k].tolist(),
+                        published_ns=last,
+                    ),
+                    last,
+                )
+        finally:
+            log.close()
+        return Path(path)
 
 
-def load_recording(path: str | Path) -> Recording:
-    path = Path(path)
-    arrays = read_npz(path, "recording", RecordingError)
-    need = ("emg", "emg_stamp_ns", "labels", "glove_rad", "glove_stamp_ns", "meta")
-    missing = [k for k in need if k not in arrays]
-    if missing:
-        raise RecordingError(f"recording {path} lacks arrays {missing}")
+def load_mcap_recording(path: Path) -> Recording:
+    """Assemble a Recording from the emg, glove and gesture channels of an MCAP file."""
     try:
-        meta = json.loads(str(arrays["meta"]))
-    except json.JSONDecodeError as exc:
-        raise RecordingError(f"recording {path}: meta is not JSON ({exc})") from exc
-    if meta.get("format") != FORMAT or meta.get("version") != VERSION:
-        raise RecordingError(
-            f"recording {path} is format {meta.get('format')!r} v{meta.get('version')},"
-            f" expected {FORMAT!r} v{VERSION}"
+        meta = json.loads(read_metadata(path).get("recording", "{}"))
+        emg, stamps, glove, glove_t, events = [], [], [], [], []
+        layout, rate = meta.get("glove_layout"), meta.get("rate_hz")
+        for item in read_mcap(path):
+            msg = item.message
+            if isinstance(msg, EmgFrame):
+                rate = rate or msg.rate_hz
+                emg.extend(msg.samples)
+                stamps.extend(
+                    msg.stamp_ns + round(j * 1e9 / msg.rate_hz) for j in range(len(msg.samples))
+                )
+            elif isinstance(msg, GloveFrame):
+                glove.append(msg.angles_rad)
+                glove_t.append(msg.stamp_ns)
+                layout = layout or msg.layout
+            elif isinstance(msg, GestureLabel):
+                events.append(msg)
+    except McapLogError as exc:
+        raise RecordingError(str(exc)) from exc
+    if not emg:
+        raise RecordingError(f"{path} holds no EmgFrame messages")
+    names = list(meta.get("label_names") or DEFAULT_LABELS)
+    for e in events:
+        if e.phase in ("start", "stop") and e.label not in names:
+            names.append(e.label)
+    stamps_a = np.asarray(stamps, np.int64)
+    labels = np.full(len(stamps_a), names.index("normal") if "normal" in names else -1, np.int8)
+    for start in (e for e in events if e.phase == "start"):
+        stop = next(
+            (
+                e.stamp_ns
+                for e in events
+                if e.phase == "stop" and e.label == start.label and e.stamp_ns > start.stamp_ns
+            ),
+            stamps_a[-1] + 1,
         )
-    emg, labels = arrays["emg"], arrays["labels"]
-    if emg.ndim != 2 or len(labels) != len(emg) or len(arrays["emg_stamp_ns"]) != len(emg):
-        raise RecordingError(f"recording {path}: emg, emg_stamp_ns and labels differ in length")
-    glove = arrays["glove_rad"]
-    if len(glove) != len(arrays["glove_stamp_ns"]):
-        raise RecordingError(f"recording {path}: glove_rad and glove_stamp_ns differ in length")
+        labels[(stamps_a >= start.stamp_ns) & (stamps_a < stop)] = names.index(start.label)
     return Recording(
-        emg=emg,
-        emg_stamp_ns=arrays["emg_stamp_ns"],
+        emg=np.asarray(emg, np.int8),
+        emg_stamp_ns=stamps_a,
         labels=labels,
-        glove_rad=glove.astype(float),
-        glove_stamp_ns=arrays["glove_stamp_ns"],
-        rate_hz=float(meta["rate_hz"]),
-        label_names=tuple(meta["label_names"]),
-        glove_layout=meta.get("glove_layout"),
+        glove_rad=np.asarray(glove, float).reshape(len(glove), -1),
+        glove_stamp_ns=np.asarray(glove_t, np.int64),
+        rate_hz=float(rate),
+        label_names=tuple(names),
+        glove_layout=layout,
         meta=meta,
     )

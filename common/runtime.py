@@ -76,13 +76,24 @@ class LatencyRecorder:
 class Publisher:
     """A zenoh publisher for one message type that counts what it sends."""
 
-    def __init__(self, runtime: ServiceRuntime, key: str, cls: type[Message], express: bool):
+    def __init__(
+        self, runtime: ServiceRuntime, key: str, cls: type[Message], express: bool, block: bool
+    ):
+        congestion = zenoh.CongestionControl.BLOCK if block else zenoh.CongestionControl.DROP
         self._pub = runtime.session.declare_publisher(
-            key, encoding=zenoh.Encoding(encoding_of(cls)), express=express
+            key,
+            encoding=zenoh.Encoding(encoding_of(cls)),
+            express=express,
+            congestion_control=congestion,
         )
         self._cls = cls
         self._runtime = runtime
         self.key = key
+
+    @property
+    def has_subscribers(self) -> bool:
+        """Whether any subscriber matches this publisher's key right now."""
+        return bool(self._pub.matching_status.matching)
 
     def put(self, msg: Message) -> None:
         if not isinstance(msg, self._cls):
@@ -112,12 +123,15 @@ class ServiceRuntime:
         self.session = session_from_args(args)
         self._subs: list = []
         self._token = self.session.liveliness().declare_token(self.keys.alive(name, self.instance))
-        self._status = Publisher(self, self.keys.status(name), Status, express=False)
+        self._status = Publisher(self, self.keys.status(name), Status, express=False, block=False)
         log.info("%s started as %s on %s", name, self.instance, self.keys.root)
 
     # -- wiring ---------------------------------------------------------------------------
-    def publisher(self, key: str, cls: type[Message], express: bool = True) -> Publisher:
-        return Publisher(self, key, cls, express)
+    def publisher(
+        self, key: str, cls: type[Message], express: bool = True, block: bool = False
+    ) -> Publisher:
+        """``block``: wait for slow subscribers instead of dropping (for replays)."""
+        return Publisher(self, key, cls, express, block)
 
     def subscribe(self, key: str, cls: type[Message], handler: Callable[[Any], None]) -> None:
         """Call ``handler(msg)`` on the main loop for every valid ``cls`` message on ``key``."""
@@ -126,6 +140,10 @@ class ServiceRuntime:
             self._queue.put((cls, handler, sample.payload.to_bytes(), str(sample.encoding)))
 
         self._subs.append(self.session.declare_subscriber(key, on_sample))
+
+    def post(self, fn: Callable[..., None], *args: object) -> None:
+        """Run ``fn(*args)`` on the main loop; safe to call from any thread."""
+        self._queue.put((None, fn, args, None))
 
     def every(self, period_s: float, fn: Callable[[], None]) -> None:
         """Run ``fn`` every ``period_s`` seconds on the main loop (absolute schedule)."""
@@ -178,7 +196,10 @@ class ServiceRuntime:
             self.counters["errors"] += 1
             log.exception("error in %s (the service keeps running)", getattr(fn, "__name__", fn))
 
-    def _dispatch(self, cls: type[Message], handler: Callable, payload: bytes, enc: str) -> None:
+    def _dispatch(self, cls: type[Message] | None, handler: Callable, payload, enc) -> None:
+        if cls is None:  # posted from another thread
+            self._guard(handler, *payload)
+            return
         self.counters["received"] += 1
         try:
             msg = decode(payload, enc, cls)

@@ -13,6 +13,9 @@ COMMANDS = {
     "train": "fit a decoder model from a recording",
     "hands": "list the hand models with DOF, per-axis ranges and slopes",
     "calibrate": "calibrate an operator's glove with the five poses",
+    "record": "record zenoh traffic to an MCAP file",
+    "replay": "play an MCAP file back onto zenoh",
+    "collect": "record a training session with prompted gestures",
     "demo": "the whole pipeline on this machine, from synthetic EMG to a simulated grasp",
 }
 _MODULES = {
@@ -22,6 +25,9 @@ _MODULES = {
     "demo": "teleop.demo",
     "hands": "teleop.hands",
     "calibrate": "teleop.calibrate",
+    "record": "teleop.record",
+    "replay": "teleop.replay",
+    "collect": "teleop.collect",
 }
 
 USAGE = (

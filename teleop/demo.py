@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
 
     model = args.model
     if model is None:
-        training = out / "training.npz"
+        training = out / "training.mcap"
         model = out / "model.npz"
         print(f"[1/4] recording a synthetic training session -> {training}", flush=True)
         _run(

@@ -74,7 +74,8 @@ def spawn(tmp_path):
     children: list[tuple[subprocess.Popen, Path]] = []
 
     def start(*args: str) -> subprocess.Popen:
-        log = tmp_path / f"{len(children)}-{args[0]}-{args[1] if len(args) > 1 else ''}.log"
+        tag = "-".join(a for a in args[:2] if "/" not in a)
+        log = tmp_path / f"{len(children)}-{tag}.log"
         proc = subprocess.Popen(teleop(*args), stdout=log.open("w"), stderr=subprocess.STDOUT)
         children.append((proc, log))
         return proc

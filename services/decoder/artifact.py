@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import json
 import platform
+import zipfile
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from common.npz_files import read_npz
 
 FORMAT = "teleop-model"
 VERSION = 1
@@ -22,6 +21,17 @@ VERSION = 1
 
 class ArtifactError(ValueError):
     """A model file that cannot be used; the message says why."""
+
+
+def read_npz(path: Path, what: str, error: type[Exception]) -> dict[str, np.ndarray]:
+    """All arrays of ``path``, never unpickling; raise ``error`` saying what is wrong."""
+    if not path.is_file():
+        raise error(f"{what} {path} does not exist")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {k: data[k] for k in data.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+        raise error(f"{path} is not a teleop {what} (.npz without pickled objects): {exc}") from exc
 
 
 def library_versions() -> dict[str, str]:

@@ -9,7 +9,8 @@ from pathlib import Path
 
 from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
-from common.recording import RecordingError, load_recording
+from common.recording import RecordingError
+from common.recording_files import load_recording
 from services.decoder.hybrid import METHOD, HybridParams, fit_hybrid
 
 
@@ -23,7 +24,11 @@ def build_parser() -> argparse.ArgumentParser:
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    ap.add_argument("recording", type=Path, help="recording file (.npz)")
+    ap.add_argument(
+        "recording",
+        type=Path,
+        help="session: .mcap (teleop record / collect, the synthetic protocol), CSV or .mat",
+    )
     ap.add_argument("--out", type=Path, required=True, help="model file to write (.npz)")
     ap.add_argument("--method", choices=[METHOD], default=METHOD)
     ap.add_argument("--human", default="human", help="human hand model of the glove")

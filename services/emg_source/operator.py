@@ -16,6 +16,7 @@ import numpy as np
 
 from common import scene
 from common.hand_model import HandModel
+from common.protocol import training_schedule
 from services.emg_source.forward_model import EmgGenerator, Physiology, activations
 from services.emg_source.hand_motion import PoseModel, SmoothNoise, operator_poses
 
@@ -49,22 +50,14 @@ class Chunk:
 def training_protocol(
     minutes: float = 2.0, interval_s: float = 30.0, hold_s: float = 3.0, repeats: int = 2
 ) -> list[Segment]:
-    """The paper's protocol: free motion, a prompted gesture every ``interval_s``.
-
-    Prompts alternate spread and contraction; each prompt asks for ``repeats`` holds of
-    ``hold_s`` seconds, 2 s apart, and comes ``interval_s - block`` seconds into its interval.
-    """
-    block = repeats * hold_s + (repeats - 1) * 2.0
-    if block >= interval_s:
-        raise ValueError("the gesture block does not fit in the prompt interval")
+    """The paper's protocol (common/protocol.py) as segments: free motion between the holds."""
     segments: list[Segment] = []
-    n_prompts = int(round(minutes * 60.0 / interval_s))
-    for k in range(n_prompts):
-        gesture: SegmentKind = "spread" if k % 2 == 0 else "contraction"
-        segments.append(Segment("free", interval_s - block - 1.0))
-        for r in range(repeats):
-            segments.append(Segment(gesture, hold_s))
-            segments.append(Segment("free", 2.0 if r < repeats - 1 else 1.0))
+    t = 0.0
+    for start, end, gesture in training_schedule(minutes, interval_s, hold_s, repeats):
+        segments.append(Segment("free", start - t))
+        segments.append(Segment(gesture, end - start))  # type: ignore[arg-type]
+        t = end
+    segments.append(Segment("free", minutes * 60.0 - t))
     return segments
 
 
@@ -148,7 +141,16 @@ class SyntheticOperator:
         self._wrist_from = self._wrist.copy()
         self._seg_index = -1
         self._pose_target: np.ndarray | None = None
+        self._live_gesture: str | None = None
         self._glove_state: np.ndarray | None = None
+
+    def perform(self, gesture: str | None) -> None:
+        """Start ("spread", "contraction") or end (None) a gesture now, whatever the script."""
+        if gesture not in (None, "spread", "contraction"):
+            raise ValueError(f"unknown gesture {gesture!r}")
+        if gesture is not None and self._live_gesture is None:
+            self._frozen = self._latent.copy()  # an isometric contraction holds this pose
+        self._live_gesture = gesture
 
     def hold_pose(self, name: str | None) -> None:
         """Move the hand to one of the operator's calibration poses (None: back to the script)."""
@@ -189,6 +191,8 @@ class SyntheticOperator:
         for j in range(n):
             i = self.sample + j
             k, seg = self._segment_at(i)
+            if self._live_gesture is not None:
+                seg = Segment(self._live_gesture, np.inf)
             if k != self._seg_index:
                 self._seg_index = k
                 self._frozen = self._latent.copy()

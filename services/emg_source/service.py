@@ -16,9 +16,13 @@ import numpy as np
 
 from common import scene
 from common.hand_model import HandModelError, load_hand
-from common.messages import CalibrationPrompt, EmgFrame, GloveFrame, TrackerPose
-from common.recording import Recording
+from common.messages import CalibrationPrompt, EmgFrame, GestureLabel, GloveFrame, TrackerPose
+from common.recording import Recording, RecordingError
+from common.recording_files import load_recording
 from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
+from services.emg_source.cyberglove import GloveCalibration
+from services.emg_source.cyberglove_source import CyberGloveSource
+from services.emg_source.myo_source import MyoSource
 from services.emg_source.operator import (
     LABEL_NAMES,
     Chunk,
@@ -27,10 +31,12 @@ from services.emg_source.operator import (
     grasp_scenario,
     training_protocol,
 )
+from services.emg_source.replay import ReplaySource
 from services.emg_source.session_file import record_synthetic
 
 log = logging.getLogger("emg_source")
-SCENARIOS = ("free", "grasp", "training", "close", "calibration")
+SOURCES = ("synthetic", "replay", "myo", "cyberglove")
+SCENARIOS = ("free", "grasp", "training", "close", "prompted")
 CHUNK_S = 0.1  # generated ahead of publishing: also the reaction time to a prompt
 
 
@@ -38,30 +44,70 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="teleop run emg_source",
         description=(
-            "Publish forearm EMG (and glove angles and wrist pose) from a synthetic operator. "
-            "Scenarios: 'free' moves freely forever; 'grasp' reaches, spreads, contracts to "
-            "close, lifts and holds (17.5 s), then exits; 'training' is the paper's protocol "
-            "(free motion with a prompted gesture every 30 s); 'close' opens the hand, then "
-            "closes it into a fist (7 s); 'calibration' makes the poses that `teleop "
-            "calibrate` prompts on the calibration key, then exits."
+            "Publish forearm EMG and glove angles. Sources: 'synthetic' (a simulated operator, "
+            "also the wrist pose), 'replay' (a recorded session: .mcap, CSV file or folder, "
+            "NinaPro .mat), 'myo' (a Myo armband over Bluetooth LE), 'cyberglove' (a CyberGlove "
+            "on a serial port, glove only). Synthetic scenarios: 'free' moves freely forever; "
+            "'grasp' reaches, spreads, contracts to close, lifts and holds (17.5 s); "
+            "'training' is the paper's protocol (free motion, a prompted gesture every 30 s); "
+            "'close' opens the hand, then closes it into a fist (7 s); 'prompted' moves freely "
+            "and performs what `teleop calibrate` and `teleop collect` prompt."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    ap.add_argument("--source", choices=["synthetic"], default="synthetic", help="EMG source")
-    ap.add_argument("--scenario", choices=SCENARIOS, default="free")
-    ap.add_argument("--operator", type=int, default=0, help="operator id: fixes the physiology")
-    ap.add_argument("--seed", type=int, default=0, help="session seed: motion and noise")
-    ap.add_argument("--minutes", type=float, default=2.0, help="length of the training scenario")
-    ap.add_argument("--rate-hz", type=float, default=200.0, help="EMG sample rate")
-    ap.add_argument("--samples-per-frame", type=int, default=2, help="EMG samples per message")
-    ap.add_argument("--glove-rate-hz", type=float, default=50.0, help="0 to publish no glove")
-    ap.add_argument("--tracker-rate-hz", type=float, default=50.0, help="0 to publish no pose")
-    ap.add_argument("--hand", default="human", help="human hand model (name or file)")
-    ap.add_argument("--save", type=Path, metavar="FILE", help="also save the session (.npz)")
     ap.add_argument(
+        "--source", choices=SOURCES, default="synthetic", help="where the data comes from"
+    )
+    ap.add_argument("--rate-hz", type=float, default=200.0, help="EMG sample rate (synthetic, CSV)")
+    ap.add_argument("--samples-per-frame", type=int, default=2, help="EMG samples per message")
+    ap.add_argument(
+        "--glove-rate-hz",
+        type=float,
+        default=50.0,
+        help="glove rate (synthetic; cyberglove polling); 0: no glove",
+    )
+    ap.add_argument("--hand", default="human", help="human hand model of the glove (name or file)")
+    g = ap.add_argument_group("synthetic")
+    g.add_argument("--scenario", choices=SCENARIOS, default="free")
+    g.add_argument("--operator", type=int, default=0, help="operator id: fixes the physiology")
+    g.add_argument("--seed", type=int, default=0, help="session seed: motion and noise")
+    g.add_argument("--minutes", type=float, default=2.0, help="length of the training scenario")
+    g.add_argument("--tracker-rate-hz", type=float, default=50.0, help="0 to publish no pose")
+    g.add_argument("--save", type=Path, metavar="FILE", help="also save the session (.mcap)")
+    g.add_argument(
         "--offline",
         action="store_true",
         help="no zenoh: generate the scenario as fast as possible and --save it",
+    )
+    g = ap.add_argument_group("replay")
+    g.add_argument("--file", type=Path, help="recording to replay (.mcap, .csv, folder, .mat)")
+    g.add_argument(
+        "--speed",
+        type=float,
+        default=1.0,
+        help="1: real time, N: N times faster, 0: as fast as subscribers take it",
+    )
+    g.add_argument(
+        "--wait",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="wait up to S seconds for a subscriber to the EMG before starting",
+    )
+    g = ap.add_argument_group("myo")
+    g.add_argument("--address", help="the band's Bluetooth address (default: find by --name)")
+    g.add_argument("--name", default="Myo", help="the band's advertised name")
+    g.add_argument("--emg-mode", choices=["filtered", "raw"], default="filtered")
+    g.add_argument("--scan-timeout", type=float, default=10.0, metavar="S")
+    g = ap.add_argument_group("cyberglove")
+    g.add_argument("--port", help="serial device of the glove, e.g. /dev/ttyUSB0")
+    g.add_argument("--baud", type=int, default=115200)
+    g.add_argument(
+        "--glove-calibration",
+        type=Path,
+        metavar="FILE",
+        help='JSON {"offset": [...], "gain_rad": [...]} per sensor (default: raw range'
+        " spread over the joint limits)",
     )
     add_service_args(ap)
     return ap
@@ -94,8 +140,17 @@ class SyntheticSource:
         self.buffer: Chunk | None = None
         self.offset = 0
         self.saved: list[Chunk] = []
-        if args.scenario == "calibration":
+        if args.scenario == "prompted":
             rt.subscribe(rt.keys.calibration, CalibrationPrompt, self.on_prompt)
+            rt.subscribe(rt.keys.gesture, GestureLabel, self.on_gesture)
+
+    def on_gesture(self, msg: GestureLabel) -> None:
+        if msg.phase == "done":
+            self.rt.stop()
+        elif msg.phase in ("start", "stop"):
+            if msg.label not in ("spread", "contraction"):
+                raise Rejected(f"the synthetic operator cannot perform {msg.label!r}")
+            self.op.perform(msg.label if msg.phase == "start" else None)
 
     def on_prompt(self, msg: CalibrationPrompt) -> None:
         if msg.phase == "done":
@@ -200,12 +255,22 @@ def _every(rate_hz: float, sub_rate_hz: float) -> int:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     setup_logging(args.log_level, "emg_source")
-    if args.samples_per_frame < 1 or args.rate_hz <= 0:
-        raise SystemExit("error: --samples-per-frame and --rate-hz must be positive")
+    if args.samples_per_frame < 1 or args.rate_hz <= 0 or args.speed < 0:
+        raise SystemExit("error: --samples-per-frame and --rate-hz must be positive, --speed >= 0")
     try:
         hand = load_hand(args.hand)
     except HandModelError as exc:
         raise SystemExit(f"error: {exc}") from exc
+    runners = {
+        "synthetic": run_synthetic,
+        "replay": run_replay,
+        "myo": run_myo,
+        "cyberglove": run_cyberglove,
+    }
+    return runners[args.source](args, hand)
+
+
+def run_synthetic(args: argparse.Namespace, hand) -> int:
     segments = _segments(args)
     if args.offline:
         if segments is None or args.save is None:
@@ -218,12 +283,69 @@ def main(argv: list[str] | None = None) -> int:
     rt = ServiceRuntime(
         "emg_source",
         args,
-        {"source": args.source, "scenario": args.scenario, "operator": args.operator},
+        {"source": "synthetic", "scenario": args.scenario, "operator": args.operator},
     )
     src = SyntheticSource(rt, op, args)
     rt.every(args.samples_per_frame / args.rate_hz, src.tick)
     rt.run()
     src.save()
+    return 0
+
+
+def run_replay(args: argparse.Namespace, hand) -> int:
+    if args.file is None:
+        raise SystemExit("error: --source replay needs --file FILE")
+    try:
+        rec = load_recording(args.file, rate_hz=args.rate_hz)
+    except RecordingError as exc:
+        raise SystemExit(f"error: {exc}") from exc
+    rt = ServiceRuntime("emg_source", args, {"source": "replay", "file": str(args.file)})
+    src = ReplaySource(rt, rec, args.samples_per_frame, args.speed, args.wait)
+    log.info(
+        "replaying %.1f s of %d-channel EMG from %s", rec.duration_s, rec.emg.shape[1], args.file
+    )
+    rt.every(src.period_s, src.tick)
+    rt.run()
+    return 0
+
+
+def run_myo(args: argparse.Namespace, hand) -> int:
+    rt = ServiceRuntime("emg_source", args, {"source": "myo", "target": args.address or args.name})
+    src = MyoSource(
+        rt,
+        address=args.address,
+        name=args.name,
+        emg_mode=args.emg_mode,
+        scan_timeout_s=args.scan_timeout,
+    )
+    src.start()
+    try:
+        rt.run()
+    finally:
+        src.stop()
+    return 0
+
+
+def run_cyberglove(args: argparse.Namespace, hand) -> int:
+    if args.port is None:
+        raise SystemExit("error: --source cyberglove needs --port DEVICE")
+    if args.glove_rate_hz <= 0:
+        raise SystemExit("error: --glove-rate-hz must be positive for the cyberglove")
+    try:
+        if args.glove_calibration:
+            calibration = GloveCalibration.from_file(args.glove_calibration, hand.dof)
+        else:
+            calibration = GloveCalibration.default_for(hand)
+            log.warning("no --glove-calibration: raw values spread over the joint limits")
+    except ValueError as exc:
+        raise SystemExit(f"error: {exc}") from exc
+    rt = ServiceRuntime("emg_source", args, {"source": "cyberglove"})
+    src = CyberGloveSource(rt, args.port, hand, calibration, args.baud)
+    rt.every(1.0 / args.glove_rate_hz, src.poll)
+    try:
+        rt.run()
+    finally:
+        src.close()
     return 0
 
 

@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from common.recording import RecordingError, load_recording
+from common.recording import RecordingError
+from common.recording_files import load_recording
 from common.subspace import SubspaceMap
 from services.emg_source.operator import (
     SyntheticOperator,
@@ -58,7 +59,7 @@ def test_grasp_scenario_moves_the_wrist_and_ends(human):
 
 def test_recording_round_trip_and_errors(human, tmp_path):
     rec = record_synthetic(human, training_protocol(minutes=0.5), seed=7)
-    path = rec.save(tmp_path / "s.npz")
+    path = rec.save(tmp_path / "s.mcap")
     back = load_recording(path)
     np.testing.assert_array_equal(back.emg, rec.emg)
     np.testing.assert_array_equal(back.labels, rec.labels)
@@ -66,7 +67,10 @@ def test_recording_round_trip_and_errors(human, tmp_path):
     assert back.glove_rad.shape[1] == 22 and back.rate_hz == 200.0
     np.testing.assert_allclose(back.glove_at_emg()[::2], rec.glove_rad, atol=1e-6)
     with pytest.raises(RecordingError, match="does not exist"):
-        load_recording(tmp_path / "none.npz")
-    (tmp_path / "bad.npz").write_text("hello")
-    with pytest.raises(RecordingError, match="not a teleop recording"):
-        load_recording(tmp_path / "bad.npz")
+        load_recording(tmp_path / "none.mcap")
+    (tmp_path / "bad.mcap").write_text("hello")
+    with pytest.raises(RecordingError, match="not a readable MCAP"):
+        load_recording(tmp_path / "bad.mcap")
+    (tmp_path / "x.txt").write_text("hello")
+    with pytest.raises(RecordingError, match="unknown recording type"):
+        load_recording(tmp_path / "x.txt")

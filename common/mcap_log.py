@@ -1,0 +1,130 @@
+"""MCAP files of zenoh traffic: one channel per key, JSON messages with a JSON schema per
+message type, so Foxglove (or any MCAP tool) opens them. Payloads of other encodings are kept
+as raw bytes on a channel whose message encoding is the zenoh encoding.
+
+``log_time`` is when the sample was received (or, for synthetic sessions, its source time),
+``publish_time`` the message's own ``published_ns`` when it has one.
+"""
+
+from __future__ import annotations
+
+import json
+import struct
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO
+
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
+
+from common.codec import BASE_ENCODING, DecodeError, decode_any, encode, encoding_of, schema_for
+from common.messages import Message
+
+PROFILE = "teleop"
+JSON = "json"
+
+
+class McapLogError(ValueError):
+    """An MCAP file that cannot be read; the message says why."""
+
+
+class McapLog:
+    """Writes zenoh samples (or messages) to an MCAP file."""
+
+    def __init__(self, path: str | Path, metadata: dict[str, str] | None = None) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._fh: IO[bytes] = self.path.open("wb")
+        self._w = Writer(self._fh, compression=CompressionType.LZ4)
+        self._w.start(profile=PROFILE, library="emg-subspace-teleop")
+        if metadata:
+            self._w.add_metadata("teleop", {k: str(v) for k, v in metadata.items()})
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[tuple[str, str], int] = {}
+        self._seq: dict[int, int] = {}
+        self.count = 0
+
+    def _schema(self, cls: type[Message]) -> int:
+        name = f"{cls.SCHEMA}/{cls.VERSION}"
+        if name not in self._schemas:
+            data = json.dumps(cls.model_json_schema()).encode()
+            self._schemas[name] = self._w.register_schema(cls.SCHEMA, "jsonschema", data)
+        return self._schemas[name]
+
+    def _channel(self, key: str, encoding: str, schema_id: int) -> int:
+        if (key, encoding) not in self._channels:
+            msg_enc = JSON if schema_id else encoding
+            cid = self._w.register_channel(key, msg_enc, schema_id, {"zenoh_encoding": encoding})
+            self._channels[(key, encoding)] = cid
+        return self._channels[(key, encoding)]
+
+    def write_message(self, key: str, msg: Message, log_time_ns: int) -> None:
+        cid = self._channel(key, encoding_of(type(msg)), self._schema(type(msg)))
+        publish = getattr(msg, "published_ns", log_time_ns)
+        self._add(cid, log_time_ns, msg.model_dump_json().encode(), publish)
+
+    def write_sample(self, key: str, encoding: str, payload: bytes, log_time_ns: int) -> None:
+        """A raw zenoh sample: decoded into JSON when it is one of ours, else kept as bytes."""
+        try:
+            msg = decode_any(payload, encoding)
+        except DecodeError:
+            self._add(
+                self._channel(key, encoding or "application/octet-stream", 0),
+                log_time_ns,
+                payload,
+                log_time_ns,
+            )
+            return
+        self.write_message(key, msg, log_time_ns)
+
+    def _add(self, cid: int, log_time: int, data: bytes, publish_time: int) -> None:
+        seq = self._seq.get(cid, 0)
+        self._seq[cid] = seq + 1
+        self._w.add_message(cid, log_time, data, publish_time, sequence=seq)
+        self.count += 1
+
+    def close(self) -> None:
+        self._w.finish()
+        self._fh.close()
+
+
+@dataclass(frozen=True)
+class Logged:
+    key: str
+    log_time_ns: int
+    encoding: str  # zenoh encoding to republish with
+    payload: bytes  # msgpack for our messages, else the raw bytes
+    message: Message | None
+
+
+def read_mcap(path: str | Path, topics: list[str] | None = None) -> Iterator[Logged]:
+    """Messages of a file in log-time order; our JSON messages come back validated."""
+    path = Path(path)
+    if not path.is_file():
+        raise McapLogError(f"MCAP file {path} does not exist")
+    with path.open("rb") as fh:
+        try:
+            reader = make_reader(fh)
+            for _, channel, m in reader.iter_messages(topics=topics, log_time_order=True):
+                encoding = channel.metadata.get("zenoh_encoding", channel.message_encoding)
+                if channel.message_encoding == JSON and encoding.startswith(BASE_ENCODING):
+                    cls = schema_for(encoding)
+                    msg = cls.model_validate_json(m.data)
+                    yield Logged(channel.topic, m.log_time, encoding, encode(msg), msg)
+                else:
+                    yield Logged(channel.topic, m.log_time, encoding, bytes(m.data), None)
+        except (McapError, ValueError, DecodeError, EOFError, struct.error) as exc:
+            raise McapLogError(f"{path} is not a readable MCAP file: {exc}") from exc
+
+
+def read_metadata(path: str | Path) -> dict[str, str]:
+    with Path(path).open("rb") as fh:
+        try:
+            for record in make_reader(fh).iter_metadata():
+                if record.name == "teleop":
+                    return dict(record.metadata)
+        except (McapError, ValueError, EOFError, struct.error) as exc:
+            raise McapLogError(f"{path} is not a readable MCAP file: {exc}") from exc
+    return {}

@@ -1,0 +1,1 @@
+"""Thalmic Myo armband over Bluetooth LE (no SDK, no dongle): protocol, stream, link."""

@@ -1,0 +1,184 @@
+"""`teleop collect`: record a training session with a live operator, the paper's protocol.
+
+Free motion with a prompted gesture every ``--interval`` seconds: the terminal counts down,
+says when to hold and when to relax, and the gesture labels are published on the ``gesture``
+key and written with the EMG and the glove to one MCAP file that `teleop train` reads. At the
+end it checks that EMG and glove both arrived at their rates.
+"""
+
+from __future__ import annotations
+
+import argparse
+import queue
+import signal
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import zenoh
+
+from common.codec import DecodeError, decode_any, encode, encoding_of
+from common.mcap_log import McapLog
+from common.messages import EmgFrame, GestureLabel, GloveFrame
+from common.protocol import training_schedule
+from common.session import add_session_args, keyspace_from_args, session_from_args
+
+SAY = {"spread": "SPREAD your fingers wide", "contraction": "CONTRACT: squeeze, hand still"}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="teleop collect",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ap.add_argument("--out", type=Path, required=True, help="file to write (.mcap)")
+    ap.add_argument("--minutes", type=float, default=2.0, help="session length")
+    ap.add_argument("--interval", type=float, default=30.0, metavar="S", help="between prompts")
+    ap.add_argument("--hold", type=float, default=3.0, metavar="S", help="length of one hold")
+    ap.add_argument("--repeats", type=int, default=2, help="holds per prompt")
+    ap.add_argument(
+        "--countdown", type=float, default=3.0, metavar="S", help="warning before a hold"
+    )
+    ap.add_argument(
+        "--rate-tolerance", type=float, default=0.05, help="EMG rate tolerance (fraction)"
+    )
+    ap.add_argument("--min-glove-hz", type=float, default=20.0, help="0: the glove is optional")
+    add_session_args(ap)
+    return ap
+
+
+class Collector:
+    def __init__(self, args: argparse.Namespace) -> None:
+        self.args = args
+        self.keys = keyspace_from_args(args)
+        self.session = session_from_args(args)
+        self.samples: queue.SimpleQueue = queue.SimpleQueue()
+        self.log = McapLog(
+            args.out, {"recorded_by": "teleop collect", "minutes": str(args.minutes)}
+        )
+        self.counts: Counter = Counter()
+        self.emg_samples = 0
+        self.emg_rate: float | None = None
+        self.subs = [
+            self.session.declare_subscriber(k, self._on_sample)
+            for k in (self.keys.emg, self.keys.glove)
+        ]
+        self.labels = self.session.declare_publisher(
+            self.keys.gesture,
+            encoding=zenoh.Encoding(encoding_of(GestureLabel)),
+            congestion_control=zenoh.CongestionControl.BLOCK,
+        )
+        self.seq = 0
+
+    def _on_sample(self, s: zenoh.Sample) -> None:
+        self.samples.put((time.time_ns(), str(s.key_expr), str(s.encoding), s.payload.to_bytes()))
+
+    def drain(self) -> None:
+        while not self.samples.empty():
+            t, key, enc, payload = self.samples.get()
+            self.log.write_sample(key, enc, payload, t)
+            try:
+                msg = decode_any(payload, enc)
+            except DecodeError:
+                self.counts["rejected"] += 1
+                continue
+            if isinstance(msg, EmgFrame):
+                self.counts["emg"] += 1
+                self.emg_samples += len(msg.samples)
+                self.emg_rate = msg.rate_hz
+            elif isinstance(msg, GloveFrame):
+                self.counts["glove"] += 1
+
+    def label(self, label: str, phase: str) -> None:
+        now = time.time_ns()
+        msg = GestureLabel(seq=self.seq, stamp_ns=now, label=label, phase=phase, published_ns=now)
+        self.seq += 1
+        self.labels.put(encode(msg))
+        self.log.write_message(self.keys.gesture, msg, now)
+
+    def wait_until(self, t_end: float, stop: list, show: str = "") -> None:
+        while not stop and (left := t_end - time.monotonic()) > 0:
+            self.drain()
+            if show:
+                print(f"\r{show} {left:4.1f} s ", end="", flush=True)
+            time.sleep(min(0.05, left))
+        if show:
+            print(flush=True)
+
+    def run(self, stop: list) -> int:
+        a = self.args
+        holds = training_schedule(a.minutes, a.interval, a.hold, a.repeats)
+        print(
+            f"{a.minutes:g} min: move your hand freely at a moderate pace, over its whole range; "
+            f"{len(holds)} gesture holds will be prompted. Recording to {a.out}",
+            flush=True,
+        )
+        t0 = time.monotonic()
+        for start, end, gesture in holds:
+            self.wait_until(t0 + start - a.countdown, stop)
+            self.label(gesture, "cue")
+            self.wait_until(t0 + start, stop, show=f"  get ready: {SAY[gesture]} in")
+            self.label(gesture, "start")
+            self.wait_until(t0 + end, stop, show=f"  >>> {SAY[gesture]} <<<")
+            self.label(gesture, "stop")
+            print("  relax, move freely", flush=True)
+        self.wait_until(t0 + a.minutes * 60.0, stop)
+        self.label("", "done")
+        elapsed = time.monotonic() - t0
+        time.sleep(0.3)
+        self.drain()
+        return self.check(elapsed)
+
+    def check(self, elapsed: float) -> int:
+        a = self.args
+        problems = []
+        if not self.emg_rate:
+            problems.append("no EMG arrived: is the emg_source running on this rig?")
+        else:
+            rate = self.emg_samples / elapsed
+            if abs(rate / self.emg_rate - 1) > a.rate_tolerance:
+                problems.append(f"EMG arrived at {rate:.1f} Hz, expected {self.emg_rate:.0f} Hz")
+        glove_hz = self.counts["glove"] / elapsed
+        if a.min_glove_hz > 0 and glove_hz < a.min_glove_hz:
+            problems.append(f"glove arrived at {glove_hz:.1f} Hz, need {a.min_glove_hz:.0f} Hz")
+        print(
+            f"recorded {self.emg_samples} EMG samples ({self.emg_samples / elapsed:.1f} Hz), "
+            f"{self.counts['glove']} glove frames ({glove_hz:.1f} Hz) in {elapsed:.1f} s"
+        )
+        for p in problems:
+            print(f"error: {p}", file=sys.stderr)
+        return 1 if problems else 0
+
+    def close(self) -> None:
+        for sub in self.subs:
+            sub.undeclare()
+        self.drain()
+        self.log.close()
+        self.session.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.out.suffix.lower() != ".mcap":
+        raise SystemExit(f"error: {args.out} should end in .mcap")
+    try:
+        training_schedule(args.minutes, args.interval, args.hold, args.repeats)
+    except ValueError as exc:
+        raise SystemExit(f"error: {exc}") from exc
+    stop: list = []
+    signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    collector = Collector(args)
+    try:
+        code = collector.run(stop)
+    finally:
+        collector.close()
+    if stop:
+        print(f"interrupted; what was recorded is in {args.out}", file=sys.stderr)
+        return 130
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,76 @@
+"""`teleop collect` with the synthetic operator following its prompts."""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from common.recording_files import load_recording
+from tests.conftest import teleop
+
+
+@pytest.mark.slow
+def test_collect_prompts_labels_and_checks_rates(router, spawn, tmp_path):
+    spawn(
+        "run", "emg_source", "--scenario", "prompted", "--glove-rate-hz", "50", "--connect", router
+    )
+    out = tmp_path / "session.mcap"
+    res = subprocess.run(
+        teleop(
+            "collect",
+            "--out",
+            str(out),
+            "--minutes",
+            "0.5",
+            "--interval",
+            "15",
+            "--hold",
+            "2",
+            "--repeats",
+            "1",
+            "--countdown",
+            "1",
+            "--connect",
+            router,
+        ),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "SPREAD" in res.stdout and "CONTRACT" in res.stdout and "relax" in res.stdout
+    rec = load_recording(out)
+    assert 0.95 * 6000 < len(rec.emg) < 1.05 * 6000 and rec.has_glove
+    for name in ("spread", "contraction"):
+        held = (rec.labels == rec.label_names.index(name)).sum() / rec.rate_hz
+        assert held == pytest.approx(2.0, abs=0.1)
+    # the operator really did the gestures when labelled: contraction is loud
+    loud = np.abs(rec.emg[rec.labels == rec.label_names.index("contraction")].astype(float)).mean()
+    quiet = np.abs(rec.emg[rec.labels == rec.label_names.index("normal")].astype(float)).mean()
+    assert loud > 2 * quiet
+
+
+def test_collect_reports_missing_data(router, tmp_path):
+    res = subprocess.run(
+        teleop(
+            "collect",
+            "--out",
+            str(tmp_path / "s.mcap"),
+            "--minutes",
+            "0.1",
+            "--interval",
+            "6",
+            "--hold",
+            "1",
+            "--repeats",
+            "1",
+            "--countdown",
+            "0.5",
+            "--connect",
+            router,
+        ),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert res.returncode == 1 and "no EMG arrived" in res.stderr

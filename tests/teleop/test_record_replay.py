@@ -1,0 +1,84 @@
+"""A session recorded with `teleop record` replays into a new decoder with the same output."""
+
+import signal
+import time
+
+import pytest
+
+from common.mcap_log import read_mcap
+from common.messages import EmgFrame, SubspacePoint
+from common.subspace import SubspaceMap
+from services.decoder.hybrid import HybridParams, fit_hybrid
+from services.emg_source.operator import training_protocol
+from services.emg_source.session_file import record_synthetic
+
+
+@pytest.fixture(scope="module")
+def small_model(tmp_path_factory, human):
+    rec = record_synthetic(human, training_protocol(minutes=1.0), seed=5)
+    params = HybridParams(
+        n_trees=20, krr_max_samples=400, cv_folds=3, krr_alphas=(0.1, 1.0), krr_gammas=(0.03, 0.1)
+    )
+    model = fit_hybrid(rec, SubspaceMap.for_hand(human), params)
+    return model.save(tmp_path_factory.mktemp("m") / "model.npz")
+
+
+def wait_alive(session, names, timeout=60):
+    alive = set()
+    session.liveliness().declare_subscriber(
+        "teleop/rig0/alive/**", lambda s: alive.add(str(s.key_expr).split("/")[-2]), history=True
+    )
+    deadline = time.monotonic() + timeout
+    while not set(names) <= alive:
+        assert time.monotonic() < deadline, alive
+        time.sleep(0.1)
+
+
+def stop(proc):
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(20) == 0
+
+
+def by_source(path):
+    return {
+        m.message.source_seq: m.message
+        for m in read_mcap(path)
+        if isinstance(m.message, SubspacePoint)
+    }
+
+
+@pytest.mark.slow
+def test_replayed_session_gives_the_live_decoder_output(
+    router, session, spawn, small_model, tmp_path
+):
+    live, again = tmp_path / "live.mcap", tmp_path / "again.mcap"
+    decoder = spawn("run", "decoder", "--model", str(small_model), "--connect", router)
+    recorder = spawn(
+        "record", str(live), "teleop/rig0/emg", "teleop/rig0/subspace", "--connect", router
+    )
+    wait_alive(session, ["decoder"])
+    time.sleep(1.0)
+    source = spawn("run", "emg_source", "--scenario", "grasp", "--seed", "3", "--connect", router)
+    assert source.wait(60) == 0
+    time.sleep(1.0)
+    stop(recorder)
+    stop(decoder)
+
+    fresh = spawn(
+        "run", "decoder", "--model", str(small_model), "--connect", router, "--instance", "fresh"
+    )
+    recorder = spawn("record", str(again), "teleop/rig0/subspace", "--connect", router)
+    time.sleep(3.0)
+    replay = spawn("replay", str(live), "--only", "teleop/rig0/emg", "--connect", router)
+    assert replay.wait(60) == 0
+    time.sleep(1.0)
+    stop(recorder)
+    stop(fresh)
+
+    emg = [m for m in read_mcap(live) if isinstance(m.message, EmgFrame)]
+    first, second = by_source(live), by_source(again)
+    assert len(emg) > 1500 and len(first) == len(emg) == len(second)
+    for seq, msg in first.items():
+        other = second[seq]
+        assert (other.psi, other.mode, other.gesture) == (msg.psi, msg.mode, msg.gesture), seq
+    assert {m.mode for m in first.values()} >= {"normal", "closing"}
