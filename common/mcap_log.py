@@ -54,11 +54,11 @@ class McapLog:
         return self._schemas[name]
 
     def _channel(self, key: str, encoding: str, schema_id: int) -> int:
-        if (key, encoding) not in self._channels:
-            msg_enc = JSON if schema_id else encoding
+        msg_enc = JSON if schema_id else encoding
+        if (key, msg_enc) not in self._channels:
             cid = self._w.register_channel(key, msg_enc, schema_id, {"zenoh_encoding": encoding})
-            self._channels[(key, encoding)] = cid
-        return self._channels[(key, encoding)]
+            self._channels[(key, msg_enc)] = cid
+        return self._channels[(key, msg_enc)]
 
     def write_message(self, key: str, msg: Message, log_time_ns: int) -> None:
         cid = self._channel(key, encoding_of(type(msg)), self._schema(type(msg)))
