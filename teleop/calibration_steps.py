@@ -36,8 +36,9 @@ def hold_summary(pose: str, samples: np.ndarray) -> HeldPose:
     """samples (n, joints) rad collected while the operator held ``pose``."""
     samples = np.asarray(samples, float)
     if len(samples) < 2:
-        return HeldPose(pose, samples.mean(axis=0) if len(samples) else samples.sum(axis=0), 0.0,
-                        len(samples))
+        return HeldPose(
+            pose, samples.mean(axis=0) if len(samples) else samples.sum(axis=0), 0.0, len(samples)
+        )
     return HeldPose(pose, samples.mean(axis=0), float(samples.std(axis=0).max()), len(samples))
 
 

@@ -4,7 +4,11 @@ Fitting follows the paper: features are the low-passed EMG envelope; targets are
 angles projected into T; the classifier learns from all data, the regressor only from normal
 motion; KRR's alpha and gamma come from cross-validation (contiguous folds, since neighbouring
 samples are correlated). Exact KRR on 24,000 samples needs ~13 GB, so the regressor is fitted
-on at most ``krr_max_samples`` evenly spaced samples of the smooth envelope.
+on at most ``krr_max_samples`` evenly spaced samples of the smooth envelope (``krr_solver``
+"subsample", the default); "nystroem" refits a Nystroem approximation (``nystroem_components``)
+with ridge on all normal samples, "exact" refits exact KRR on all of them (memory grows with the
+square of the samples: ~2.6 GB for 18,000). alpha and gamma always come from the cross-validation
+on the subsample. bench/krr_scaling.py compares the three.
 """
 
 from __future__ import annotations
@@ -17,7 +21,9 @@ from typing import Any
 
 import numpy as np
 from sklearn.ensemble import RandomForestClassifier
+from sklearn.kernel_approximation import Nystroem
 from sklearn.kernel_ridge import KernelRidge
+from sklearn.linear_model import Ridge
 from sklearn.model_selection import GridSearchCV, KFold
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
@@ -40,6 +46,8 @@ class HybridParams:
     rotation_augment: bool = True
     classifier_max_samples: int = 60_000
     krr_max_samples: int = 2000
+    krr_solver: str = "subsample"
+    nystroem_components: int = 1000
     cv_folds: int = 5
     krr_alphas: tuple[float, ...] = (1e-3, 1e-2, 1e-1, 1.0)
     krr_gammas: tuple[float, ...] = (0.03, 0.1, 0.3, 1.0)
@@ -167,6 +175,32 @@ def fit_regressor(x: np.ndarray, y: np.ndarray, params: HybridParams) -> GridSea
     ).fit(x, y)
 
 
+KRR_SOLVERS = ("subsample", "nystroem", "exact")
+
+
+def refit_regressor(
+    search: GridSearchCV, x: np.ndarray, y: np.ndarray, params: HybridParams, progress
+) -> PackedKernelRidge:
+    """The regressor to keep: the CV winner itself, or a refit on all normal samples."""
+    if params.krr_solver not in KRR_SOLVERS:
+        raise ValueError(f"krr_solver {params.krr_solver!r} is not one of {KRR_SOLVERS}")
+    best = search.best_params_
+    alpha, gamma = best["kernelridge__alpha"], best["kernelridge__gamma"]
+    if params.krr_solver == "subsample":
+        return PackedKernelRidge.from_sklearn(search.best_estimator_)
+    progress(f"refitting {params.krr_solver} kernel ridge on all {len(x)} normal samples")
+    if params.krr_solver == "exact":
+        pipe = make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", alpha=alpha, gamma=gamma))
+    else:
+        m = min(params.nystroem_components, len(x))
+        pipe = make_pipeline(
+            StandardScaler(),
+            Nystroem(gamma=gamma, n_components=m, random_state=params.seed),
+            Ridge(alpha=alpha),
+        )
+    return PackedKernelRidge.from_sklearn(pipe.fit(x, y))
+
+
 def fit_hybrid(
     rec: Recording,
     human: SubspaceMap,
@@ -201,11 +235,13 @@ def fit_hybrid(
     )
     search = fit_regressor(x[idx], y[idx], params)
     best = search.best_params_
+    krr = refit_regressor(search, x[mask], y[mask], params, progress)
     summary = {
         "samples": int(len(rec.emg)),
         "duration_s": rec.duration_s,
         "class_counts": {rec.label_names[c]: int((rec.labels == c).sum()) for c in classes},
-        "regression_samples": int(len(idx)),
+        "regression_samples": int(len(idx) if params.krr_solver == "subsample" else mask.sum()),
+        "krr_solver": params.krr_solver,
         "krr_alpha": best["kernelridge__alpha"],
         "krr_gamma": best["kernelridge__gamma"],
         "cv_rmse": float(-search.best_score_),
@@ -215,7 +251,7 @@ def fit_hybrid(
     progress(f"chose alpha={best['kernelridge__alpha']}, gamma={best['kernelridge__gamma']}")
     return HybridModel(
         forest=rf,
-        krr=PackedKernelRidge.from_sklearn(search.best_estimator_),
+        krr=krr,
         label_names=tuple(rec.label_names),
         rate_hz=rec.rate_hz,
         channels=int(rec.emg.shape[1]),

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 from sklearn.ensemble import RandomForestClassifier
+from sklearn.kernel_approximation import Nystroem
+from sklearn.kernel_ridge import KernelRidge
+from sklearn.linear_model import Ridge
 from sklearn.pipeline import Pipeline
 
 
@@ -90,7 +93,9 @@ class PackedForest:
 
 
 class PackedKernelRidge:
-    """A StandardScaler + KernelRidge(rbf) pipeline as arrays: scaler, support points, weights."""
+    """An RBF kernel regressor as arrays: y = exp(-gamma |z - s|^2) @ dual + intercept, z the
+    scaled input. Packs StandardScaler + KernelRidge(rbf), or StandardScaler + Nystroem(rbf) +
+    Ridge (support = the Nystroem components, dual = normalization @ coef.T)."""
 
     def __init__(self, arrays: dict[str, np.ndarray]) -> None:
         self.mean = arrays["krr_mean"]
@@ -98,21 +103,35 @@ class PackedKernelRidge:
         self.support = arrays["krr_support"]
         self.dual = arrays["krr_dual"]
         self.gamma = float(arrays["krr_gamma"])
+        self.intercept = arrays["krr_intercept"]
         self._sq = np.einsum("ij,ij->i", self.support, self.support)
 
     @classmethod
     def from_sklearn(cls, pipe: Pipeline) -> PackedKernelRidge:
-        scaler, krr = pipe.steps[0][1], pipe.steps[-1][1]
-        if krr.kernel != "rbf":
-            raise ValueError("only the rbf kernel can be packed")
-        dual = krr.dual_coef_
+        steps = [step for _, step in pipe.steps]
+        scaler, model = steps[0], steps[-1]
+        if isinstance(model, KernelRidge):
+            if model.kernel != "rbf":
+                raise ValueError("only the rbf kernel can be packed")
+            support, gamma = np.asarray(model.X_fit_, float), model.gamma
+            dual = model.dual_coef_.reshape(len(model.dual_coef_), -1)
+            intercept = np.zeros(dual.shape[1])
+        elif isinstance(model, Ridge) and len(steps) == 3 and isinstance(steps[1], Nystroem):
+            nys = steps[1]
+            support, gamma = nys.components_, nys.gamma
+            coef = np.atleast_2d(model.coef_)
+            dual = nys.normalization_.T @ coef.T
+            intercept = np.atleast_1d(model.intercept_).astype(float)
+        else:
+            raise ValueError("pack StandardScaler + KernelRidge, or + Nystroem + Ridge")
         return cls(
             {
                 "krr_mean": scaler.mean_,
                 "krr_scale": scaler.scale_,
-                "krr_support": np.asarray(krr.X_fit_, float),
-                "krr_dual": dual.reshape(len(dual), -1),
-                "krr_gamma": np.asarray(krr.gamma),
+                "krr_support": support,
+                "krr_dual": dual,
+                "krr_gamma": np.asarray(gamma),
+                "krr_intercept": intercept,
             }
         )
 
@@ -123,10 +142,11 @@ class PackedKernelRidge:
             "krr_support": self.support,
             "krr_dual": self.dual,
             "krr_gamma": np.asarray(self.gamma),
+            "krr_intercept": self.intercept,
         }
 
     def predict(self, x: np.ndarray) -> np.ndarray:
         """x (n, features) -> (n, targets)."""
         z = (np.atleast_2d(np.asarray(x, float)) - self.mean) / self.scale
         d2 = np.einsum("ij,ij->i", z, z)[:, None] + self._sq[None, :] - 2.0 * z @ self.support.T
-        return np.exp(-self.gamma * np.maximum(d2, 0.0)) @ self.dual
+        return np.exp(-self.gamma * np.maximum(d2, 0.0)) @ self.dual + self.intercept

@@ -12,10 +12,19 @@ from common.messages import EmgFrame, SubspacePoint
 def test_messages_validate_against_their_channel_schema_and_read_back(tmp_path):
     path = tmp_path / "s.mcap"
     log = McapLog(path, {"note": "test"})
-    frame = EmgFrame(seq=0, stamp_ns=1, rate_hz=200, channels=8, samples=[[1] * 8] * 2,
-                     published_ns=2)
-    psi = SubspacePoint(seq=0, psi=[0.1, 0.2, 0.3], mode="normal", gesture="normal",
-                        method="hybrid", source_seq=0, source_stamp_ns=1, published_ns=3)
+    frame = EmgFrame(
+        seq=0, stamp_ns=1, rate_hz=200, channels=8, samples=[[1] * 8] * 2, published_ns=2
+    )
+    psi = SubspacePoint(
+        seq=0,
+        psi=[0.1, 0.2, 0.3],
+        mode="normal",
+        gesture="normal",
+        method="hybrid",
+        source_seq=0,
+        source_stamp_ns=1,
+        published_ns=3,
+    )
     log.write_message("teleop/rig0/emg", frame, 10)
     log.write_message("teleop/rig0/subspace", psi, 20)
     log.write_sample("other/raw", "text/plain", b"hello", 30)

@@ -28,3 +28,18 @@ def test_packed_kernel_ridge_equals_scikit_learn():
     packed = PackedKernelRidge(PackedKernelRidge.from_sklearn(pipe).arrays())
     test = rng.normal(size=(50, 8)) * 10 + 3
     np.testing.assert_allclose(packed.predict(test), pipe.predict(test), atol=1e-9)
+
+
+def test_packed_nystroem_ridge_equals_scikit_learn():
+    from sklearn.kernel_approximation import Nystroem
+    from sklearn.linear_model import Ridge
+
+    rng = np.random.default_rng(2)
+    x = rng.normal(size=(400, 8)) * 5
+    y = np.c_[np.sin(x[:, 0] / 5), x[:, 1] / 5]
+    pipe = make_pipeline(
+        StandardScaler(), Nystroem(gamma=0.2, n_components=100, random_state=0), Ridge(alpha=0.1)
+    ).fit(x, y)
+    packed = PackedKernelRidge(PackedKernelRidge.from_sklearn(pipe).arrays())
+    test = rng.normal(size=(50, 8)) * 5
+    np.testing.assert_allclose(packed.predict(test), pipe.predict(test), atol=1e-9)
