@@ -1,8 +1,10 @@
 """`teleop demo`: the whole pipeline on this machine, each service its own process.
 
-1. records a synthetic 2-minute training session (the paper's protocol) and trains Method 1;
+1. records a synthetic 2-minute training session (the paper's protocol) and trains the method
+   (--method hybrid, the paper's Method 1, by default; pca is Method 2; glove needs no model);
 2. starts `teleop router` on 127.0.0.1 and robot_bridge, mapper and decoder;
-3. runs the synthetic operator's grasp (reach, spread, contract, lift, hold) live over zenoh;
+3. runs the synthetic operator's grasp live over zenoh: with hybrid it reaches, spreads,
+   contracts to close, lifts and holds; with pca and glove it closes its hand on the object;
 4. writes summary.json and timeline.png into --out and exits 0 only if the object was lifted.
 """
 
@@ -22,6 +24,9 @@ from teleop.demo_report import Capture, summarise, write_timeline
 from teleop.processes import Child, port_free, teleop_argv, wait_for_port
 
 SERVICES = ("robot_bridge", "mapper", "decoder")
+# how the operator grasps with each method: gestures for hybrid, a natural closing otherwise
+SCENARIO = {"hybrid": "grasp", "pca": "natural_grasp", "glove": "natural_grasp"}
+TRAINED = ("hybrid", "pca")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -35,6 +40,12 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--seed", type=int, default=1, help="training session seed (the grasp: +1)")
     ap.add_argument("--operator", type=int, default=0, help="synthetic operator id")
     ap.add_argument("--model", type=Path, help="use this model instead of training one")
+    ap.add_argument(
+        "--method",
+        choices=sorted(SCENARIO),
+        default="hybrid",
+        help="decoder method; the operator grasps the way that method is used",
+    )
     ap.add_argument("--rig", default="rig0")
     return ap
 
@@ -63,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     t_start = time.monotonic()
 
     model = args.model
-    if model is None:
+    if model is None and args.method in TRAINED:
         training = out / "training.mcap"
         model = out / "model.npz"
         print(f"[1/4] recording a synthetic training session -> {training}", flush=True)
@@ -85,10 +96,10 @@ def main(argv: list[str] | None = None) -> int:
             logs / "training.log",
             120,
         )
-        print(f"[2/4] training Method 1 -> {model}", flush=True)
+        print(f"[2/4] training {args.method} -> {model}", flush=True)
         _run(
             "teleop train",
-            teleop_argv("train", str(training), "--out", str(model)),
+            teleop_argv("train", str(training), "--out", str(model), "--method", args.method),
             logs / "train.log",
             300,
         )
@@ -115,7 +126,8 @@ def main(argv: list[str] | None = None) -> int:
             ),
             history=True,
         )
-        extra = {"decoder": ["--model", str(model)], "mapper": [], "robot_bridge": []}
+        decoder = ["--method", args.method] + (["--model", str(model)] if model else [])
+        extra = {"decoder": decoder, "mapper": [], "robot_bridge": []}
         for name in SERVICES:
             children.append(
                 Child(name, teleop_argv("run", name, *common, *extra[name]), logs / f"{name}.log")
@@ -127,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
                 who = dead[0] if dead else children[-1]
                 raise SystemExit(f"error: {who.name} did not start:\n{who.tail()}")
             time.sleep(0.1)
-        print("[4/4] the operator reaches, spreads, contracts and lifts (17.5 s)", flush=True)
+        print(f"[4/4] the operator's {SCENARIO[args.method]} scenario, live", flush=True)
         capture.start()
         source = Child(
             "emg_source",
@@ -135,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
                 "run",
                 "emg_source",
                 "--scenario",
-                "grasp",
+                SCENARIO[args.method],
                 "--seed",
                 str(args.seed + 1),
                 "--operator",
@@ -160,7 +172,7 @@ def main(argv: list[str] | None = None) -> int:
         if observer is not None:
             observer.close()
 
-    summary = summarise(capture, method="hybrid")
+    summary = summarise(capture, method=args.method)
     summary["demo_wall_time_s"] = round(time.monotonic() - t_start, 1)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     write_timeline(capture, out / "timeline.png")
@@ -168,7 +180,8 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"{'SUCCESS' if summary['success'] else 'FAILURE'}: method {summary['method']}, "
         f"object lifted {summary['object_lift_m'] * 100:.1f} cm, time to grasp "
-        f"{summary['time_to_grasp_s']} s, EMG->applied p50 {lat['emg_to_applied']['p50_ms']:.1f}"
+        f"{summary['time_to_grasp_s']} s, source->applied p50 "
+        f"{lat['source_to_applied']['p50_ms']:.1f}"
         f" ms; frames {summary['frames']}; see {out / 'summary.json'} and {out / 'timeline.png'}"
     )
     return 0 if summary["success"] else 1

@@ -71,7 +71,7 @@ def summarise(capture: Capture, method: str) -> dict[str, Any]:
             "object_lift_m": 0.0,
             "time_to_grasp_s": None,
             "frames": {},
-            "latency_ms": {"emg_to_applied": _figures(None, "")},
+            "latency_ms": {"source_to_applied": _figures(None, "")},
         }
     t0 = emg[0].stamp_ns
     rest = states[0].task.object_height_m if states[0].task else 0.0
@@ -84,7 +84,8 @@ def summarise(capture: Capture, method: str) -> dict[str, Any]:
                 return round((s.stamp_ns - t0) / 1e9, 3)
         return None
 
-    grasped = first(lambda s: sum(s.stalled) >= 2 and s.task and s.task.fingers_in_contact >= 2)
+    grasped = first(lambda s: s.task and s.task.fingers_in_contact >= 2)
+    stalled = first(lambda s: sum(s.stalled) >= 2 and s.task and s.task.fingers_in_contact >= 2)
     lifted = first(lambda s: s.task and s.task.lifted)
     success = bool(final.task and final.task.lifted and lift >= LIFT_SUCCESS_M)
     bridge, decoder, mapper = (status.get(n) for n in ("robot_bridge", "decoder", "mapper"))
@@ -93,6 +94,7 @@ def summarise(capture: Capture, method: str) -> dict[str, Any]:
         "success": success,
         "object_lift_m": round(lift, 4),
         "time_to_grasp_s": grasped,
+        "time_to_stall_s": stalled,
         "time_to_lift_s": lifted,
         "scenario_s": round((emg[-1].stamp_ns - t0) / 1e9, 2),
         "frames": {
@@ -106,13 +108,14 @@ def summarise(capture: Capture, method: str) -> dict[str, Any]:
             "input_to_decoder": _figures(decoder, "input_to_decoder"),
             "decoder_to_mapper": _figures(mapper, "decoder_to_mapper"),
             "mapper_to_bridge": _figures(bridge, "mapper_to_bridge"),
-            "emg_to_applied": _figures(bridge, "emg_to_applied"),
+            "source_to_applied": _figures(bridge, "source_to_applied"),
         },
         "decoder_compute_ms": _figures(decoder, "decode_compute"),
         "notes": (
             "latencies are measured by the receiving service from the sender's published_ns "
-            "(emg_to_applied: from the EMG frame's source stamp to the command being applied "
-            "in the simulation); time_to_grasp_s counts from the first EMG frame of the grasp"
+            "(source_to_applied: from the stamp of the EMG or glove frame to the command being "
+            "applied in the simulation); times count from the first EMG frame of the scenario: "
+            "grasp = two fingers touch the object, stall = two fingers stalled on it"
         ),
     }
 
@@ -176,7 +179,8 @@ def write_timeline(capture: Capture, path: Path) -> None:
     )
     ax2.set_ylabel("object height (m)")
     axes[3].set_xlabel("time since the first EMG frame (s)")
-    fig.suptitle("teleop demo: synthetic EMG -> Method 1 -> SDH (pybullet)")
+    method = psi[0].method if psi else "?"
+    fig.suptitle(f"teleop demo: synthetic operator -> decoder ({method}) -> SDH (pybullet)")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

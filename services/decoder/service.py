@@ -1,8 +1,9 @@
 """decoder service: EMG (or glove) in, one point psi in T out per frame.
 
 Methods: ``hybrid`` (the paper's Method 1: EMG -> classifier + regressor + state machine; it
-listens to the robot's state for finger stalls) and ``glove`` (dataglove control: glove angles
-projected into T through the operator's calibration).
+listens to the robot's state for finger stalls), ``pca`` (Method 2: EMG -> PCA coordinates of
+the hand -> joint angles -> T) and ``glove`` (dataglove control: glove angles projected into T
+through the operator's calibration).
 """
 
 from __future__ import annotations
@@ -17,13 +18,13 @@ from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
 from common.messages import EmgFrame, GloveFrame, RobotState, SubspacePoint
 from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
-from services.decoder import glove, hybrid
+from services.decoder import glove, hybrid, pca_method
 from services.decoder.artifact import ArtifactError
 from services.decoder.online import OnlineHybridDecoder
 from services.decoder.state_machine import StateMachineConfig
 
 log = logging.getLogger("decoder")
-METHODS = (hybrid.METHOD, glove.METHOD)
+METHODS = (hybrid.METHOD, pca_method.METHOD, glove.METHOD)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -34,12 +35,16 @@ def build_parser() -> argparse.ArgumentParser:
             "the paper's Method 1 on EMG: a random-forest gesture classifier (normal / spread / "
             "contraction), RBF kernel ridge for sigma and epsilon, a 200 ms median filter and "
             "the spread / closing state machine; train a model first with `teleop train`. "
-            "--method glove is dataglove control: glove angles projected into T."
+            "--method pca is Method 2 (regression into a PCA subspace of the hand, back-projected "
+            "into T; `teleop train --method pca`). --method glove is dataglove control: glove "
+            "angles projected into T."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument("--method", choices=METHODS, default=hybrid.METHOD, help="decoding method")
-    ap.add_argument("--model", type=Path, metavar="FILE", help="hybrid: model from teleop train")
+    ap.add_argument(
+        "--model", type=Path, metavar="FILE", help="hybrid, pca: model from teleop train"
+    )
     ap.add_argument(
         "--calibration",
         type=Path,
@@ -115,10 +120,12 @@ class Output:
         self.rt.info["mode"] = mode
 
 
-class HybridNode:
-    def __init__(self, rt: ServiceRuntime, decoder: OnlineHybridDecoder, stall_fingers: int):
+class EmgNode:
+    """Feeds EMG frames (and the robot's stall flags) to a streaming decoder."""
+
+    def __init__(self, rt: ServiceRuntime, decoder, method: str, stall_fingers: int):
         self.rt, self.decoder, self.stall_fingers = rt, decoder, stall_fingers
-        self.out = Output(rt, hybrid.METHOD)
+        self.out = Output(rt, method)
         self.stalled = False
         rt.subscribe(rt.keys.emg, EmgFrame, self.on_emg)
         rt.subscribe(rt.keys.state, RobotState, self.on_state)
@@ -179,16 +186,25 @@ def main(argv: list[str] | None = None) -> int:
             )
             core = OnlineHybridDecoder(model, config, args.median_window)
             info["model"] = str(args.model)
+        elif args.method == pca_method.METHOD:
+            if args.model is None:
+                raise SystemExit(
+                    "error: --method pca needs --model FILE (teleop train --method pca)"
+                )
+            core = pca_method.OnlinePcaDecoder(
+                pca_method.PcaModel.load(args.model), args.median_window
+            )
+            info["model"] = str(args.model)
         else:
             core = glove.GloveDecoder(human_map(load_hand(args.human), args.calibration))
             info["calibration"] = str(args.calibration or "nominal")
     except (ArtifactError, CalibrationError, HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
     rt = ServiceRuntime("decoder", args, info)
-    if args.method == hybrid.METHOD:
-        HybridNode(rt, core, args.stall_fingers)
-    else:
+    if args.method == glove.METHOD:
         GloveNode(rt, core)
+    else:
+        EmgNode(rt, core, args.method, args.stall_fingers)
     rt.run()
     return 0
 

@@ -11,7 +11,8 @@ from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
 from common.recording import RecordingError
 from common.recording_files import load_recording
-from services.decoder.hybrid import METHOD, HybridParams, fit_hybrid
+from services.decoder import pca_method
+from services.decoder.hybrid import KRR_SOLVERS, METHOD, HybridParams, fit_hybrid
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -30,7 +31,19 @@ def build_parser() -> argparse.ArgumentParser:
         help="session: .mcap (teleop record / collect, the synthetic protocol), CSV or .mat",
     )
     ap.add_argument("--out", type=Path, required=True, help="model file to write (.npz)")
-    ap.add_argument("--method", choices=[METHOD], default=METHOD)
+    ap.add_argument(
+        "--method",
+        choices=[METHOD, pca_method.METHOD],
+        default=METHOD,
+        help="hybrid: Method 1; pca: Method 2",
+    )
+    ap.add_argument("--variance", type=float, default=0.9, help="pca: variance the PCA keeps")
+    ap.add_argument(
+        "--krr-solver",
+        choices=KRR_SOLVERS,
+        default="subsample",
+        help="subsample: exact KRR on --krr-max-samples; nystroem or exact: refit on all",
+    )
     ap.add_argument("--human", default="human", help="human hand model of the glove")
     ap.add_argument(
         "--calibration",
@@ -64,6 +77,7 @@ def main(argv: list[str] | None = None) -> int:
             n_trees=args.trees,
             krr_max_samples=args.krr_max_samples,
             rotation_augment=not args.no_rotation_augment,
+            krr_solver=args.krr_solver,
             seed=args.seed,
         )
         if rec.glove_layout and rec.glove_layout != human.model.name:
@@ -71,17 +85,20 @@ def main(argv: list[str] | None = None) -> int:
                 f"error: the recording's glove layout is {rec.glove_layout!r}, "
                 f"the human model is {human.model.name!r} (pass --human)"
             )
-        model = fit_hybrid(rec, human, params, progress=lambda m: print(f"  {m}", flush=True))
+
+        def progress(m: str) -> None:
+            print(f"  {m}", flush=True)
+
+        if args.method == METHOD:
+            model = fit_hybrid(rec, human, params, progress=progress)
+        else:
+            model = pca_method.fit_pca(rec, human, params, args.variance, progress=progress)
     except (RecordingError, HandModelError, CalibrationError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
     model.save(args.out)
     s = model.summary
-    print(
-        json.dumps(
-            {k: s[k] for k in ("samples", "class_counts", "krr_alpha", "krr_gamma", "fit_time_s")}
-        )
-    )
-    print(f"saved {METHOD} model to {args.out}")
+    print(json.dumps({k: v for k, v in s.items() if k != "recording_meta"}))
+    print(f"saved {args.method} model to {args.out} (fitted in {s['fit_time_s']:.1f} s)")
     return 0
 
 

@@ -84,6 +84,27 @@ def grasp_scenario(
     ]
 
 
+def natural_grasp_scenario(
+    object_xy_m: tuple[float, float] = scene.OBJECT_XY_M,
+    table_top_z_m: float = scene.TABLE_TOP_Z_M,
+) -> list[Segment]:
+    """Reach, close the hand around the object as one would, lift and hold (15 s): for methods
+    that follow the hand's shape (glove, pca) rather than gestures."""
+    x, y = object_xy_m
+
+    def at(h: float) -> tuple[float, float, float]:
+        return (x, y, table_top_z_m + h)
+
+    open_hand, closed = (0.3, 0.85, 0.2), (0.3, 0.2, 0.35)
+    return [
+        Segment("hold", 2.0, open_hand, at(scene.APPROACH_HEIGHT_M)),
+        Segment("hold", 2.5, open_hand, at(scene.GRASP_HEIGHT_M)),
+        Segment("hold", 3.0, closed),
+        Segment("hold", 2.5, closed, at(scene.LIFT_HEIGHT_M)),
+        Segment("hold", 3.0, closed),
+    ]
+
+
 def close_scenario() -> list[Segment]:
     """Hand open for 3 s, then closing into a fist and holding it (7 s): for glove control."""
     return [Segment("hold", 3.0, (0.3, 0.9, 0.1)), Segment("hold", 4.0, (0.3, 0.0, 0.9))]

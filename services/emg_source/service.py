@@ -29,6 +29,7 @@ from services.emg_source.operator import (
     SyntheticOperator,
     close_scenario,
     grasp_scenario,
+    natural_grasp_scenario,
     training_protocol,
 )
 from services.emg_source.replay import ReplaySource
@@ -36,7 +37,7 @@ from services.emg_source.session_file import record_synthetic
 
 log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
-SCENARIOS = ("free", "grasp", "training", "close", "prompted")
+SCENARIOS = ("free", "grasp", "natural_grasp", "training", "close", "prompted")
 CHUNK_S = 0.1  # generated ahead of publishing: also the reaction time to a prompt
 
 
@@ -49,6 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
             "NinaPro .mat), 'myo' (a Myo armband over Bluetooth LE), 'cyberglove' (a CyberGlove "
             "on a serial port, glove only). Synthetic scenarios: 'free' moves freely forever; "
             "'grasp' reaches, spreads, contracts to close, lifts and holds (17.5 s); "
+            "'natural_grasp' reaches, closes the hand on the object, lifts and holds (13 s); "
             "'training' is the paper's protocol (free motion, a prompted gesture every 30 s); "
             "'close' opens the hand, then closes it into a fist (7 s); 'prompted' moves freely "
             "and performs what `teleop calibrate` and `teleop collect` prompt."
@@ -120,6 +122,8 @@ def _segments(args: argparse.Namespace):
         return training_protocol(minutes=args.minutes)
     if args.scenario == "close":
         return close_scenario()
+    if args.scenario == "natural_grasp":
+        return natural_grasp_scenario()
     return None
 
 

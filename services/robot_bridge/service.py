@@ -43,7 +43,7 @@ class BridgeNode:
         self.ticks = 0
         self.seq = 0
         self.hop = rt.recorder("mapper_to_bridge")
-        self.end_to_end = rt.recorder("emg_to_applied")
+        self.end_to_end = rt.recorder("source_to_applied")
         rt.subscribe(rt.keys.command, HandCommand, self.on_command)
 
     def on_command(self, msg: HandCommand) -> None:

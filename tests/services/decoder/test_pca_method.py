@@ -1,0 +1,34 @@
+"""Method 2: PCA subspace of the glove, KRR from EMG, back-projection into T."""
+
+import numpy as np
+import pytest
+
+from common.subspace import SubspaceMap
+from services.decoder.artifact import ArtifactError
+from services.decoder.hybrid import HybridModel, HybridParams
+from services.decoder.pca_method import OnlinePcaDecoder, PcaModel, fit_pca
+from services.emg_source.operator import training_protocol
+from services.emg_source.session_file import record_synthetic
+
+
+@pytest.mark.slow
+def test_pca_decoder_follows_the_hand_on_another_session(human, tmp_path):
+    hm = SubspaceMap.for_hand(human)
+    params = HybridParams(krr_max_samples=1000, cv_folds=3)
+    model = fit_pca(record_synthetic(human, training_protocol(), seed=21), hm, params)
+    assert 1 <= model.components.shape[0] <= 5 and model.summary["explained_variance"] >= 0.9
+    path = model.save(tmp_path / "pca.npz")
+    loaded = PcaModel.load(path)
+    with pytest.raises(ArtifactError, match="method 'pca', not 'hybrid'"):
+        HybridModel.load(path)
+
+    test = record_synthetic(human, training_protocol(minutes=1), seed=22)
+    decoder = OnlinePcaDecoder(loaded)
+    psi = np.array([decoder.step(test.emg[i : i + 2]).psi for i in range(0, len(test.emg), 2)])
+    truth = hm.to_subspace(test.glove_at_emg())[::2]
+    normal = test.labels[::2] == 0
+    normal[:100] = False
+    err = np.sqrt(np.mean((psi[normal, 1] - truth[normal, 1]) ** 2))
+    baseline = np.sqrt(np.mean((truth[normal, 1] - truth[normal, 1].mean()) ** 2))
+    assert err < 0.5 * baseline  # sigma follows the operator's hand size
+    assert np.corrcoef(psi[normal, 1], truth[normal, 1])[0, 1] > 0.85

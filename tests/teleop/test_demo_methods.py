@@ -1,0 +1,26 @@
+"""The demo with other decoder methods, changing only --method."""
+
+import json
+import subprocess
+
+import pytest
+
+from tests.conftest import free_port, teleop
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["pca", "glove"])
+def test_demo_runs_with_method(method, tmp_path):
+    out = tmp_path / method
+    res = subprocess.run(
+        teleop("demo", "--out", str(out), "--port", str(free_port()), "--method", method),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["method"] == method
+    assert res.returncode == (0 if summary["success"] else 1), res.stdout + res.stderr
+    assert summary["frames"]["applied"] > 0.8 * summary["frames"]["commands"] > 0
+    if method == "glove":  # the glove reads the hand itself: this grasp must hold
+        assert summary["success"], res.stdout
