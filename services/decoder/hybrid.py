@@ -78,7 +78,7 @@ class HybridModel:
         """(n, channels) -> (n, 2): sigma, epsilon."""
         return self.krr.predict(features)
 
-    def save(self, path: str | Path) -> Path:
+    def to_artifact(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         header = {
             "params": asdict(self.params),
             "label_names": list(self.label_names),
@@ -86,11 +86,19 @@ class HybridModel:
             "channels": self.channels,
             "training": self.summary,
         }
-        return save_artifact(path, METHOD, {**self.forest.arrays(), **self.krr.arrays()}, header)
+        return {**self.forest.arrays(), **self.krr.arrays()}, header
+
+    def save(self, path: str | Path) -> Path:
+        arrays, header = self.to_artifact()
+        return save_artifact(path, METHOD, arrays, header)
 
     @classmethod
     def load(cls, path: str | Path) -> HybridModel:
         header, arrays = load_artifact(path, METHOD)
+        return cls.from_artifact(header, arrays)
+
+    @classmethod
+    def from_artifact(cls, header: dict[str, Any], arrays: dict[str, np.ndarray]) -> HybridModel:
         params = header["params"]
         params = HybridParams(
             **{k: tuple(v) if isinstance(v, list) else v for k, v in params.items()}
@@ -207,6 +215,17 @@ def fit_hybrid(
     params: HybridParams | None = None,
     progress: Callable[[str], None] = lambda _: None,
 ) -> HybridModel:
+    """Fit on a recording with glove data, projected into T through ``human``."""
+    return fit_hybrid_targets(rec, subspace_targets(rec, human), params, progress)
+
+
+def fit_hybrid_targets(
+    rec: Recording,
+    psi: np.ndarray,
+    params: HybridParams | None = None,
+    progress: Callable[[str], None] = lambda _: None,
+) -> HybridModel:
+    """Fit on a recording's EMG and labels with psi targets (N, 3) per EMG sample."""
     params = params or HybridParams()
     if "normal" not in rec.label_names:
         raise ValueError(f"recording labels {rec.label_names} have no 'normal' class")
@@ -223,7 +242,7 @@ def fit_hybrid(
 
     normal = rec.label_names.index("normal")
     mask = regression_mask(rec, params, normal)
-    y = subspace_targets(rec, human)[:, 1:]
+    y = np.asarray(psi, float)[:, 1:]
     idx = np.flatnonzero(mask)
     if len(idx) < 50:
         raise ValueError("the recording has too little normal motion to fit the regressor")

@@ -57,7 +57,7 @@ class PcaModel:
         )
         return ((q - self.human_origin_rad) @ self.human_a) * scale
 
-    def save(self, path: str | Path) -> Path:
+    def to_artifact(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         arrays = {
             "pca_mean": self.mean_rad,
             "pca_components": self.components,
@@ -72,11 +72,19 @@ class PcaModel:
             "channels": self.channels,
             "training": self.summary,
         }
+        return arrays, header
+
+    def save(self, path: str | Path) -> Path:
+        arrays, header = self.to_artifact()
         return save_artifact(path, METHOD, arrays, header)
 
     @classmethod
     def load(cls, path: str | Path) -> PcaModel:
-        header, a = load_artifact(path, METHOD)
+        header, arrays = load_artifact(path, METHOD)
+        return cls.from_artifact(header, arrays)
+
+    @classmethod
+    def from_artifact(cls, header: dict[str, Any], a: dict[str, np.ndarray]) -> PcaModel:
         params = HybridParams(
             **{k: tuple(v) if isinstance(v, list) else v for k, v in header["params"].items()}
         )

@@ -14,17 +14,16 @@ import sys
 import time
 from pathlib import Path
 
-from common.calibration import CalibrationError, human_map
-from common.hand_model import HandModelError, load_hand
+import numpy as np
+
+from common.calibration import CalibrationError
+from common.hand_model import HandModelError
 from common.messages import EmgFrame, GloveFrame, RobotState, SubspacePoint
 from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
-from services.decoder import glove, hybrid, pca_method
 from services.decoder.artifact import ArtifactError
-from services.decoder.online import OnlineHybridDecoder
-from services.decoder.state_machine import StateMachineConfig
+from services.decoder.methods import BUILTIN, ENTRY_POINT_GROUP, load_method, method_class
 
 log = logging.getLogger("decoder")
-METHODS = (hybrid.METHOD, pca_method.METHOD, glove.METHOD)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -41,7 +40,18 @@ def build_parser() -> argparse.ArgumentParser:
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    ap.add_argument("--method", choices=METHODS, default=hybrid.METHOD, help="decoding method")
+    ap.add_argument(
+        "--method",
+        default="hybrid",
+        metavar="NAME",
+        help=f"decoding method: {', '.join(BUILTIN)}, an installed plugin's name (entry point "
+        f"group {ENTRY_POINT_GROUP}) or package.module:Class",
+    )
+    ap.add_argument(
+        "--trust",
+        action="store_true",
+        help="allow model files of methods that run code when loading (only files you trust)",
+    )
     ap.add_argument(
         "--model", type=Path, metavar="FILE", help="hybrid, pca: model from teleop train"
     )
@@ -135,76 +145,72 @@ class EmgNode:
 
     def on_emg(self, msg: EmgFrame) -> None:
         self.out.received(msg.seq, msg.published_ns)
-        model = self.decoder.model
-        if msg.channels != model.channels:
-            raise Rejected(f"frame has {msg.channels} channels, the model {model.channels}")
-        if abs(msg.rate_hz - model.rate_hz) > 1e-6:
-            raise Rejected(
-                f"frame at {msg.rate_hz} Hz, the model was trained at {model.rate_hz} Hz"
-            )
+        model = getattr(self.decoder, "model", None)  # a method's stepper may name its model
+        channels, rate = getattr(model, "channels", msg.channels), getattr(model, "rate_hz", None)
+        if msg.channels != channels:
+            raise Rejected(f"frame has {msg.channels} channels, the model {channels}")
+        if rate is not None and abs(msg.rate_hz - rate) > 1e-6:
+            raise Rejected(f"frame at {msg.rate_hz} Hz, the model was trained at {rate} Hz")
         t = time.perf_counter()
-        result = self.decoder.step(msg.samples, self.stalled)
+        try:
+            result = self.decoder.step(np.asarray(msg.samples), self.stalled)
+        except ValueError as exc:
+            raise Rejected(str(exc)) from exc
         self.out.compute.add_ms((time.perf_counter() - t) * 1e3)
         self.out.put(result.psi, result.mode, result.gesture, msg.seq, msg.stamp_ns)
 
 
 class GloveNode:
-    def __init__(self, rt: ServiceRuntime, decoder: glove.GloveDecoder):
-        self.rt, self.decoder = rt, decoder
-        self.out = Output(rt, glove.METHOD)
+    def __init__(self, rt: ServiceRuntime, stepper, method: str, layout: str):
+        self.rt, self.stepper, self.layout = rt, stepper, layout
+        self.out = Output(rt, method)
         rt.subscribe(rt.keys.glove, GloveFrame, self.on_glove)
 
     def on_glove(self, msg: GloveFrame) -> None:
         self.out.received(msg.seq, msg.published_ns)
-        if msg.layout != self.decoder.layout:
-            raise Rejected(
-                f"glove layout {msg.layout!r}, this decoder reads {self.decoder.layout!r}"
-            )
+        if msg.layout != self.layout:
+            raise Rejected(f"glove layout {msg.layout!r}, this decoder reads {self.layout!r}")
         t = time.perf_counter()
         try:
-            psi = self.decoder.decode(msg.angles_rad)
+            result = self.stepper.step(msg.angles_rad, False)
         except ValueError as exc:
             raise Rejected(str(exc)) from exc
         self.out.compute.add_ms((time.perf_counter() - t) * 1e3)
-        self.out.put(psi, "normal", "none", msg.seq, msg.stamp_ns)
+        self.out.put(result.psi, result.mode, result.gesture, msg.seq, msg.stamp_ns)
+
+
+def build_method(args: argparse.Namespace):
+    """The method named by --method, loaded from --model or, for one that learns nothing,
+    configured from the flags."""
+    cls = method_class(args.method)
+    if args.model is not None:
+        return load_method(args.model, args.method, args.trust)
+    if cls.targets != "none":
+        raise SystemExit(f"error: --method {args.method} needs --model FILE (from teleop train)")
+    known = cls().get_params()
+    given = {"human": args.human, "calibration": args.calibration}
+    return cls(**{k: v for k, v in given.items() if k in known}).fit()
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     setup_logging(args.log_level, "decoder")
-    info = {"method": args.method, "mode": "normal"}
     try:
-        if args.method == hybrid.METHOD:
-            if args.model is None:
-                raise SystemExit("error: --method hybrid needs --model FILE (from teleop train)")
-            model = hybrid.HybridModel.load(args.model)
-            config = StateMachineConfig(
-                spread_rate_per_s=args.spread_rate,
-                close_rate_per_s=args.close_rate,
-                min_gesture_s=args.min_gesture,
-                settle_s=model.params.filter_window_s,
-            )
-            core = OnlineHybridDecoder(model, config, args.median_window)
-            info["model"] = str(args.model)
-        elif args.method == pca_method.METHOD:
-            if args.model is None:
-                raise SystemExit(
-                    "error: --method pca needs --model FILE (teleop train --method pca)"
-                )
-            core = pca_method.OnlinePcaDecoder(
-                pca_method.PcaModel.load(args.model), args.median_window
-            )
-            info["model"] = str(args.model)
-        else:
-            core = glove.GloveDecoder(human_map(load_hand(args.human), args.calibration))
-            info["calibration"] = str(args.calibration or "nominal")
+        method = build_method(args)
+        stepper = method.stepper(
+            spread_rate=args.spread_rate,
+            close_rate=args.close_rate,
+            min_gesture=args.min_gesture,
+            median_window=args.median_window,
+        )
     except (ArtifactError, CalibrationError, HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
+    info = {"method": method.name, "mode": "normal", "model": str(args.model or "-")}
     rt = ServiceRuntime("decoder", args, info)
-    if args.method == glove.METHOD:
-        GloveNode(rt, core)
+    if method.input == "glove":
+        GloveNode(rt, stepper, method.name, stepper.decoder.layout)
     else:
-        EmgNode(rt, core, args.method, args.stall_fingers)
+        EmgNode(rt, stepper, method.name, args.stall_fingers)
     rt.run()
     return 0
 

@@ -1,0 +1,206 @@
+"""The built-in decoding methods as scikit-learn-style estimators (see methods.py)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, fields
+from typing import Any
+
+import numpy as np
+
+from common.calibration import human_map
+from common.hand_model import load_hand
+from common.recording import Recording
+from services.decoder.glove import GloveDecoder
+from services.decoder.hybrid import HybridModel, HybridParams, fit_hybrid_targets
+from services.decoder.methods import DecoderMethod
+from services.decoder.online import Decoded, OnlineHybridDecoder
+from services.decoder.pca_method import OnlinePcaDecoder, PcaModel, fit_pca
+from services.decoder.state_machine import StateMachineConfig
+
+_D = HybridParams()
+
+
+def _session(X, labels, label_names, rate_hz, glove=None) -> Recording:
+    n = len(X)
+    stamps = np.rint(np.arange(n) * 1e9 / rate_hz).astype(np.int64)
+    labels = np.zeros(n, np.int8) if labels is None else np.asarray(labels, np.int8)
+    g = np.zeros((0, 0)) if glove is None else np.asarray(glove, float)
+    return Recording(
+        np.asarray(X),
+        stamps,
+        labels,
+        g,
+        stamps[: len(g)],
+        rate_hz,
+        tuple(label_names) or ("normal",),
+        None,
+    )
+
+
+class _EnvelopeRegressionParams(DecoderMethod):
+    """Parameters shared by the EMG methods: those of HybridParams."""
+
+    def _params(self) -> HybridParams:
+        p = self.get_params()
+        return HybridParams(**{f.name: p[f.name] for f in fields(HybridParams)})
+
+
+class HybridMethod(_EnvelopeRegressionParams):
+    """Method 1: gesture classifier + kernel ridge for sigma, epsilon + state machine."""
+
+    name = "hybrid"
+    input = "emg"
+    targets = "subspace"
+
+    def __init__(
+        self,
+        filter_window_s=_D.filter_window_s,
+        filter_cutoff_hz=_D.filter_cutoff_hz,
+        n_trees=_D.n_trees,
+        min_samples_leaf=_D.min_samples_leaf,
+        rotation_augment=_D.rotation_augment,
+        classifier_max_samples=_D.classifier_max_samples,
+        krr_max_samples=_D.krr_max_samples,
+        krr_solver=_D.krr_solver,
+        nystroem_components=_D.nystroem_components,
+        cv_folds=_D.cv_folds,
+        krr_alphas=_D.krr_alphas,
+        krr_gammas=_D.krr_gammas,
+        seed=_D.seed,
+    ):
+        self.filter_window_s, self.filter_cutoff_hz = filter_window_s, filter_cutoff_hz
+        self.n_trees, self.min_samples_leaf = n_trees, min_samples_leaf
+        self.rotation_augment, self.classifier_max_samples = (
+            rotation_augment,
+            classifier_max_samples,
+        )
+        self.krr_max_samples, self.krr_solver = krr_max_samples, krr_solver
+        self.nystroem_components, self.cv_folds = nystroem_components, cv_folds
+        self.krr_alphas, self.krr_gammas, self.seed = krr_alphas, krr_gammas, seed
+
+    def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
+        """X raw EMG (n, C); y psi targets (n, 3); labels index ``label_names`` per sample."""
+        if y is None or labels is None:
+            raise ValueError("the hybrid method needs psi targets (y) and gesture labels")
+        rec = _session(X, labels, label_names, rate_hz)
+        self.model_ = fit_hybrid_targets(rec, y, self._params(), progress or (lambda _: None))
+        return self
+
+    def stepper(
+        self, spread_rate=0.5, close_rate=0.3, min_gesture=0.15, median_window=0.2, **_: Any
+    ) -> OnlineHybridDecoder:
+        config = StateMachineConfig(
+            spread_rate_per_s=spread_rate,
+            close_rate_per_s=close_rate,
+            min_gesture_s=min_gesture,
+            settle_s=self.filter_window_s,
+        )
+        return OnlineHybridDecoder(self.model_, config, median_window)
+
+    def to_arrays(self):
+        return self.model_.to_artifact()
+
+    @classmethod
+    def from_arrays(cls, arrays, header):
+        model = HybridModel.from_artifact(header, arrays)
+        method = cls(**asdict(model.params))
+        method.model_ = model
+        return method
+
+
+class PcaMethod(_EnvelopeRegressionParams):
+    """Method 2: kernel ridge into a PCA subspace of the glove, back-projected into T."""
+
+    name = "pca"
+    input = "emg"
+    targets = "joints"
+
+    def __init__(
+        self,
+        variance=0.9,
+        human="human_cyberglove22",
+        calibration=None,
+        filter_window_s=_D.filter_window_s,
+        filter_cutoff_hz=_D.filter_cutoff_hz,
+        n_trees=_D.n_trees,
+        min_samples_leaf=_D.min_samples_leaf,
+        rotation_augment=_D.rotation_augment,
+        classifier_max_samples=_D.classifier_max_samples,
+        krr_max_samples=_D.krr_max_samples,
+        krr_solver=_D.krr_solver,
+        nystroem_components=_D.nystroem_components,
+        cv_folds=_D.cv_folds,
+        krr_alphas=_D.krr_alphas,
+        krr_gammas=_D.krr_gammas,
+        seed=_D.seed,
+    ):
+        self.variance, self.human, self.calibration = variance, human, calibration
+        self.filter_window_s, self.filter_cutoff_hz = filter_window_s, filter_cutoff_hz
+        self.n_trees, self.min_samples_leaf = n_trees, min_samples_leaf
+        self.rotation_augment, self.classifier_max_samples = (
+            rotation_augment,
+            classifier_max_samples,
+        )
+        self.krr_max_samples, self.krr_solver = krr_max_samples, krr_solver
+        self.nystroem_components, self.cv_folds = nystroem_components, cv_folds
+        self.krr_alphas, self.krr_gammas, self.seed = krr_alphas, krr_gammas, seed
+
+    def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
+        """X raw EMG (n, C); y glove angles (n, J) rad of the ``human`` model."""
+        if y is None:
+            raise ValueError("the pca method needs glove angles (y)")
+        rec = _session(X, labels, label_names, rate_hz, glove=y)
+        hm = human_map(load_hand(self.human), self.calibration)
+        self.model_ = fit_pca(rec, hm, self._params(), self.variance, progress or (lambda _: None))
+        return self
+
+    def stepper(self, median_window=0.2, **_: Any) -> OnlinePcaDecoder:
+        return OnlinePcaDecoder(self.model_, median_window)
+
+    def to_arrays(self):
+        return self.model_.to_artifact()
+
+    @classmethod
+    def from_arrays(cls, arrays, header):
+        model = PcaModel.from_artifact(header, arrays)
+        method = cls(**{**asdict(model.params), **header.get("estimator_params", {})})
+        method.model_ = model
+        return method
+
+
+class _GloveStepper:
+    def __init__(self, decoder: GloveDecoder) -> None:
+        self.decoder = decoder
+
+    def step(self, angles: np.ndarray, stalled: bool = False) -> Decoded:
+        return Decoded(self.decoder.decode(np.asarray(angles).reshape(-1)), "normal", "none")
+
+
+class GloveMethod(DecoderMethod):
+    """Dataglove control: glove angles -> T through the (calibrated) human model."""
+
+    name = "glove"
+    input = "glove"
+    targets = "none"
+
+    def __init__(self, human="human_cyberglove22", calibration=None):
+        self.human, self.calibration = human, calibration
+
+    def fit(self, X=None, y=None, **_: Any):
+        self.decoder_ = GloveDecoder(human_map(load_hand(self.human), self.calibration))
+        return self
+
+    def stepper(self, **_: Any) -> _GloveStepper:
+        if not hasattr(self, "decoder_"):
+            self.fit()
+        return _GloveStepper(self.decoder_)
+
+    def predict(self, X, samples_per_frame=1):
+        return super().predict(X, samples_per_frame)
+
+    def to_arrays(self):
+        return {}, {}
+
+    @classmethod
+    def from_arrays(cls, arrays, header):
+        return cls(**header.get("estimator_params", {})).fit()
