@@ -16,6 +16,7 @@ COMMANDS = {
     "record": "record zenoh traffic to an MCAP file",
     "replay": "play an MCAP file back onto zenoh",
     "collect": "record a training session with prompted gestures",
+    "evaluate": "the paper's Table II: offline scores of regressors and classifiers",
     "demo": "the whole pipeline on this machine, from synthetic EMG to a simulated grasp",
 }
 _MODULES = {
@@ -28,6 +29,7 @@ _MODULES = {
     "record": "teleop.record",
     "replay": "teleop.replay",
     "collect": "teleop.collect",
+    "evaluate": "teleop.evaluate",
 }
 
 USAGE = (

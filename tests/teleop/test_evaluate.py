@@ -1,0 +1,72 @@
+"""`teleop evaluate`: Table II on real CSV recordings and on synthetic sessions."""
+
+import json
+import subprocess
+
+import pytest
+
+from services.emg_source.operator import training_protocol
+from services.emg_source.session_file import record_synthetic
+from tests.conftest import teleop
+
+
+def run(*args):
+    return subprocess.run(teleop("evaluate", *args), capture_output=True, text=True, timeout=600)
+
+
+def test_libemg_classification_part(libemg_dir, tmp_path):
+    out = tmp_path / "table.json"
+    res = run(
+        "--train",
+        str(libemg_dir),
+        "--train-reps",
+        "0,1,2",
+        "--test-reps",
+        "3",
+        "--classes",
+        "rest=2,spread=1,contraction=0",
+        "--json",
+        str(out),
+    )
+    assert res.returncode == 0, res.stderr
+    table = json.loads(out.read_text())
+    rows = table["classification"]["method1"]
+    assert rows["RF"] >= 0.9 and rows["RF"] > rows["majority class"] + 0.3
+    assert rows["SVM"] > rows["majority class"] + 0.3
+    assert table["regression"] == {}
+    assert any("no glove" in n for n in table["notices"])
+    assert "Table II" in res.stdout and "fitting RF" in res.stdout
+
+
+@pytest.mark.slow
+def test_synthetic_sessions_full_table_beats_baselines(human, tmp_path):
+    paths = []
+    for seed in (41, 42, 43):
+        rec = record_synthetic(human, training_protocol(minutes=1.0), seed=seed)
+        paths.append(rec.save(tmp_path / f"s{seed}.mcap"))
+    out = tmp_path / "t.json"
+    res = run("--train", str(paths[0]), "--test", str(paths[1]), str(paths[2]), "--json", str(out))
+    assert res.returncode == 0, res.stderr
+    table = json.loads(out.read_text())
+    for target in ("method1", "method2"):
+        rows = table["regression"][target]
+        base = rows.pop("mean predictor")
+        assert set(rows) == {"KRR", "NMF+LR", "LS"}
+        for name, scores in rows.items():
+            for col, value in scores.items():
+                assert value < 0.7 * base[col], (target, name, col, value, base[col])
+    rows = table["classification"]["method1"]
+    assert (
+        rows["RF"] > rows["majority class"] + 0.05 and rows["SVM"] > rows["majority class"] + 0.05
+    )
+    assert any("method4" in n for n in table["notices"])
+    assert all(v >= 0 for v in table["fit_time_s"].values())
+
+
+def test_bad_arguments(tmp_path, libemg_dir):
+    res = run("--train", str(libemg_dir), "--train-reps", "0", "--test-reps", "9")
+    assert res.returncode != 0 and "no files of repetitions [9]" in res.stderr
+    res = run(
+        "--train", str(libemg_dir), "--classes", "rest", "--test-reps", "3", "--train-reps", "0"
+    )
+    assert res.returncode != 0 and "NAME=NUMBER" in res.stderr
