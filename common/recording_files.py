@@ -20,6 +20,29 @@ import scipy.io
 from common.recording import Recording, RecordingError, load_mcap_recording
 
 CSV_NAME = re.compile(r"^R_(\d+)_C_(\d+)_EMG\.csv$")
+ALIASES = {"rest": "normal"}  # Method 1 calls rest "normal motion"
+
+
+def class_map(spec: str) -> dict[str, str]:
+    """``rest=2,spread=1,contraction=0`` -> {"class_2": "normal", "class_1": "spread", ...}."""
+    out = {}
+    for item in filter(None, spec.split(",")):
+        name, sep, number = item.partition("=")
+        if not sep or not number.strip().isdigit():
+            raise ValueError(f"--classes item {item!r}: use NAME=NUMBER")
+        out[f"class_{int(number)}"] = ALIASES.get(name.strip(), name.strip())
+    return out
+
+
+def relabel(rec: Recording, mapping: dict[str, str]) -> Recording:
+    """Rename a recording's labels (CSV class numbers onto a method's classes); with a
+    mapping, samples of classes it does not name become unlabelled (-1)."""
+    if mapping:
+        for i, name in enumerate(rec.label_names):
+            if name not in mapping:
+                rec.labels[rec.labels == i] = -1
+        rec.label_names = tuple(mapping.get(n, n) for n in rec.label_names)
+    return rec
 
 
 def load_recording(path: str | Path, rate_hz: float = 200.0) -> Recording:

@@ -9,12 +9,10 @@ from pathlib import Path
 
 from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
-from common.recording import Recording, RecordingError
-from common.recording_files import CSV_NAME, load_recording
+from common.recording import RecordingError
+from common.recording_files import CSV_NAME, class_map, load_recording, relabel
 from services.decoder.hybrid import HybridParams
 from teleop.evaluation import Prepared, concat, evaluate, prepare, render
-
-ALIASES = {"rest": "normal"}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -53,27 +51,11 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def class_map(spec: str) -> dict[str, str]:
-    out = {}
-    for item in filter(None, spec.split(",")):
-        name, sep, number = item.partition("=")
-        if not sep or not number.strip().isdigit():
-            raise ValueError(f"--classes item {item!r}: use NAME=NUMBER")
-        out[f"class_{int(number)}"] = ALIASES.get(name.strip(), name.strip())
-    return out
-
-
 def reps(spec: str) -> list[int]:
     try:
         return [int(r) for r in filter(None, spec.split(","))]
     except ValueError as exc:
         raise ValueError(f"repetitions {spec!r}: use numbers separated by commas") from exc
-
-
-def relabel(rec: Recording, mapping: dict[str, str]) -> Recording:
-    if mapping:
-        rec.label_names = tuple(mapping.get(n, n) for n in rec.label_names)
-    return rec
 
 
 def csv_files(folder: Path, wanted: list[int]) -> dict[int, list[Path]]:

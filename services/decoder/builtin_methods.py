@@ -42,7 +42,7 @@ class _EnvelopeRegressionParams(DecoderMethod):
 
     def _params(self) -> HybridParams:
         p = self.get_params()
-        return HybridParams(**{f.name: p[f.name] for f in fields(HybridParams)})
+        return HybridParams(**{f.name: p[f.name] for f in fields(HybridParams) if f.name in p})
 
 
 class HybridMethod(_EnvelopeRegressionParams):
@@ -79,9 +79,10 @@ class HybridMethod(_EnvelopeRegressionParams):
         self.krr_alphas, self.krr_gammas, self.seed = krr_alphas, krr_gammas, seed
 
     def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
-        """X raw EMG (n, C); y psi targets (n, 3); labels index ``label_names`` per sample."""
-        if y is None or labels is None:
-            raise ValueError("the hybrid method needs psi targets (y) and gesture labels")
+        """X raw EMG (n, C); y psi targets (n, 3), or None for a gesture-only model (no glove);
+        labels index ``label_names`` per sample."""
+        if labels is None:
+            raise ValueError("the hybrid method needs gesture labels")
         rec = _session(X, labels, label_names, rate_hz)
         self.model_ = fit_hybrid_targets(rec, y, self._params(), progress or (lambda _: None))
         return self
@@ -103,7 +104,7 @@ class HybridMethod(_EnvelopeRegressionParams):
     @classmethod
     def from_arrays(cls, arrays, header):
         model = HybridModel.from_artifact(header, arrays)
-        method = cls(**asdict(model.params))
+        method = cls(**{k: v for k, v in asdict(model.params).items() if k in cls().get_params()})
         method.model_ = model
         return method
 
@@ -163,7 +164,9 @@ class PcaMethod(_EnvelopeRegressionParams):
     @classmethod
     def from_arrays(cls, arrays, header):
         model = PcaModel.from_artifact(header, arrays)
-        method = cls(**{**asdict(model.params), **header.get("estimator_params", {})})
+        known = cls().get_params()
+        given = {**asdict(model.params), **header.get("estimator_params", {})}
+        method = cls(**{k: v for k, v in given.items() if k in known})
         method.model_ = model
         return method
 

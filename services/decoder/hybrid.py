@@ -47,6 +47,7 @@ class HybridParams:
     classifier_max_samples: int = 60_000
     krr_max_samples: int = 2000
     krr_solver: str = "subsample"
+    gesture_only_psi: tuple[float, float] = (0.6, 0.2)  # sigma, epsilon held without glove
     nystroem_components: int = 1000
     cv_folds: int = 5
     krr_alphas: tuple[float, ...] = (1e-3, 1e-2, 1e-1, 1.0)
@@ -225,7 +226,11 @@ def fit_hybrid_targets(
     params: HybridParams | None = None,
     progress: Callable[[str], None] = lambda _: None,
 ) -> HybridModel:
-    """Fit on a recording's EMG and labels with psi targets (N, 3) per EMG sample."""
+    """Fit on a recording's EMG and labels with psi targets (N, 3) per EMG sample.
+
+    Without targets (a recording with no glove) the model is gesture-only: the classifier is
+    trained as usual and sigma, epsilon stay at ``gesture_only_psi`` outside the gestures.
+    """
     params = params or HybridParams()
     if "normal" not in rec.label_names:
         raise ValueError(f"recording labels {rec.label_names} have no 'normal' class")
@@ -242,32 +247,41 @@ def fit_hybrid_targets(
 
     normal = rec.label_names.index("normal")
     mask = regression_mask(rec, params, normal)
-    y = np.asarray(psi, float)[:, 1:]
-    idx = np.flatnonzero(mask)
-    if len(idx) < 50:
-        raise ValueError("the recording has too little normal motion to fit the regressor")
-    idx = idx[np.linspace(0, len(idx) - 1, min(len(idx), params.krr_max_samples)).astype(int)]
-    progress(
-        f"kernel ridge on {len(idx)} of {mask.sum()} normal samples, "
-        f"{len(params.krr_alphas) * len(params.krr_gammas)} (alpha, gamma) pairs x "
-        f"{params.cv_folds} folds"
-    )
-    search = fit_regressor(x[idx], y[idx], params)
-    best = search.best_params_
-    krr = refit_regressor(search, x[mask], y[mask], params, progress)
+    if psi is None:
+        progress(f"no glove data: a gesture-only model, sigma, epsilon = {params.gesture_only_psi}")
+        krr = PackedKernelRidge.constant(params.gesture_only_psi, x.shape[1])
+        best, search, idx = {"kernelridge__alpha": None, "kernelridge__gamma": None}, None, []
+    else:
+        y = np.asarray(psi, float)[:, 1:]
+        idx = np.flatnonzero(mask)
+        if len(idx) < 50:
+            raise ValueError("the recording has too little normal motion to fit the regressor")
+        idx = idx[np.linspace(0, len(idx) - 1, min(len(idx), params.krr_max_samples)).astype(int)]
+        progress(
+            f"kernel ridge on {len(idx)} of {mask.sum()} normal samples, "
+            f"{len(params.krr_alphas) * len(params.krr_gammas)} (alpha, gamma) pairs x "
+            f"{params.cv_folds} folds"
+        )
+        search = fit_regressor(x[idx], y[idx], params)
+        best = search.best_params_
+        krr = refit_regressor(search, x[mask], y[mask], params, progress)
     summary = {
         "samples": int(len(rec.emg)),
         "duration_s": rec.duration_s,
         "class_counts": {rec.label_names[c]: int((rec.labels == c).sum()) for c in classes},
-        "regression_samples": int(len(idx) if params.krr_solver == "subsample" else mask.sum()),
+        "regression_samples": 0
+        if psi is None
+        else int(len(idx) if params.krr_solver == "subsample" else mask.sum()),
         "krr_solver": params.krr_solver,
         "krr_alpha": best["kernelridge__alpha"],
         "krr_gamma": best["kernelridge__gamma"],
-        "cv_rmse": float(-search.best_score_),
+        "cv_rmse": None if search is None else float(-search.best_score_),
+        "gesture_only": psi is None,
         "fit_time_s": time.perf_counter() - t0,
         "recording_meta": rec.meta,
     }
-    progress(f"chose alpha={best['kernelridge__alpha']}, gamma={best['kernelridge__gamma']}")
+    if search is not None:
+        progress(f"chose alpha={best['kernelridge__alpha']}, gamma={best['kernelridge__gamma']}")
     return HybridModel(
         forest=rf,
         krr=krr,

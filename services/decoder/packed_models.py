@@ -135,6 +135,21 @@ class PackedKernelRidge:
             }
         )
 
+    @classmethod
+    def constant(cls, values: np.ndarray, features: int) -> PackedKernelRidge:
+        """A regressor that always predicts ``values`` (for models trained without glove)."""
+        values = np.asarray(values, float)
+        return cls(
+            {
+                "krr_mean": np.zeros(features),
+                "krr_scale": np.ones(features),
+                "krr_support": np.zeros((1, features)),
+                "krr_dual": np.zeros((1, len(values))),
+                "krr_gamma": np.asarray(1.0),
+                "krr_intercept": values,
+            }
+        )
+
     def arrays(self) -> dict[str, np.ndarray]:
         return {
             "krr_mean": self.mean,

@@ -11,7 +11,7 @@ from pathlib import Path
 from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
 from common.recording import RecordingError
-from common.recording_files import load_recording
+from common.recording_files import class_map, load_recording, relabel
 from services.decoder.artifact import ArtifactError
 from services.decoder.hybrid import KRR_SOLVERS
 from services.decoder.methods import BUILTIN, method_class, save_method
@@ -76,6 +76,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument(
+        "--classes",
+        default="",
+        help="CSV class numbers -> method classes, e.g. rest=2,spread=1,contraction=0",
+    )
+    ap.add_argument(
         "--set",
         action="append",
         default=[],
@@ -111,14 +116,17 @@ def main(argv: list[str] | None = None) -> int:
         if cls.targets == "none":
             raise ValueError(f"method {args.method!r} learns nothing: run it without a model")
         method = cls(**method_params(args, cls().get_params()))
-        rec = load_recording(args.recording)
+        rec = relabel(load_recording(args.recording), class_map(args.classes))
         human = load_hand(args.human)
         if rec.has_glove and rec.glove_layout and rec.glove_layout != human.name:
             raise ValueError(
                 f"the recording's glove layout is {rec.glove_layout!r}, the human model is "
                 f"{human.name!r} (pass --human)"
             )
-        if cls.targets == "subspace":
+        if not rec.has_glove:
+            print("  the recording has no glove data: targets left out", flush=True)
+            y = None
+        elif cls.targets == "subspace":
             y = human_map(human, args.calibration).to_subspace(rec.glove_at_emg())
         else:
             y = rec.glove_at_emg()

@@ -70,3 +70,27 @@ def test_bad_arguments(tmp_path, libemg_dir):
         "--train", str(libemg_dir), "--classes", "rest", "--test-reps", "3", "--train-reps", "0"
     )
     assert res.returncode != 0 and "NAME=NUMBER" in res.stderr
+
+
+def test_train_a_gesture_only_model_on_the_real_csv_recordings(libemg_dir, tmp_path):
+    from services.decoder.methods import load_method
+
+    out = tmp_path / "lib.npz"
+    res = subprocess.run(
+        teleop(
+            "train",
+            str(libemg_dir),
+            "--classes",
+            "rest=2,spread=1,contraction=0",
+            "--out",
+            str(out),
+        ),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "gesture-only" in res.stdout and "fitted in" in res.stdout
+    method = load_method(out, "hybrid")
+    assert set(method.model_.summary["class_counts"]) >= {"normal", "spread", "contraction"}
+    assert method.model_.summary["gesture_only"] is True
