@@ -123,10 +123,6 @@ class PcaMethod(_EnvelopeRegressionParams):
         calibration=None,
         filter_window_s=_D.filter_window_s,
         filter_cutoff_hz=_D.filter_cutoff_hz,
-        n_trees=_D.n_trees,
-        min_samples_leaf=_D.min_samples_leaf,
-        rotation_augment=_D.rotation_augment,
-        classifier_max_samples=_D.classifier_max_samples,
         krr_max_samples=_D.krr_max_samples,
         krr_solver=_D.krr_solver,
         nystroem_components=_D.nystroem_components,
@@ -137,11 +133,6 @@ class PcaMethod(_EnvelopeRegressionParams):
     ):
         self.variance, self.human, self.calibration = variance, human, calibration
         self.filter_window_s, self.filter_cutoff_hz = filter_window_s, filter_cutoff_hz
-        self.n_trees, self.min_samples_leaf = n_trees, min_samples_leaf
-        self.rotation_augment, self.classifier_max_samples = (
-            rotation_augment,
-            classifier_max_samples,
-        )
         self.krr_max_samples, self.krr_solver = krr_max_samples, krr_solver
         self.nystroem_components, self.cv_folds = nystroem_components, cv_folds
         self.krr_alphas, self.krr_gammas, self.seed = krr_alphas, krr_gammas, seed

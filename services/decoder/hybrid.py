@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -100,10 +100,7 @@ class HybridModel:
 
     @classmethod
     def from_artifact(cls, header: dict[str, Any], arrays: dict[str, np.ndarray]) -> HybridModel:
-        params = header["params"]
-        params = HybridParams(
-            **{k: tuple(v) if isinstance(v, list) else v for k, v in params.items()}
-        )
+        params = params_from_header(header)
         return cls(
             forest=PackedForest(arrays),
             krr=PackedKernelRidge(arrays),
@@ -113,6 +110,18 @@ class HybridModel:
             params=params,
             summary=header.get("training", {}),
         )
+
+
+def params_from_header(header: dict[str, Any]) -> HybridParams:
+    """The HybridParams stored in a model file's header (JSON lists back to tuples)."""
+    known = {f.name for f in fields(HybridParams)}
+    return HybridParams(
+        **{
+            k: tuple(v) if isinstance(v, list) else v
+            for k, v in header["params"].items()
+            if k in known
+        }
+    )
 
 
 def envelope_features(rec: Recording, params: HybridParams) -> np.ndarray:

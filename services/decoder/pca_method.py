@@ -27,6 +27,7 @@ from services.decoder.hybrid import (
     HybridParams,
     envelope_features,
     fit_regressor,
+    params_from_header,
     refit_regressor,
     regression_mask,
 )
@@ -85,9 +86,7 @@ class PcaModel:
 
     @classmethod
     def from_artifact(cls, header: dict[str, Any], a: dict[str, np.ndarray]) -> PcaModel:
-        params = HybridParams(
-            **{k: tuple(v) if isinstance(v, list) else v for k, v in header["params"].items()}
-        )
+        params = params_from_header(header)
         return cls(
             a["pca_mean"],
             a["pca_components"],
