@@ -87,7 +87,13 @@ class MyoLink:
 
     async def _session(self) -> None:
         target = self.address or self.name
-        device = await self.find_device(self.address, self.name, self.scan_timeout_s)
+        try:
+            device = await self.find_device(self.address, self.name, self.scan_timeout_s)
+        except Exception as exc:  # bleak raises OS, D-Bus and backend errors here
+            raise ConnectionError(
+                f"cannot scan for the Myo ({type(exc).__name__}: {exc}); is a Bluetooth adapter "
+                "present and on, and (on Linux) BlueZ running?"
+            ) from exc
         if device is None:
             raise ConnectionError(f"no Myo {target!r} found within {self.scan_timeout_s:.0f} s")
         dropped = asyncio.Event()
