@@ -21,7 +21,7 @@ from sklearn.decomposition import NMF, PCA
 from sklearn.ensemble import RandomForestClassifier
 from sklearn.linear_model import LinearRegression
 from sklearn.pipeline import make_pipeline
-from sklearn.preprocessing import StandardScaler
+from sklearn.preprocessing import FunctionTransformer, StandardScaler
 from sklearn.svm import SVC
 
 from common.recording import Recording
@@ -86,7 +86,7 @@ def _thin(n: int, most: int) -> np.ndarray:
     return np.linspace(0, n - 1, min(n, most)).astype(int)
 
 
-def regressors(params: HybridParams, n_targets: int) -> dict[str, Callable]:
+def regressors(params: HybridParams) -> dict[str, Callable]:
     def krr(x, y):
         idx = _thin(len(x), params.krr_max_samples)
         return fit_regressor(x[idx], y[idx], params).best_estimator_
@@ -94,8 +94,10 @@ def regressors(params: HybridParams, n_targets: int) -> dict[str, Callable]:
     def nmf(x, y):
         k = max(2, min(4, x.shape[1]))
         return make_pipeline(
-            NMF(k, init="nndsvda", max_iter=500, random_state=params.seed), LinearRegression()
-        ).fit(np.maximum(x, 0), y)
+            FunctionTransformer(nonnegative),
+            NMF(k, init="nndsvda", max_iter=500, random_state=params.seed),
+            LinearRegression(),
+        ).fit(x, y)
 
     def latent(x, y):
         return make_pipeline(
@@ -156,19 +158,13 @@ def evaluate(
         }
         for tname, (y_train, y_of, cols) in targets.items():
             rows = {}
-            for rname, fit in regressors(params, 2).items():
+            for rname, fit in regressors(params).items():
                 progress(f"fitting {rname} for {tname} targets on {mask.sum()} samples")
                 t = time.perf_counter()
                 model = fit(x_train[mask], y_train)
                 table["fit_time_s"][f"{rname} {tname}"] = round(time.perf_counter() - t, 2)
                 scores = [
-                    nrmse(
-                        model.predict(np.maximum(p.x, 0) if rname == "NMF+LR" else p.x)[
-                            p.regression
-                        ],
-                        y_of(p)[p.regression],
-                    )
-                    for p in tests
+                    nrmse(model.predict(p.x)[p.regression], y_of(p)[p.regression]) for p in tests
                 ]
                 rows[rname] = dict(
                     zip(cols, np.mean(scores, axis=0).round(4).tolist(), strict=True)

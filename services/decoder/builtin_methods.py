@@ -67,7 +67,9 @@ class HybridMethod(_EnvelopeRegressionParams):
         krr_alphas=_D.krr_alphas,
         krr_gammas=_D.krr_gammas,
         seed=_D.seed,
+        gesture_only_psi=_D.gesture_only_psi,
     ):
+        self.gesture_only_psi = gesture_only_psi
         self.filter_window_s, self.filter_cutoff_hz = filter_window_s, filter_cutoff_hz
         self.n_trees, self.min_samples_leaf = n_trees, min_samples_leaf
         self.rotation_augment, self.classifier_max_samples = (

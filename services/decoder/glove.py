@@ -7,8 +7,6 @@ import numpy as np
 
 from common.subspace import SubspaceMap
 
-METHOD = "glove"
-
 
 class GloveDecoder:
     """Projects each glove reading (N,) rad of ``human`` into normalised T."""
