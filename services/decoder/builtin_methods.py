@@ -10,11 +10,19 @@ import numpy as np
 from common.calibration import human_map
 from common.hand_model import load_hand
 from common.recording import Recording
+from services.decoder.filters import EnvelopeFilter
 from services.decoder.glove import GloveDecoder
-from services.decoder.hybrid import HybridModel, HybridParams, fit_hybrid_targets
+from services.decoder.hybrid import HybridModel, HybridParams, fit_classifier, fit_hybrid_targets
 from services.decoder.methods import DecoderMethod
 from services.decoder.online import Decoded, OnlineHybridDecoder
+from services.decoder.packed_models import PackedForest
 from services.decoder.pca_method import OnlinePcaDecoder, PcaModel, fit_pca
+from services.decoder.pose_force import (
+    POSES,
+    OnlinePoseForceDecoder,
+    PoseForceModel,
+    mvc_bounds,
+)
 from services.decoder.state_machine import StateMachineConfig
 
 _D = HybridParams()
@@ -200,3 +208,86 @@ class GloveMethod(DecoderMethod):
     @classmethod
     def from_arrays(cls, arrays, header):
         return cls(**header.get("estimator_params", {})).fit()
+
+
+class PoseForceMethod(_EnvelopeRegressionParams):
+    """Method 4: pose classifier (power, precision, pinch) + per-pose MVC force -> theta."""
+
+    name = "pose_force"
+    input = "emg"
+    targets = "labels"
+
+    def __init__(
+        self,
+        filter_window_s=_D.filter_window_s,
+        filter_cutoff_hz=_D.filter_cutoff_hz,
+        n_trees=_D.n_trees,
+        min_samples_leaf=_D.min_samples_leaf,
+        rotation_augment=_D.rotation_augment,
+        classifier_max_samples=_D.classifier_max_samples,
+        seed=_D.seed,
+    ):
+        self.filter_window_s, self.filter_cutoff_hz = filter_window_s, filter_cutoff_hz
+        self.n_trees, self.min_samples_leaf = n_trees, min_samples_leaf
+        self.rotation_augment = rotation_augment
+        self.classifier_max_samples, self.seed = classifier_max_samples, seed
+
+    def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
+        """X raw EMG (n, C); labels per sample naming the pose held (power, precision, pinch),
+        relaxed and at maximum contraction; other labels are ignored."""
+        missing = [p for p in POSES if p not in label_names]
+        if labels is None or missing:
+            raise ValueError(f"the pose_force method needs labelled holds of {', '.join(missing)}")
+        params = self._params()
+        X = np.asarray(X)
+        env = EnvelopeFilter(rate_hz, X.shape[1], params.filter_window_s, params.filter_cutoff_hz)(
+            X
+        )
+        names = np.asarray(label_names)[np.clip(labels, 0, None)]
+        pose = np.array([POSES.index(n) if n in POSES else -1 for n in names])
+        pose[np.asarray(labels) < 0] = -1
+        pose[: int(params.filter_window_s * rate_hz)] = -1
+        keep = pose >= 0
+        (progress or (lambda _: None))(f"pose classifier on {keep.sum()} samples")
+        low, high = mvc_bounds(env[keep], pose[keep], len(POSES))
+        self.model_ = PoseForceModel(
+            fit_classifier(env[keep], pose[keep], params),
+            POSES,
+            low,
+            high,
+            rate_hz,
+            X.shape[1],
+            params.filter_window_s,
+            params.filter_cutoff_hz,
+        )
+        return self
+
+    def stepper(self, median_window=0.2, **_: Any) -> OnlinePoseForceDecoder:
+        return OnlinePoseForceDecoder(self.model_, median_window)
+
+    def to_arrays(self):
+        m = self.model_
+        arrays = {**m.forest.arrays(), "mvc_low": m.mvc_low, "mvc_high": m.mvc_high}
+        header = {
+            "poses": list(m.poses),
+            "rate_hz": m.rate_hz,
+            "channels": m.channels,
+            "filter_window_s": m.filter_window_s,
+            "filter_cutoff_hz": m.filter_cutoff_hz,
+        }
+        return arrays, header
+
+    @classmethod
+    def from_arrays(cls, arrays, header):
+        method = cls(**header.get("estimator_params", {}))
+        method.model_ = PoseForceModel(
+            PackedForest(arrays),
+            tuple(header["poses"]),
+            arrays["mvc_low"],
+            arrays["mvc_high"],
+            float(header["rate_hz"]),
+            int(header["channels"]),
+            float(header["filter_window_s"]),
+            float(header["filter_cutoff_hz"]),
+        )
+        return method

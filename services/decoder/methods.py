@@ -6,7 +6,8 @@ and ``set_params`` come from BaseEstimator), ``fit(X, y, ...)`` learns from arra
 
 * ``name``, and ``input``: the stream the decoder service feeds it, "emg" or "glove";
 * ``targets``: what ``fit`` wants in ``y`` — "subspace" (psi per sample, from the glove),
-  "joints" (the glove angles per sample) or "none";
+  "joints" (the glove angles per sample), "labels" (nothing but the per-sample labels) or
+  "none" (the method learns nothing);
 * ``stepper(**options)``: a streaming decoder, ``step(samples (k, C), stalled) -> Decoded``;
 * ``to_arrays()`` / ``from_arrays()``: the fitted state as plain arrays and a JSON header, saved
   by :func:`save_method` without pickle. A method whose artifacts would run code on load sets
@@ -34,6 +35,7 @@ BUILTIN = {
     "hybrid": "services.decoder.builtin_methods:HybridMethod",
     "pca": "services.decoder.builtin_methods:PcaMethod",
     "glove": "services.decoder.builtin_methods:GloveMethod",
+    "pose_force": "services.decoder.builtin_methods:PoseForceMethod",
 }
 
 

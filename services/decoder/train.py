@@ -123,7 +123,9 @@ def main(argv: list[str] | None = None) -> int:
                 f"the recording's glove layout is {rec.glove_layout!r}, the human model is "
                 f"{human.name!r} (pass --human)"
             )
-        if not rec.has_glove:
+        if cls.targets == "labels":
+            y = None
+        elif not rec.has_glove:
             print("  the recording has no glove data: targets left out", flush=True)
             y = None
         elif cls.targets == "subspace":
