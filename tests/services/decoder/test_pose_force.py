@@ -46,7 +46,7 @@ def test_pose_force_classifies_and_more_contraction_opens(tmp_path):
     truth = np.array(POSES)[labels2[::2]]
     assert (poses[steady] == truth[steady]).mean() > 0.95
     psi = np.array([o.psi for o in out])
-    for k, pose in enumerate(POSES):
+    for pose in POSES:
         closed, opened = (np.array(p) for p in TRAJECTORIES[pose])
         relaxed = steady & (truth == pose) & (amp2[::2] < 0.5)
         strong = steady & (truth == pose) & (amp2[::2] > 0.5)
