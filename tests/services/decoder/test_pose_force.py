@@ -6,11 +6,13 @@ import pytest
 from services.decoder.methods import load_method, method_class, save_method
 from services.decoder.pose_force import POSES, TRAJECTORIES
 
-PATTERNS = np.array([  # electrode gains of each pose's muscle pattern
-    [1.0, 0.8, 0.3, 0.1, 0.1, 0.2, 0.5, 0.9],
-    [0.2, 0.3, 1.0, 0.9, 0.4, 0.1, 0.1, 0.2],
-    [0.1, 0.1, 0.2, 0.4, 1.0, 1.0, 0.5, 0.2],
-])
+PATTERNS = np.array(
+    [  # electrode gains of each pose's muscle pattern
+        [1.0, 0.8, 0.3, 0.1, 0.1, 0.2, 0.5, 0.9],
+        [0.2, 0.3, 1.0, 0.9, 0.4, 0.1, 0.1, 0.2],
+        [0.1, 0.1, 0.2, 0.4, 1.0, 1.0, 0.5, 0.2],
+    ]
+)
 
 
 def session(rng, seconds_per_hold=3.0, rate=200.0):
@@ -57,5 +59,6 @@ def test_pose_force_classifies_and_more_contraction_opens(tmp_path):
 
 def test_pose_force_needs_the_three_poses():
     with pytest.raises(ValueError, match="needs labelled holds"):
-        method_class("pose_force")().fit(np.zeros((100, 8)), labels=np.zeros(100, int),
-                                         label_names=("power",))
+        method_class("pose_force")().fit(
+            np.zeros((100, 8)), labels=np.zeros(100, int), label_names=("power",)
+        )
