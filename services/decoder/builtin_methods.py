@@ -48,6 +48,12 @@ def _session(X, labels, label_names, rate_hz, glove=None) -> Recording:
 class _EnvelopeRegressionParams(DecoderMethod):
     """Parameters shared by the EMG methods: those of HybridParams."""
 
+    def _keep(self, init_args: dict[str, Any]) -> None:
+        """Store every ``__init__`` argument under its own name (the scikit-learn contract)."""
+        for name, value in init_args.items():
+            if name != "self":
+                setattr(self, name, value)
+
     def _params(self) -> HybridParams:
         p = self.get_params()
         return HybridParams(**{f.name: p[f.name] for f in fields(HybridParams) if f.name in p})
@@ -77,16 +83,7 @@ class HybridMethod(_EnvelopeRegressionParams):
         seed=_D.seed,
         gesture_only_psi=_D.gesture_only_psi,
     ):
-        self.gesture_only_psi = gesture_only_psi
-        self.filter_window_s, self.filter_cutoff_hz = filter_window_s, filter_cutoff_hz
-        self.n_trees, self.min_samples_leaf = n_trees, min_samples_leaf
-        self.rotation_augment, self.classifier_max_samples = (
-            rotation_augment,
-            classifier_max_samples,
-        )
-        self.krr_max_samples, self.krr_solver = krr_max_samples, krr_solver
-        self.nystroem_components, self.cv_folds = nystroem_components, cv_folds
-        self.krr_alphas, self.krr_gammas, self.seed = krr_alphas, krr_gammas, seed
+        self._keep(locals())
 
     def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
         """X raw EMG (n, C); y psi targets (n, 3), or None for a gesture-only model (no glove);
@@ -141,11 +138,7 @@ class PcaMethod(_EnvelopeRegressionParams):
         krr_gammas=_D.krr_gammas,
         seed=_D.seed,
     ):
-        self.variance, self.human, self.calibration = variance, human, calibration
-        self.filter_window_s, self.filter_cutoff_hz = filter_window_s, filter_cutoff_hz
-        self.krr_max_samples, self.krr_solver = krr_max_samples, krr_solver
-        self.nystroem_components, self.cv_folds = nystroem_components, cv_folds
-        self.krr_alphas, self.krr_gammas, self.seed = krr_alphas, krr_gammas, seed
+        self._keep(locals())
 
     def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
         """X raw EMG (n, C); y glove angles (n, J) rad of the ``human`` model."""
@@ -227,10 +220,7 @@ class PoseForceMethod(_EnvelopeRegressionParams):
         classifier_max_samples=_D.classifier_max_samples,
         seed=_D.seed,
     ):
-        self.filter_window_s, self.filter_cutoff_hz = filter_window_s, filter_cutoff_hz
-        self.n_trees, self.min_samples_leaf = n_trees, min_samples_leaf
-        self.rotation_augment = rotation_augment
-        self.classifier_max_samples, self.seed = classifier_max_samples, seed
+        self._keep(locals())
 
     def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
         """X raw EMG (n, C); labels per sample naming the pose held (power, precision, pinch),
