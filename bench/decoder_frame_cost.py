@@ -27,7 +27,7 @@ from services.decoder.hybrid import (
     subspace_targets,
 )
 from services.decoder.online import OnlineHybridDecoder
-from services.emg_source.operator import training_protocol
+from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 
 

@@ -17,6 +17,7 @@ COMMANDS = {
     "replay": "play an MCAP file back onto zenoh",
     "collect": "record a training session with prompted gestures",
     "evaluate": "the paper's Table II: offline scores of regressors and classifiers",
+    "variance-check": "does Method 3 (Matrone) suit this armband placement? (paper, IV-C)",
     "demo": "the whole pipeline on this machine, from synthetic EMG to a simulated grasp",
 }
 _MODULES = {
@@ -30,11 +31,12 @@ _MODULES = {
     "replay": "teleop.replay",
     "collect": "teleop.collect",
     "evaluate": "teleop.evaluate",
+    "variance-check": "teleop.variance_check",
 }
 
 USAGE = (
     "usage: teleop <command> [options]\n\ncommands:\n"
-    + "\n".join(f"  {name:<8} {text}" for name, text in COMMANDS.items())
+    + "\n".join(f"  {name:<15} {text}" for name, text in COMMANDS.items())
     + f"\n\nservices: {', '.join(SERVICES)}\n`teleop <command> --help` tells more."
 )
 

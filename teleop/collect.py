@@ -24,7 +24,17 @@ from common.messages import EmgFrame, GestureLabel, GloveFrame
 from common.protocol import training_schedule
 from common.session import add_session_args, keyspace_from_args, session_from_args
 
-SAY = {"spread": "SPREAD your fingers wide", "contraction": "CONTRACT: squeeze, hand still"}
+SAY = {
+    "spread": "SPREAD your fingers wide",
+    "contraction": "CONTRACT: squeeze, hand still",
+    "flexion": "FLEX your wrist as far as you can",
+    "extension": "EXTEND your wrist as far as you can",
+    "abduction": "bend your wrist toward the THUMB (abduction)",
+    "adduction": "bend your wrist toward the LITTLE FINGER (adduction)",
+    "power": "POWER grasp: wrap the hand and squeeze hard",
+    "precision": "PRECISION grasp: fingertips together, squeeze hard",
+    "pinch": "PINCH: thumb and index, squeeze hard",
+}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -39,6 +49,13 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--hold", type=float, default=3.0, metavar="S", help="length of one hold")
     ap.add_argument("--repeats", type=int, default=2, help="holds per prompt")
     ap.add_argument(
+        "--gestures",
+        default="spread,contraction",
+        help=f"gestures prompted in turn, from {','.join(SAY)}: spread,contraction for "
+        "Method 1; flexion,extension,abduction,adduction for Method 3; power,precision,pinch "
+        "for Method 4",
+    )
+    ap.add_argument(
         "--countdown", type=float, default=3.0, metavar="S", help="warning before a hold"
     )
     ap.add_argument(
@@ -47,6 +64,14 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--min-glove-hz", type=float, default=20.0, help="0: the glove is optional")
     add_session_args(ap)
     return ap
+
+
+def gestures(args: argparse.Namespace) -> tuple[str, ...]:
+    names = tuple(filter(None, (g.strip() for g in args.gestures.split(","))))
+    unknown = [g for g in names if g not in SAY]
+    if unknown or not names:
+        raise ValueError(f"--gestures {args.gestures!r}: use names from {', '.join(SAY)}")
+    return names
 
 
 class Collector:
@@ -109,7 +134,7 @@ class Collector:
 
     def run(self, stop: list) -> int:
         a = self.args
-        holds = training_schedule(a.minutes, a.interval, a.hold, a.repeats)
+        holds = training_schedule(a.minutes, a.interval, a.hold, a.repeats, gestures(a))
         print(
             f"{a.minutes:g} min: move your hand freely at a moderate pace, over its whole range; "
             f"{len(holds)} gesture holds will be prompted. Recording to {a.out}",
@@ -164,7 +189,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.out.suffix.lower() != ".mcap":
         raise SystemExit(f"error: {args.out} should end in .mcap")
     try:
-        training_schedule(args.minutes, args.interval, args.hold, args.repeats)
+        training_schedule(args.minutes, args.interval, args.hold, args.repeats, gestures(args))
     except ValueError as exc:
         raise SystemExit(f"error: {exc}") from exc
     stop: list = []

@@ -1,10 +1,14 @@
 """`teleop demo`: the whole pipeline on this machine, each service its own process.
 
-1. records a synthetic 2-minute training session (the paper's protocol) and trains the method
-   (--method hybrid, the paper's Method 1, by default; pca is Method 2; glove needs no model);
+1. records a synthetic training session for the method and trains it (--method hybrid, the
+   paper's Method 1, by default: the 2-minute protocol; pca, Method 2: the same; matrone,
+   Method 3: the wrist MVC holds; pose_force, Method 4: the grasp poses relaxed and contracted;
+   glove needs no model);
 2. starts `teleop router` on 127.0.0.1 and robot_bridge, mapper and decoder;
-3. runs the synthetic operator's grasp live over zenoh: with hybrid it reaches, spreads,
-   contracts to close, lifts and holds; with pca and glove it closes its hand on the object;
+3. runs the synthetic operator's grasp live over zenoh, the way the method is used: hybrid
+   reaches, spreads, contracts to close, lifts and holds; pca and glove close the hand on the
+   object; matrone extends the wrist to open and flexes it to close; pose_force holds the
+   power pose, contracting to keep the hand open and relaxing to close it;
 4. writes summary.json and timeline.png into --out and exits 0 only if the object was lifted.
 """
 
@@ -25,8 +29,19 @@ from teleop.processes import Child, port_free, teleop_argv, wait_for_port
 
 SERVICES = ("robot_bridge", "mapper", "decoder")
 # how the operator grasps with each method: gestures for hybrid, a natural closing otherwise
-SCENARIO = {"hybrid": "grasp", "pca": "natural_grasp", "glove": "natural_grasp"}
-TRAINED = ("hybrid", "pca")
+SCENARIO = {
+    "hybrid": "grasp",
+    "pca": "natural_grasp",
+    "matrone": "wrist_grasp",
+    "pose_force": "pose_grasp",
+    "glove": "natural_grasp",
+}
+TRAINING = {
+    "hybrid": "training",
+    "pca": "training",
+    "matrone": "wrist",
+    "pose_force": "pose_training",
+}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -74,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     t_start = time.monotonic()
 
     model = args.model
-    if model is None and args.method in TRAINED:
+    if model is None and args.method in TRAINING:
         training = out / "training.mcap"
         model = out / "model.npz"
         print(f"[1/4] recording a synthetic training session -> {training}", flush=True)
@@ -84,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
                 "run",
                 "emg_source",
                 "--scenario",
-                "training",
+                TRAINING[args.method],
                 "--offline",
                 "--save",
                 str(training),

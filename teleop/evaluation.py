@@ -191,24 +191,24 @@ def evaluate(
             )
             continue
         keep = np.isin(y_train, present)
+        # each test set that has these classes, with its samples of them
+        scored = [(p, np.isin(p.labels, present)) for p in tests]
+        scored = [(p, s) for p, s in scored if s.any()]
+        if not scored:
+            table["notices"].append(f"no test set has {cname} classes: skipped")
+            continue
         rows = {}
         for name, fit in classifiers(params).items():
             progress(f"fitting {name} for {cname} classes on {keep.sum()} samples")
             t = time.perf_counter()
             model = fit(x_train[keep], y_train[keep])
             table["fit_time_s"][f"{name} {cname}"] = round(time.perf_counter() - t, 2)
-            accs = []
-            for p in tests:
-                sel = np.isin(p.labels, present)
-                accs.append(float((model.predict(p.x[sel]) == p.labels[sel]).mean()))
+            accs = [float((model.predict(p.x[s]) == p.labels[s]).mean()) for p, s in scored]
             rows[name] = round(float(np.mean(accs)), 4)
         values, counts = np.unique(y_train[keep], return_counts=True)
         majority = values[np.argmax(counts)]
         rows["majority class"] = round(
-            float(
-                np.mean([(p.labels[np.isin(p.labels, present)] == majority).mean() for p in tests])
-            ),
-            4,
+            float(np.mean([(p.labels[s] == majority).mean() for p, s in scored])), 4
         )
         table["classification"][cname] = rows
     return table

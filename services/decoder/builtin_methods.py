@@ -13,6 +13,7 @@ from common.recording import Recording
 from services.decoder.filters import EnvelopeFilter
 from services.decoder.glove import GloveDecoder
 from services.decoder.hybrid import HybridModel, HybridParams, fit_classifier, fit_hybrid_targets
+from services.decoder.matrone import MOTIONS, MatroneModel, OnlineMatroneDecoder, calibrate
 from services.decoder.methods import DecoderMethod
 from services.decoder.online import Decoded, OnlineHybridDecoder
 from services.decoder.packed_models import PackedForest
@@ -252,8 +253,10 @@ class PoseForceMethod(_EnvelopeRegressionParams):
         )
         return self
 
-    def stepper(self, median_window=0.2, **_: Any) -> OnlinePoseForceDecoder:
-        return OnlinePoseForceDecoder(self.model_, median_window)
+    def stepper(
+        self, median_window=0.2, vote=0.3, switch_theta=0.3, **_: Any
+    ) -> OnlinePoseForceDecoder:
+        return OnlinePoseForceDecoder(self.model_, median_window, vote, switch_theta)
 
     def to_arrays(self):
         m = self.model_
@@ -275,6 +278,72 @@ class PoseForceMethod(_EnvelopeRegressionParams):
             tuple(header["poses"]),
             arrays["mvc_low"],
             arrays["mvc_high"],
+            float(header["rate_hz"]),
+            int(header["channels"]),
+            float(header["filter_window_s"]),
+            float(header["filter_cutoff_hz"]),
+        )
+        return method
+
+
+class MatroneMethod(_EnvelopeRegressionParams):
+    """Method 3: agonist/antagonist wrist EMG -> (C1, C2) -> T (see matrone.py)."""
+
+    name = "matrone"
+    input = "emg"
+    targets = "labels"
+
+    def __init__(
+        self,
+        channels=None,
+        filter_window_s=_D.filter_window_s,
+        filter_cutoff_hz=_D.filter_cutoff_hz,
+    ):
+        self._keep(locals())
+
+    def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
+        """X raw EMG (n, C); labels per sample: "normal" (or "rest") while the wrist rests, and
+        the MVC holds of flexion, extension, abduction and adduction; other labels are ignored.
+        ``channels`` (flexion, extension, abduction, adduction electrodes) overrides the choice."""
+        if labels is None:
+            raise ValueError("the matrone method needs labelled wrist holds")
+        X = np.asarray(X)
+        env = EnvelopeFilter(rate_hz, X.shape[1], self.filter_window_s, self.filter_cutoff_hz)(X)
+        names = np.asarray(list(label_names) + ["?"])[
+            np.where(labels >= 0, labels, len(label_names))
+        ]
+        names = np.where(names == "normal", "rest", names)
+        names[: int(self.filter_window_s * rate_hz)] = "?"
+        chosen, rest, mvc = calibrate(env, names, self.channels)
+        (progress or (lambda _: None))(
+            "electrodes " + ", ".join(f"{m} {c}" for m, c in zip(MOTIONS, chosen, strict=True))
+        )
+        self.model_ = MatroneModel(
+            chosen, rest, mvc, rate_hz, X.shape[1], self.filter_window_s, self.filter_cutoff_hz
+        )
+        return self
+
+    def stepper(self, median_window=0.2, **_: Any) -> OnlineMatroneDecoder:
+        return OnlineMatroneDecoder(self.model_, median_window)
+
+    def to_arrays(self):
+        m = self.model_
+        arrays = {"channels_used": m.channels_used, "rest": m.rest, "mvc": m.mvc}
+        header = {
+            "rate_hz": m.rate_hz,
+            "channels": m.channels,
+            "filter_window_s": m.filter_window_s,
+            "filter_cutoff_hz": m.filter_cutoff_hz,
+        }
+        return arrays, header
+
+    @classmethod
+    def from_arrays(cls, arrays, header):
+        method = cls(**header.get("estimator_params", {}))
+        method.model_ = MatroneModel(
+            arrays["channels_used"].astype(int),
+            arrays["rest"],
+            arrays["mvc"],
             float(header["rate_hz"]),
             int(header["channels"]),
             float(header["filter_window_s"]),

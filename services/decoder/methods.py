@@ -34,6 +34,7 @@ ENTRY_POINT_GROUP = "teleop.decoders"
 BUILTIN = {
     "hybrid": "services.decoder.builtin_methods:HybridMethod",
     "pca": "services.decoder.builtin_methods:PcaMethod",
+    "matrone": "services.decoder.builtin_methods:MatroneMethod",
     "glove": "services.decoder.builtin_methods:GloveMethod",
     "pose_force": "services.decoder.builtin_methods:PoseForceMethod",
 }

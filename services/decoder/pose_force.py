@@ -6,6 +6,10 @@ envelope. The force regressor is empirical: per pose, the envelope level (mean o
 between that pose's minimum and maximum voluntary contraction maps to theta in [0, 1]. Each
 pose has a trajectory in T from closed (theta 0) to open (theta 1): more contraction opens the
 hand, and relaxing closes it, because contractions are hard to hold for long.
+
+Online, the pose can only change while the operator contracts (theta above ``switch_theta``):
+a relaxed forearm carries little pose information, and a hand that closed on an object must
+not jump to another pose's shape when the classifier wavers.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ POSES = ("power", "precision", "pinch")
 # power: fingers opposite the thumb, wrap with proximal and distal joints;
 # precision: three-finger centric, fingertips; pinch: fingers 1 and 2 face each other.
 TRAJECTORIES = {
-    "power": ((0.0, -0.05, 0.6), (0.0, 0.9, 0.1)),
+    "power": ((0.0, -0.3, 0.6), (0.0, 0.9, 0.1)),
     "precision": ((0.67, 0.2, 0.25), (0.67, 0.9, 0.0)),
     "pinch": ((1.0, 0.15, 0.45), (1.0, 0.9, 0.05)),
 }
@@ -70,17 +74,26 @@ def mvc_bounds(
 
 
 class OnlinePoseForceDecoder:
-    """Per frame: envelope -> pose (majority over ``vote_s``) and theta (median) -> psi."""
+    """Per frame: envelope -> pose (majority over ``vote_s``, changed only while theta exceeds
+    ``switch_theta``) and theta (median over ``median_window_s``) -> psi."""
 
-    def __init__(self, model: PoseForceModel, median_window_s: float = 0.2, vote_s: float = 0.3):
+    def __init__(
+        self,
+        model: PoseForceModel,
+        median_window_s: float = 0.2,
+        vote_s: float = 0.3,
+        switch_theta: float = 0.3,
+    ):
         self.model = model
         self.filter = EnvelopeFilter(
             model.rate_hz, model.channels, model.filter_window_s, model.filter_cutoff_hz
         )
         self.median_window_s, self.vote_s = median_window_s, vote_s
+        self.switch_theta = switch_theta
         self._theta: RunningMedian | None = None
         self._votes: list[int] = []
         self._vote_n = 1
+        self._pose: int | None = None
 
     def step(self, samples: np.ndarray, stalled: bool = False) -> Decoded:
         samples = np.asarray(samples)
@@ -94,9 +107,10 @@ class OnlinePoseForceDecoder:
             self._vote_n = max(1, round(self.vote_s * frames_per_s))
         env = self.filter(samples)[-1:]
         self._votes = (self._votes + [int(self.model.forest.predict(env)[0])])[-self._vote_n :]
-        pose_index = int(np.bincount(self._votes).argmax())
-        pose = self.model.poses[pose_index]
-        theta = float(
-            self._theta(np.array([self.model.theta(pose_index, float(level(env)[0]))]))[0]
-        )
+        voted = int(np.bincount(self._votes).argmax())
+        lv = float(level(env)[0])
+        if self._pose is None or self.model.theta(voted, lv) > self.switch_theta:
+            self._pose = voted
+        pose = self.model.poses[self._pose]
+        theta = float(self._theta(np.array([self.model.theta(self._pose, lv)]))[0])
         return Decoded(self.model.psi(pose, theta), "normal", pose)

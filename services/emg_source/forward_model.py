@@ -5,6 +5,11 @@ measured on the real Myo recordings in shared/data) whose amplitude
 follows its activation, are mixed into the electrodes of an armband by a gain matrix that
 depends on where each muscle lies around the forearm (Hogan & Mann 1980), then quantised to
 int8 with saturation, as a Myo reports them.
+
+Besides the hand's shape (latent spread, size, curl) and the two gestures, the muscles take
+part in wrist motions (flexion, extension, abduction = radial deviation, adduction = ulnar
+deviation) and in isometric grips of three grasp poses (power, precision, pinch), each with
+its own muscle pattern scaled by the effort in [0, 1].
 """
 
 from __future__ import annotations
@@ -14,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
-MUSCLES = ("FDS", "FDP", "EDC", "EPL_APL", "FCR", "ECR")
+MUSCLES = ("FDS", "FDP", "EDC", "EPL_APL", "FCR", "ECR", "FCU", "ECU")
 # angle around the forearm (deg), angular width (deg), depth attenuation
 _ANATOMY = np.array(
     [
@@ -23,11 +28,32 @@ _ANATOMY = np.array(
         [20.0, 45.0, 1.0],  # extensor digitorum: opens the hand
         [70.0, 40.0, 0.8],  # thumb extensor/abductor group: spreads thumb and fingers
         [160.0, 40.0, 0.9],  # wrist flexor
-        [320.0, 40.0, 0.9],  # wrist extensor
+        [320.0, 40.0, 0.9],  # wrist extensor, radial (extensor carpi radialis)
+        [255.0, 35.0, 0.85],  # wrist flexor, ulnar (flexor carpi ulnaris)
+        [100.0, 35.0, 0.85],  # wrist extensor, ulnar (extensor carpi ulnaris)
     ]
 )
 # co-contraction level of each muscle during an isometric contraction
-_CONTRACTION = np.array([0.75, 0.6, 0.7, 0.45, 0.8, 0.8])
+_CONTRACTION = np.array([0.75, 0.6, 0.7, 0.45, 0.8, 0.8, 0.75, 0.75])
+WRIST_MOTIONS = ("flexion", "extension", "abduction", "adduction")
+# activation of each muscle (columns as MUSCLES) during each wrist motion at full effort
+_WRIST = np.array(
+    [
+        [0.25, 0.1, 0.0, 0.0, 0.8, 0.0, 0.8, 0.0],
+        [0.0, 0.0, 0.3, 0.1, 0.0, 0.8, 0.0, 0.7],
+        [0.0, 0.0, 0.05, 0.35, 0.6, 0.7, 0.0, 0.0],
+        [0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 0.7, 0.8],
+    ]
+)
+GRASPS = ("power", "precision", "pinch")
+# activation of each muscle during an isometric grip in each grasp pose at full effort
+_GRIP = np.array(
+    [
+        [0.8, 0.7, 0.3, 0.2, 0.3, 0.4, 0.35, 0.3],
+        [0.45, 0.8, 0.35, 0.6, 0.2, 0.3, 0.1, 0.15],
+        [0.75, 0.25, 0.2, 0.75, 0.15, 0.25, 0.05, 0.1],
+    ]
+)
 
 
 @dataclass(frozen=True)
@@ -54,8 +80,15 @@ class Physiology:
         return Physiology(self.gains * contact[:, None], self.full_scale_counts)
 
 
-def activations(latent: np.ndarray, spread_g: np.ndarray, contract_g: np.ndarray) -> np.ndarray:
-    """Muscle activations (n, 6) in [0, 1] from latent (n, 3) and gesture weights (n,)."""
+def activations(
+    latent: np.ndarray,
+    spread_g: np.ndarray,
+    contract_g: np.ndarray,
+    wrist: np.ndarray | None = None,
+    grip: np.ndarray | None = None,
+) -> np.ndarray:
+    """Muscle activations (n, 8) in [0, 1] from latent (n, 3), gesture weights (n,), and the
+    efforts of the wrist motions (n, 4) and grasp grips (n, 3) in [0, 1]."""
     spread, size, curl = latent[:, 0], latent[:, 1], latent[:, 2]
     closed = 1.0 - size
     act = np.stack(
@@ -66,15 +99,21 @@ def activations(latent: np.ndarray, spread_g: np.ndarray, contract_g: np.ndarray
             0.04 + 0.25 * spread + 0.55 * spread_g,
             0.05 + 0.05 * closed,
             0.06 + 0.08 * size,
+            0.05 + 0.05 * closed,
+            0.05 + 0.05 * size,
         ],
         axis=1,
     )
     act = act + contract_g[:, None] * _CONTRACTION[None, :]
+    if wrist is not None:
+        act = act + wrist @ _WRIST
+    if grip is not None:
+        act = act + grip @ _GRIP
     return np.clip(act, 0.0, 1.0)
 
 
 class EmgGenerator:
-    """Stateful generator of int8 EMG (n, channels) from muscle activations (n, 6)."""
+    """Stateful generator of int8 EMG (n, channels) from muscle activations (n, muscles)."""
 
     def __init__(self, physiology: Physiology, fs_hz: float, rng: np.random.Generator) -> None:
         self.phys = physiology

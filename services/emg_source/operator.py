@@ -1,10 +1,13 @@
 """Synthetic operator: a scripted or free-moving hand, its glove angles and its forearm EMG.
 
-A script is a list of segments. ``free`` explores the hand's range at a moderate pace; ``hold``
-keeps a latent pose (with tremor); ``spread`` spreads and opens the fingers with a strong
-extensor pattern; ``contraction`` is an isometric co-contraction: the pose stays frozen. Each
-segment may move the wrist linearly to a target position (m). Labels: 0 normal, 1 spread,
-2 contraction.
+A script is a list of segments (scripts: services/emg_source/scenarios.py). ``free`` explores
+the hand's range at a moderate pace; ``hold`` keeps a latent pose (with tremor); ``spread``
+spreads and opens the fingers with a strong extensor pattern; ``contraction`` is an isometric
+co-contraction: the pose stays frozen; ``wrist`` performs a wrist motion (flexion, extension,
+abduction, adduction) at ``effort`` with the hand held; ``grip`` shapes the hand into a grasp
+pose (power, precision, pinch) and grips isometrically at ``effort`` (0 relaxed, 1 maximal).
+Each segment may move the wrist linearly to a target position (m). Labels index LABEL_NAMES:
+normal, spread, contraction, then the wrist motion or grasp pose performed.
 """
 
 from __future__ import annotations
@@ -16,24 +19,56 @@ import numpy as np
 
 from common import scene
 from common.hand_model import HandModel
-from common.protocol import training_schedule
-from services.emg_source.forward_model import EmgGenerator, Physiology, activations
+from services.emg_source.forward_model import (
+    GRASPS,
+    WRIST_MOTIONS,
+    EmgGenerator,
+    Physiology,
+    activations,
+)
 from services.emg_source.hand_motion import PoseModel, SmoothNoise, operator_poses
 
-LABEL_NAMES = ("normal", "spread", "contraction")
-SegmentKind = Literal["free", "hold", "spread", "contraction"]
-_LABEL = {"free": 0, "hold": 0, "spread": 1, "contraction": 2}
+LABEL_NAMES = ("normal", "spread", "contraction", *WRIST_MOTIONS, *GRASPS)
+GESTURES = ("spread", "contraction", *WRIST_MOTIONS, *GRASPS)
+SegmentKind = Literal["free", "hold", "spread", "contraction", "wrist", "grip"]
 _SPREAD_POSE = np.array([1.0, 1.0, 0.0])
+# the hand's latent (spread, size, curl) in each grasp pose
+GRASP_SHAPES = {
+    "power": (0.2, 0.35, 0.45),
+    "precision": (0.6, 0.45, 0.6),
+    "pinch": (0.1, 0.3, 0.75),
+}
+# wrist angle (rad) per unit effort of each motion: WristPitch (+ flexion), WristYaw (+ radial)
+_WRIST_ANGLES_RAD = np.array([[1.0, 0.0], [-0.9, 0.0], [0.0, 0.35], [0.0, -0.5]])
 
 
 @dataclass(frozen=True)
 class Segment:
-    """``duration_s`` of one behaviour; ``latent`` for hold; ``wrist_to_m`` moves the wrist."""
+    """``duration_s`` of one behaviour; ``latent`` for hold (and the hand during ``wrist``);
+    ``wrist_to_m`` moves the wrist; ``wrist``/``grasp`` name the motion or pose performed at
+    ``effort`` in [0, 1]."""
 
     kind: SegmentKind
     duration_s: float
     latent: tuple[float, float, float] | None = None
     wrist_to_m: tuple[float, float, float] | None = None
+    wrist: str | None = None
+    grasp: str | None = None
+    effort: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.kind == "wrist" and self.wrist not in WRIST_MOTIONS:
+            raise ValueError(f"a wrist segment needs wrist= one of {WRIST_MOTIONS}")
+        if self.kind == "grip" and self.grasp not in GRASPS:
+            raise ValueError(f"a grip segment needs grasp= one of {GRASPS}")
+        if not 0.0 <= self.effort <= 1.0:
+            raise ValueError(f"effort {self.effort} is outside [0, 1]")
+
+    @property
+    def label(self) -> str:
+        if self.kind in ("free", "hold"):
+            return "normal"
+        return {"wrist": self.wrist, "grip": self.grasp}.get(self.kind, self.kind)  # type: ignore[return-value]
 
 
 @dataclass
@@ -45,69 +80,6 @@ class Chunk:
     latent: np.ndarray  # (n, 3)
     labels: np.ndarray  # (n,) int8
     wrist_m: np.ndarray  # (n, 3)
-
-
-def training_protocol(
-    minutes: float = 2.0, interval_s: float = 30.0, hold_s: float = 3.0, repeats: int = 2
-) -> list[Segment]:
-    """The paper's protocol (common/protocol.py) as segments: free motion between the holds."""
-    segments: list[Segment] = []
-    t = 0.0
-    for start, end, gesture in training_schedule(minutes, interval_s, hold_s, repeats):
-        segments.append(Segment("free", start - t))
-        segments.append(Segment(gesture, end - start))  # type: ignore[arg-type]
-        t = end
-    segments.append(Segment("free", minutes * 60.0 - t))
-    return segments
-
-
-def grasp_scenario(
-    object_xy_m: tuple[float, float] = scene.OBJECT_XY_M,
-    table_top_z_m: float = scene.TABLE_TOP_Z_M,
-) -> list[Segment]:
-    """Reach, spread to a three-finger shape, contract to close, lift and hold (17.5 s)."""
-    x, y = object_xy_m
-
-    def at(h: float) -> tuple[float, float, float]:
-        return (x, y, table_top_z_m + h)
-
-    open_hand = (0.3, 0.85, 0.2)
-    return [
-        Segment("hold", 2.0, open_hand, at(scene.APPROACH_HEIGHT_M)),
-        Segment("hold", 2.5, open_hand, at(scene.GRASP_HEIGHT_M)),
-        Segment("spread", 1.4),
-        Segment("hold", 1.5, open_hand),
-        Segment("contraction", 1.2),
-        Segment("hold", 3.0, open_hand),
-        Segment("hold", 2.5, open_hand, at(scene.LIFT_HEIGHT_M)),
-        Segment("hold", 3.0, open_hand),
-    ]
-
-
-def natural_grasp_scenario(
-    object_xy_m: tuple[float, float] = scene.OBJECT_XY_M,
-    table_top_z_m: float = scene.TABLE_TOP_Z_M,
-) -> list[Segment]:
-    """Reach, close the hand around the object as one would, lift and hold (15 s): for methods
-    that follow the hand's shape (glove, pca) rather than gestures."""
-    x, y = object_xy_m
-
-    def at(h: float) -> tuple[float, float, float]:
-        return (x, y, table_top_z_m + h)
-
-    open_hand, closed = (0.3, 0.85, 0.2), (0.3, 0.2, 0.35)
-    return [
-        Segment("hold", 2.0, open_hand, at(scene.APPROACH_HEIGHT_M)),
-        Segment("hold", 2.5, open_hand, at(scene.GRASP_HEIGHT_M)),
-        Segment("hold", 3.0, closed),
-        Segment("hold", 2.5, closed, at(scene.LIFT_HEIGHT_M)),
-        Segment("hold", 3.0, closed),
-    ]
-
-
-def close_scenario() -> list[Segment]:
-    """Hand open for 3 s, then closing into a fist and holding it (7 s): for glove control."""
-    return [Segment("hold", 3.0, (0.3, 0.9, 0.1)), Segment("hold", 4.0, (0.3, 0.0, 0.9))]
 
 
 def start_wrist(segments: list[Segment] | None) -> np.ndarray:
@@ -156,7 +128,7 @@ class SyntheticOperator:
         self.sample = 0
         self._bounds = np.cumsum([0] + [round(s.duration_s * fs_hz) for s in segments or []])
         self._latent = np.array([0.3, 0.6, 0.3])
-        self._gestures = np.zeros(2)
+        self._efforts = np.zeros(len(GESTURES))
         self._frozen = self._latent.copy()
         self._wrist = start_wrist(segments)
         self._wrist_from = self._wrist.copy()
@@ -166,9 +138,10 @@ class SyntheticOperator:
         self._glove_state: np.ndarray | None = None
 
     def perform(self, gesture: str | None) -> None:
-        """Start ("spread", "contraction") or end (None) a gesture now, whatever the script."""
-        if gesture not in (None, "spread", "contraction"):
-            raise ValueError(f"unknown gesture {gesture!r}")
+        """Start a gesture of GESTURES at full effort (a wrist motion, a grasp grip) or end it
+        (None) now, whatever the script."""
+        if gesture is not None and gesture not in GESTURES:
+            raise ValueError(f"unknown gesture {gesture!r}: use one of {', '.join(GESTURES)}")
         if gesture is not None and self._live_gesture is None:
             self._frozen = self._latent.copy()  # an isometric contraction holds this pose
         self._live_gesture = gesture
@@ -206,40 +179,46 @@ class SyntheticOperator:
         k_pose = 1.0 - np.exp(-1.0 / (0.12 * self.fs_hz))
         k_gest = 1.0 - np.exp(-1.0 / (0.10 * self.fs_hz))
         latent = np.empty((n, 3))
-        gest = np.empty((n, 2))
+        gest = np.empty((n, len(GESTURES)))
         wrist = np.empty((n, 3))
         labels = np.empty(n, np.int8)
         for j in range(n):
             i = self.sample + j
             k, seg = self._segment_at(i)
             if self._live_gesture is not None:
-                seg = Segment(self._live_gesture, np.inf)
+                seg = _live_segment(self._live_gesture)
             if k != self._seg_index:
                 self._seg_index = k
                 self._frozen = self._latent.copy()
                 self._wrist_from = self._wrist.copy()
-            labels[j] = _LABEL[seg.kind]
+            labels[j] = LABEL_NAMES.index(seg.label)
             if seg.kind == "free":
                 target = free[j]
             elif seg.kind == "hold":
                 target = np.asarray(seg.latent if seg.latent else self._frozen) + tremor[j]
             elif seg.kind == "spread":
                 target = _SPREAD_POSE
+            elif seg.kind == "grip":
+                target = np.asarray(GRASP_SHAPES[seg.grasp]) + tremor[j]  # type: ignore[index]
+            elif seg.kind == "wrist" and seg.latent:
+                target = np.asarray(seg.latent) + tremor[j]
             else:
                 target = self._frozen
             self._latent += k_pose * (np.clip(target, 0, 1) - self._latent)
-            want = np.array([seg.kind == "spread", seg.kind == "contraction"], float)
-            self._gestures += k_gest * (want - self._gestures)
+            want = np.zeros(len(GESTURES))
+            if seg.label != "normal":
+                want[GESTURES.index(seg.label)] = seg.effort
+            self._efforts += k_gest * (want - self._efforts)
             if seg.wrist_to_m is not None and self.segments is not None:
                 start, stop = self._bounds[k], self._bounds[k + 1]
                 f = (i + 1 - start) / max(stop - start, 1)
                 self._wrist = self._wrist_from + f * (np.asarray(seg.wrist_to_m) - self._wrist_from)
             latent[j] = self._latent
-            gest[j] = self._gestures
+            gest[j] = self._efforts
             wrist[j] = self._wrist
         self.sample += n
-        act = activations(latent, gest[:, 0], gest[:, 1])
-        glove = self.pose.angles(latent)
+        act = activations(latent, gest[:, 0], gest[:, 1], gest[:, 2:6], gest[:, 6:])
+        glove = self._with_wrist(self.pose.angles(latent), gest[:, 2:6])
         if self._pose_target is not None:
             start = glove[0] if self._glove_state is None else self._glove_state
             decay = (1.0 - k_pose) ** np.arange(1, n + 1)[:, None]
@@ -248,3 +227,21 @@ class SyntheticOperator:
             self._glove_state = glove[-1].copy()
         glove = glove + self.glove_noise_rad * self.rng.standard_normal(glove.shape)
         return Chunk(self.emg.generate(act), glove, latent, labels, wrist)
+
+    def _with_wrist(self, glove: np.ndarray, wrist_efforts: np.ndarray) -> np.ndarray:
+        """Glove angles with the wrist joints (if the hand model has them) bent by the motions."""
+        names = self.pose.model.joint_names
+        if "WristPitch" not in names or "WristYaw" not in names:
+            return glove
+        cols = [names.index("WristPitch"), names.index("WristYaw")]
+        glove = glove.copy()
+        glove[:, cols] += wrist_efforts @ _WRIST_ANGLES_RAD
+        return self.pose.model.clip(glove)
+
+
+def _live_segment(gesture: str) -> Segment:
+    if gesture in WRIST_MOTIONS:
+        return Segment("wrist", np.inf, wrist=gesture)
+    if gesture in GRASPS:
+        return Segment("grip", np.inf, grasp=gesture)
+    return Segment(gesture, np.inf)  # type: ignore[arg-type]

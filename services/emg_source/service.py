@@ -23,21 +23,14 @@ from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_log
 from services.emg_source.cyberglove import GloveCalibration
 from services.emg_source.cyberglove_source import CyberGloveSource
 from services.emg_source.myo_source import MyoSource
-from services.emg_source.operator import (
-    LABEL_NAMES,
-    Chunk,
-    SyntheticOperator,
-    close_scenario,
-    grasp_scenario,
-    natural_grasp_scenario,
-    training_protocol,
-)
+from services.emg_source.operator import GESTURES, LABEL_NAMES, Chunk, SyntheticOperator
 from services.emg_source.replay import ReplaySource
+from services.emg_source.scenarios import SCENARIOS
 from services.emg_source.session_file import record_synthetic
 
 log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
-SCENARIOS = ("free", "grasp", "natural_grasp", "training", "close", "prompted")
+SCENARIO_NAMES = ("free", *SCENARIOS, "prompted")
 CHUNK_S = 0.1  # generated ahead of publishing: also the reaction time to a prompt
 
 
@@ -49,11 +42,9 @@ def build_parser() -> argparse.ArgumentParser:
             "also the wrist pose), 'replay' (a recorded session: .mcap, CSV file or folder, "
             "NinaPro .mat), 'myo' (a Myo armband over Bluetooth LE), 'cyberglove' (a CyberGlove "
             "on a serial port, glove only). Synthetic scenarios: 'free' moves freely forever; "
-            "'grasp' reaches, spreads, contracts to close, lifts and holds (17.5 s); "
-            "'natural_grasp' reaches, closes the hand on the object, lifts and holds (13 s); "
-            "'training' is the paper's protocol (free motion, a prompted gesture every 30 s); "
-            "'close' opens the hand, then closes it into a fist (7 s); 'prompted' moves freely "
-            "and performs what `teleop calibrate` and `teleop collect` prompt."
+            + "; ".join(f"'{name}' {text}" for name, (_, text) in SCENARIOS.items())
+            + "; 'prompted' moves freely and performs what `teleop calibrate` and "
+            "`teleop collect` prompt."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -70,7 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--hand", default="human", help="human hand model of the glove (name or file)")
     g = ap.add_argument_group("synthetic")
-    g.add_argument("--scenario", choices=SCENARIOS, default="free")
+    g.add_argument("--scenario", choices=SCENARIO_NAMES, default="free")
     g.add_argument("--operator", type=int, default=0, help="operator id: fixes the physiology")
     g.add_argument("--seed", type=int, default=0, help="session seed: motion and noise")
     g.add_argument("--minutes", type=float, default=2.0, help="length of the training scenario")
@@ -116,14 +107,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _segments(args: argparse.Namespace):
-    if args.scenario == "grasp":
-        return grasp_scenario()
-    if args.scenario == "training":
-        return training_protocol(minutes=args.minutes)
-    if args.scenario == "close":
-        return close_scenario()
-    if args.scenario == "natural_grasp":
-        return natural_grasp_scenario()
+    if args.scenario in SCENARIOS:
+        return SCENARIOS[args.scenario][0](args.minutes)
     return None
 
 
@@ -152,7 +137,7 @@ class SyntheticSource:
         if msg.phase == "done":
             self.rt.stop()
         elif msg.phase in ("start", "stop"):
-            if msg.label not in ("spread", "contraction"):
+            if msg.label not in GESTURES:
                 raise Rejected(f"the synthetic operator cannot perform {msg.label!r}")
             self.op.perform(msg.label if msg.phase == "start" else None)
 

@@ -74,3 +74,59 @@ def test_collect_reports_missing_data(router, tmp_path):
         timeout=60,
     )
     assert res.returncode == 1 and "no EMG arrived" in res.stderr
+
+
+@pytest.mark.slow
+def test_collect_wrist_motions_for_method_3_then_variance_check(router, spawn, tmp_path):
+    spawn("run", "emg_source", "--scenario", "prompted", "--connect", router)
+    out = tmp_path / "wrist.mcap"
+    args = ["--minutes", "0.67", "--interval", "10", "--hold", "3", "--repeats", "1"]
+    res = subprocess.run(
+        teleop(
+            "collect",
+            "--out",
+            str(out),
+            *args,
+            "--countdown",
+            "1",
+            "--gestures",
+            "flexion,extension,abduction,adduction",
+            "--connect",
+            router,
+        ),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "FLEX your wrist" in res.stdout and "LITTLE FINGER" in res.stdout
+    rec = load_recording(out)
+    for name in ("flexion", "extension", "abduction", "adduction"):
+        held = (rec.labels == rec.label_names.index(name)).sum() / rec.rate_hz
+        assert held == pytest.approx(3.0, abs=0.1)
+    model = tmp_path / "m3.npz"
+    res = subprocess.run(
+        teleop("train", str(out), "--method", "matrone", "--out", str(model)),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    res = subprocess.run(
+        teleop("variance-check", str(out), "--model", str(model)),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "C1 follows flexion/extension:   yes" in res.stdout
+
+
+def test_collect_refuses_unknown_gestures(tmp_path):
+    res = subprocess.run(
+        teleop("collect", "--out", str(tmp_path / "x.mcap"), "--gestures", "spread,wave"),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert res.returncode != 0 and "--gestures 'spread,wave'" in res.stderr

@@ -9,7 +9,7 @@ from tests.conftest import free_port, teleop
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("method", ["pca", "glove"])
+@pytest.mark.parametrize("method", ["pca", "matrone", "pose_force", "glove"])
 def test_demo_runs_with_method(method, tmp_path):
     out = tmp_path / method
     res = subprocess.run(
@@ -22,5 +22,5 @@ def test_demo_runs_with_method(method, tmp_path):
     assert summary["method"] == method
     assert res.returncode == (0 if summary["success"] else 1), res.stdout + res.stderr
     assert summary["frames"]["applied"] > 0.8 * summary["frames"]["commands"] > 0
-    if method == "glove":  # the glove reads the hand itself: this grasp must hold
+    if method != "pca":  # pca's noisier regression does not always hold the object
         assert summary["success"], res.stdout

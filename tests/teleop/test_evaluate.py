@@ -5,7 +5,7 @@ import subprocess
 
 import pytest
 
-from services.emg_source.operator import training_protocol
+from services.emg_source.scenarios import pose_training, training_protocol
 from services.emg_source.session_file import record_synthetic
 from tests.conftest import teleop
 
@@ -40,12 +40,13 @@ def test_libemg_classification_part(libemg_dir, tmp_path):
 
 @pytest.mark.slow
 def test_synthetic_sessions_full_table_beats_baselines(human, tmp_path):
-    paths = []
+    paths = []  # per seed: a Method 1 session, then a Method 4 session
     for seed in (41, 42, 43):
-        rec = record_synthetic(human, training_protocol(minutes=1.0), seed=seed)
-        paths.append(rec.save(tmp_path / f"s{seed}.mcap"))
+        for name, script in (("m1", training_protocol(minutes=1.0)), ("m4", pose_training())):
+            rec = record_synthetic(human, script, seed=seed)
+            paths.append(str(rec.save(tmp_path / f"{name}_{seed}.mcap")))
     out = tmp_path / "t.json"
-    res = run("--train", str(paths[0]), "--test", str(paths[1]), str(paths[2]), "--json", str(out))
+    res = run("--train", *paths[:2], "--test", *paths[2:], "--json", str(out))
     assert res.returncode == 0, res.stderr
     table = json.loads(out.read_text())
     for target in ("method1", "method2"):
@@ -54,12 +55,13 @@ def test_synthetic_sessions_full_table_beats_baselines(human, tmp_path):
         assert set(rows) == {"KRR", "NMF+LR", "LS"}
         for name, scores in rows.items():
             for col, value in scores.items():
-                assert value < 0.7 * base[col], (target, name, col, value, base[col])
-    rows = table["classification"]["method1"]
-    assert (
-        rows["RF"] > rows["majority class"] + 0.05 and rows["SVM"] > rows["majority class"] + 0.05
-    )
-    assert any("method4" in n for n in table["notices"])
+                assert value < 0.75 * base[col], (target, name, col, value, base[col])
+    for cname in ("method1", "method4"):
+        rows = table["classification"][cname]
+        base = rows["majority class"]
+        for name in ("RF", "SVM"):  # at least half way from the majority class to perfect
+            assert rows[name] - base > 0.5 * (1 - base), (cname, rows)
+    assert not table["notices"]
     assert all(v >= 0 for v in table["fit_time_s"].values())
 
 

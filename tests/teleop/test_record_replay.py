@@ -9,7 +9,7 @@ from common.mcap_log import read_mcap
 from common.messages import EmgFrame, SubspacePoint
 from common.subspace import SubspaceMap
 from services.decoder.hybrid import HybridParams, fit_hybrid
-from services.emg_source.operator import training_protocol
+from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 
 

@@ -11,7 +11,7 @@ from services.decoder.hybrid import (
     regression_mask,
     subspace_targets,
 )
-from services.emg_source.operator import training_protocol
+from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 
 

@@ -11,7 +11,7 @@ from common.codec import decode_any
 from common.subspace import SubspaceMap
 from services.decoder.artifact import ArtifactError
 from services.decoder.methods import load_method, method_class, save_method
-from services.emg_source.operator import training_protocol
+from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 from tests.conftest import teleop
 

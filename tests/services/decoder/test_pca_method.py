@@ -7,7 +7,7 @@ from common.subspace import SubspaceMap
 from services.decoder.artifact import ArtifactError
 from services.decoder.hybrid import HybridModel, HybridParams
 from services.decoder.pca_method import OnlinePcaDecoder, PcaModel, fit_pca
-from services.emg_source.operator import training_protocol
+from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 
 

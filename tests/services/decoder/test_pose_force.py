@@ -16,12 +16,12 @@ PATTERNS = np.array(
 
 
 def session(rng, seconds_per_hold=3.0, rate=200.0):
-    """Each pose held relaxed, then at full contraction, twice: raw int8 EMG and labels."""
+    """Each pose contracted fully (selects it), then held relaxed, twice: raw EMG and labels."""
     emg, labels, amplitude = [], [], []
     n = int(seconds_per_hold * rate)
     for _ in range(2):
         for k in range(3):
-            for level in (0.15, 1.0):
+            for level in (1.0, 0.15):
                 a = np.full(n, level)
                 noise = rng.standard_normal((n, 8)) * PATTERNS[k] * 40 * a[:, None]
                 emg.append(np.clip(np.rint(noise), -128, 127))
@@ -62,3 +62,18 @@ def test_pose_force_needs_the_three_poses():
         method_class("pose_force")().fit(
             np.zeros((100, 8)), labels=np.zeros(100, int), label_names=("power",)
         )
+
+
+def test_pose_changes_only_while_contracting():
+    rng = np.random.default_rng(2)
+    x, labels, _ = session(rng)
+    method = method_class("pose_force")(n_trees=30).fit(
+        x, labels=labels, label_names=POSES, rate_hz=200.0
+    )
+    n = 600  # 3 s at 200 Hz
+    relaxed_other = np.clip(np.rint(rng.standard_normal((n, 8)) * PATTERNS[2] * 6), -128, 127)
+    strong = np.clip(np.rint(rng.standard_normal((n, 8)) * PATTERNS[0] * 40), -128, 127)
+    step = method.stepper()
+    poses = [step.step(f, False).gesture for f in np.split(np.r_[strong, relaxed_other], n)]
+    assert poses[n // 2 - 1] == "power"
+    assert set(poses[n // 2 :]) == {"power"}  # the relaxed pinch pattern does not switch it

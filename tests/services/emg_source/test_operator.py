@@ -4,10 +4,13 @@ import pytest
 from common.recording import RecordingError
 from common.recording_files import load_recording
 from common.subspace import SubspaceMap
-from services.emg_source.operator import (
-    SyntheticOperator,
+from services.emg_source.forward_model import GRASPS, WRIST_MOTIONS
+from services.emg_source.operator import GRASP_SHAPES, LABEL_NAMES, Segment, SyntheticOperator
+from services.emg_source.scenarios import (
     grasp_scenario,
+    pose_training,
     training_protocol,
+    wrist_protocol,
 )
 from services.emg_source.session_file import record_synthetic
 
@@ -63,7 +66,11 @@ def test_recording_round_trip_and_errors(human, tmp_path):
     back = load_recording(path)
     np.testing.assert_array_equal(back.emg, rec.emg)
     np.testing.assert_array_equal(back.labels, rec.labels)
-    assert back.label_names == ("normal", "spread", "contraction")
+    assert back.label_names == LABEL_NAMES and LABEL_NAMES[:3] == (
+        "normal",
+        "spread",
+        "contraction",
+    )
     assert back.glove_rad.shape[1] == 22 and back.rate_hz == 200.0
     np.testing.assert_allclose(back.glove_at_emg()[::2], rec.glove_rad, atol=1e-6)
     with pytest.raises(RecordingError, match="does not exist"):
@@ -74,3 +81,57 @@ def test_recording_round_trip_and_errors(human, tmp_path):
     (tmp_path / "x.txt").write_text("hello")
     with pytest.raises(RecordingError, match="unknown recording type"):
         load_recording(tmp_path / "x.txt")
+
+
+def test_wrist_motions_bend_the_glove_wrist_and_are_labelled(human):
+    op = SyntheticOperator(human, wrist_protocol(repeats=1, sweep_s=2.0), seed=8)
+    c = op.generate(op.total_samples)
+    names = np.array(LABEL_NAMES)[c.labels]
+    pitch, yaw = (human.joint_names.index(j) for j in ("WristPitch", "WristYaw"))
+    late = np.zeros(len(names), bool)  # one second into every segment
+    change = np.flatnonzero(np.r_[True, names[1:] != names[:-1]])
+    for start in change:
+        late[start + 200 : start + 600] = True
+    assert c.glove_rad[late & (names == "flexion"), pitch].mean() > np.radians(45)
+    assert c.glove_rad[late & (names == "extension"), pitch].mean() < -np.radians(40)
+    assert c.glove_rad[late & (names == "abduction"), yaw].mean() > np.radians(15)
+    assert c.glove_rad[late & (names == "adduction"), yaw].mean() < -np.radians(20)
+    assert abs(c.glove_rad[late & (names == "normal"), pitch].mean()) < np.radians(5)
+    # each motion has its own EMG pattern
+    patterns = [
+        np.abs(c.emg[late & (names == m)].astype(float)).mean(axis=0) for m in WRIST_MOTIONS
+    ]
+    for i in range(4):
+        for j in range(i + 1, 4):
+            assert (
+                np.abs(patterns[i] / patterns[i].sum() - patterns[j] / patterns[j].sum()).max()
+                > 0.03
+            )
+
+
+def test_grips_shape_the_hand_and_effort_scales_the_emg(human):
+    op = SyntheticOperator(human, pose_training(repeats=1), seed=9)
+    c = op.generate(op.total_samples)
+    names = np.array(LABEL_NAMES)[c.labels]
+    assert set(GRASPS) <= set(names)
+    for grasp in GRASPS:
+        held = np.flatnonzero(names == grasp)
+        relaxed, strong = held[300:550], held[900:1150]  # inside the 0.05 and 1.0 holds
+        np.testing.assert_allclose(c.latent[relaxed].mean(axis=0), GRASP_SHAPES[grasp], atol=0.05)
+        level = [np.abs(c.emg[i].astype(float)).mean() for i in (relaxed, strong)]
+        assert level[1] > 1.5 * level[0]
+
+
+def test_bad_segments_and_gestures_are_refused(human):
+    with pytest.raises(ValueError, match="wrist="):
+        Segment("wrist", 1.0)
+    with pytest.raises(ValueError, match="grasp="):
+        Segment("grip", 1.0, grasp="fist")
+    with pytest.raises(ValueError, match="outside"):
+        Segment("grip", 1.0, grasp="power", effort=1.5)
+    op = SyntheticOperator(human, seed=1)
+    with pytest.raises(ValueError, match="unknown gesture"):
+        op.perform("wave")
+    op.perform("pinch")
+    c = op.generate(400)
+    assert (np.array(LABEL_NAMES)[c.labels] == "pinch").all()

@@ -24,13 +24,25 @@ def collect(session, key, into):
 
 
 @pytest.mark.slow
-def test_libemg_folder_replays_every_sample_in_order_at_200_hz(router, session, spawn, libemg_dir):
+def test_libemg_folder_replays_every_sample_in_order_at_its_rate(
+    router, session, spawn, libemg_dir
+):
+    """At --speed 4 (to keep the suite fast) frames arrive and are stamped at 4 x 200 Hz."""
     rec = load_recording(libemg_dir)
     got: list[tuple[float, EmgFrame]] = []
     collect(session, "teleop/rig0/emg", got)
     time.sleep(0.5)
     src = spawn(
-        "run", "emg_source", "--source", "replay", "--file", str(libemg_dir), "--connect", router
+        "run",
+        "emg_source",
+        "--source",
+        "replay",
+        "--file",
+        str(libemg_dir),
+        "--speed",
+        "4",
+        "--connect",
+        router,
     )
     assert src.wait(120) == 0
     time.sleep(0.5)
@@ -39,9 +51,9 @@ def test_libemg_folder_replays_every_sample_in_order_at_200_hz(router, session, 
     assert [f.seq for _, f in got] == list(range(len(got)))
     arrival = np.array([t for t, _ in got])
     rate = (len(samples) - len(got[0][1].samples)) / (arrival[-1] - arrival[0])
-    assert abs(rate / 200.0 - 1) < 0.02, rate
+    assert abs(rate / (4 * 200.0) - 1) < 0.02, rate
     stamps = np.array([f.stamp_ns for _, f in got])
-    assert np.allclose(np.diff(stamps), 10_000_000, atol=1)  # the source clock
+    assert np.allclose(np.diff(stamps), 10_000_000 / 4, atol=1)  # the sped-up source clock
 
 
 def test_ninapro_file_with_glove_and_labels(router, session, spawn, tmp_path):
