@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import asdict, fields
 from typing import Any
 
@@ -44,6 +45,19 @@ def _session(X, labels, label_names, rate_hz, glove=None) -> Recording:
         tuple(label_names) or ("normal",),
         None,
     )
+
+
+def _training_summary(X, labels, label_names, rate_hz, t0: float) -> dict[str, Any]:
+    """What a model was trained on, for its file's header."""
+    labels = np.asarray(labels)
+    names = list(label_names)
+    counts = {names[k]: int((labels == k).sum()) for k in np.unique(labels) if 0 <= k < len(names)}
+    return {
+        "samples": int(len(X)),
+        "duration_s": round(len(X) / rate_hz, 3),
+        "class_counts": counts,
+        "fit_time_s": round(time.perf_counter() - t0, 3),
+    }
 
 
 class _EnvelopeRegressionParams(DecoderMethod):
@@ -229,6 +243,7 @@ class PoseForceMethod(_EnvelopeRegressionParams):
         missing = [p for p in POSES if p not in label_names]
         if labels is None or missing:
             raise ValueError(f"the pose_force method needs labelled holds of {', '.join(missing)}")
+        t0 = time.perf_counter()
         params = self._params()
         X = np.asarray(X)
         env = EnvelopeFilter(rate_hz, X.shape[1], params.filter_window_s, params.filter_cutoff_hz)(
@@ -251,6 +266,7 @@ class PoseForceMethod(_EnvelopeRegressionParams):
             params.filter_window_s,
             params.filter_cutoff_hz,
         )
+        self.summary_ = _training_summary(X, labels, label_names, rate_hz, t0)
         return self
 
     def stepper(
@@ -267,6 +283,7 @@ class PoseForceMethod(_EnvelopeRegressionParams):
             "channels": m.channels,
             "filter_window_s": m.filter_window_s,
             "filter_cutoff_hz": m.filter_cutoff_hz,
+            "training": getattr(self, "summary_", {}),
         }
         return arrays, header
 
@@ -283,6 +300,7 @@ class PoseForceMethod(_EnvelopeRegressionParams):
             float(header["filter_window_s"]),
             float(header["filter_cutoff_hz"]),
         )
+        method.summary_ = header.get("training", {})
         return method
 
 
@@ -307,6 +325,7 @@ class MatroneMethod(_EnvelopeRegressionParams):
         ``channels`` (flexion, extension, abduction, adduction electrodes) overrides the choice."""
         if labels is None:
             raise ValueError("the matrone method needs labelled wrist holds")
+        t0 = time.perf_counter()
         X = np.asarray(X)
         env = EnvelopeFilter(rate_hz, X.shape[1], self.filter_window_s, self.filter_cutoff_hz)(X)
         names = np.asarray(list(label_names) + ["?"])[
@@ -321,6 +340,7 @@ class MatroneMethod(_EnvelopeRegressionParams):
         self.model_ = MatroneModel(
             chosen, rest, mvc, rate_hz, X.shape[1], self.filter_window_s, self.filter_cutoff_hz
         )
+        self.summary_ = _training_summary(X, labels, label_names, rate_hz, t0)
         return self
 
     def stepper(self, median_window=0.2, **_: Any) -> OnlineMatroneDecoder:
@@ -334,6 +354,7 @@ class MatroneMethod(_EnvelopeRegressionParams):
             "channels": m.channels,
             "filter_window_s": m.filter_window_s,
             "filter_cutoff_hz": m.filter_cutoff_hz,
+            "training": getattr(self, "summary_", {}),
         }
         return arrays, header
 
@@ -349,4 +370,5 @@ class MatroneMethod(_EnvelopeRegressionParams):
             float(header["filter_window_s"]),
             float(header["filter_cutoff_hz"]),
         )
+        method.summary_ = header.get("training", {})
         return method

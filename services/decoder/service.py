@@ -35,7 +35,12 @@ def build_parser() -> argparse.ArgumentParser:
             "contraction), RBF kernel ridge for sigma and epsilon, a 200 ms median filter and "
             "the spread / closing state machine; train a model first with `teleop train`. "
             "--method pca is Method 2 (regression into a PCA subspace of the hand, back-projected "
-            "into T; `teleop train --method pca`). --method glove is dataglove control: glove "
+            "into T; `teleop train --method pca`). --method matrone is Method 3 (wrist "
+            "flexion/extension and abduction/adduction EMG -> C1, C2 -> T; check it suits your "
+            "armband with `teleop variance-check`). --method pose_force is Method 4 (power / "
+            "precision / pinch classifier and per-pose MVC force: more contraction opens the "
+            "hand). Train each with `teleop train --method NAME`. --method glove is dataglove "
+            "control: glove "
             "angles projected into T."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,

@@ -145,7 +145,9 @@ def main(argv: list[str] | None = None) -> int:
         path = save_method(method, args.out)
     except (RecordingError, HandModelError, CalibrationError, ArtifactError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
-    summary = getattr(getattr(method, "model_", None), "summary", {})
+    summary = getattr(method, "summary_", None) or getattr(
+        getattr(method, "model_", None), "summary", {}
+    )
     print(json.dumps({k: v for k, v in summary.items() if k != "recording_meta"}))
     print(f"saved {cls.name} model to {path} (fitted in {fit_s:.1f} s)")
     return 0

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from services.decoder.artifact import load_artifact
 from services.decoder.matrone import CLOSE_DIRECTION, REST_PSI, variance_check
 from services.decoder.methods import load_method, method_class, save_method
 from services.emg_source.scenarios import wrist_protocol
@@ -36,7 +37,10 @@ def test_wrist_motions_drive_c1_c2_and_the_hand(sessions, tmp_path):
     method = method_class("matrone")().fit(
         train.emg, labels=train.labels, label_names=train.label_names, rate_hz=train.rate_hz
     )
-    loaded = load_method(save_method(method, tmp_path / "m.npz"), "matrone")
+    path = save_method(method, tmp_path / "m.npz")
+    header, _ = load_artifact(path, "matrone")
+    assert header["training"]["class_counts"]["flexion"] > 0 and "numpy" in header["libraries"]
+    loaded = load_method(path, "matrone")
     np.testing.assert_array_equal(loaded.model_.channels_used, method.model_.channels_used)
     step = loaded.stepper()
     out = [step.step(test.emg[i : i + 2], False) for i in range(0, len(test.emg), 2)]
