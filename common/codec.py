@@ -7,12 +7,44 @@ from typing import TypeVar
 import msgpack
 from pydantic import ValidationError
 
-from common.messages import WIRE_TYPES, Message
+from common.messages import (
+    WIRE_TYPES,
+    CalibrationPrompt,
+    EmgFrame,
+    GestureLabel,
+    GloveFrame,
+    HandCommand,
+    Message,
+    RobotState,
+    Status,
+    SubspacePoint,
+    TrackerPose,
+)
 
 BASE_ENCODING = "application/msgpack"
 M = TypeVar("M", bound=Message)
 
 _BY_NAME: dict[str, type[Message]] = {cls.SCHEMA: cls for cls in WIRE_TYPES}
+# the message type of each topic of the key space (common/keys.py, DESIGN.md section 7)
+TOPIC_SCHEMAS: dict[str, type[Message]] = {
+    "emg": EmgFrame,
+    "glove": GloveFrame,
+    "tracker": TrackerPose,
+    "subspace": SubspacePoint,
+    "command": HandCommand,
+    "state": RobotState,
+    "calibration": CalibrationPrompt,
+    "gesture": GestureLabel,
+}
+
+
+def schema_for_key(key: str) -> type[Message] | None:
+    """The message type published on a key, from its topic (``.../<topic>`` or
+    ``.../status/<service>``); None for keys outside the key space."""
+    parts = str(key).split("/")
+    if len(parts) >= 2 and parts[-2] == "status":
+        return Status
+    return TOPIC_SCHEMAS.get(parts[-1])
 
 
 class DecodeError(ValueError):

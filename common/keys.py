@@ -81,6 +81,10 @@ class KeySpace:
             f"{_check_segment('instance', instance)}"
         )
 
+    def takeover(self, service: str) -> str:
+        """Queryable of every running ``service`` of the rig: a query asks it to stop."""
+        return f"{self.root}/takeover/{_check_segment('service', service)}"
+
     @property
     def everything(self) -> str:
         return f"{self.root}/**"

@@ -122,6 +122,7 @@ class ServiceRuntime:
         self._rejects_logged = 0
         self.session = session_from_args(args)
         self._subs: list = []
+        self._takeover: zenoh.Queryable | None = None
         self._token = self.session.liveliness().declare_token(self.keys.alive(name, self.instance))
         self._status = Publisher(self, self.keys.status(name), Status, express=False, block=False)
         log.info("%s started as %s on %s", name, self.instance, self.keys.root)
@@ -148,6 +149,43 @@ class ServiceRuntime:
     def every(self, period_s: float, fn: Callable[[], None]) -> None:
         """Run ``fn`` every ``period_s`` seconds on the main loop (absolute schedule)."""
         self._periodic.append([period_s, time.monotonic() + period_s, fn])
+
+    def allow_takeover(self) -> None:
+        """Stop (exit cleanly) when another instance of this service on the rig takes over."""
+
+        def on_query(query: zenoh.Query) -> None:
+            by = query.payload.to_string() if query.payload is not None else "?"
+            if by == self.instance:
+                return
+            query.reply(query.key_expr, self.instance)
+            log.warning("%s taken over by %s: stopping", self.instance, by)
+            self.info["taken_over_by"] = by
+            self.post(self.stop)
+
+        self._takeover = self.session.declare_queryable(self.keys.takeover(self.name), on_query)
+
+    def take_over(self, timeout_s: float = 3.0) -> list[str]:
+        """Ask every running instance of this service on the rig to stop; wait until their
+        liveliness tokens are gone. Returns the instances that stopped."""
+        replies = self.session.get(
+            self.keys.takeover(self.name), payload=self.instance, timeout=timeout_s
+        )
+        stopped = [r.ok.payload.to_string() for r in replies if r.ok is not None]
+        deadline = time.monotonic() + timeout_s
+        alive = self.keys.alive(self.name, self.instance).rsplit("/", 1)[0] + "/*"
+        while stopped and time.monotonic() < deadline:
+            left = {
+                str(r.ok.key_expr).rsplit("/", 1)[-1]
+                for r in self.session.liveliness().get(alive)
+                if r.ok
+            }
+            if not left & set(stopped):
+                break
+            time.sleep(0.05)
+        for other in stopped:
+            log.info("took over from %s", other)
+        self.info["took_over_from"] = ",".join(stopped) or "-"
+        return stopped
 
     def recorder(self, name: str) -> LatencyRecorder:
         return self.latency.setdefault(name, LatencyRecorder())
@@ -242,6 +280,8 @@ class ServiceRuntime:
         try:
             self.publish_status()
             self._token.undeclare()
+            if self._takeover is not None:
+                self._takeover.undeclare()
             for sub in self._subs:
                 sub.undeclare()
         finally:

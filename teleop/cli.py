@@ -9,6 +9,8 @@ SERVICES = ("emg_source", "decoder", "mapper", "robot_bridge")
 COMMANDS = {
     "run": "run one service: teleop run <service> [options]",
     "router": "run the zenoh router the services connect to",
+    "launch": "start the services of a launch spec (deploy/launch/*.toml), supervised",
+    "ps": "list the live services: host, pid, method, uptime, rates",
     "spy": "print the messages under a key expression, decoded",
     "train": "fit a decoder model from a recording",
     "hands": "list the hand models with DOF, per-axis ranges and slopes",
@@ -22,6 +24,8 @@ COMMANDS = {
 }
 _MODULES = {
     "router": "teleop.router",
+    "launch": "teleop.launch",
+    "ps": "teleop.ps",
     "spy": "teleop.spy",
     "train": "services.decoder.train",
     "demo": "teleop.demo",

@@ -58,7 +58,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="allow model files of methods that run code when loading (only files you trust)",
     )
     ap.add_argument(
-        "--model", type=Path, metavar="FILE", help="hybrid, pca: model from teleop train"
+        "--model", type=Path, metavar="FILE", help="model file from teleop train (all but glove)"
+    )
+    ap.add_argument(
+        "--takeover",
+        action="store_true",
+        help="replace the decoder running on this rig: it stops publishing and exits before "
+        "this one starts (mapper and robot keep running)",
     )
     ap.add_argument(
         "--calibration",
@@ -212,6 +218,9 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit(f"error: {exc}") from exc
     info = {"method": method.name, "mode": "normal", "model": str(args.model or "-")}
     rt = ServiceRuntime("decoder", args, info)
+    if args.takeover:
+        rt.take_over()
+    rt.allow_takeover()
     if method.input == "glove":
         GloveNode(rt, stepper, method.name, stepper.decoder.layout)
     else:

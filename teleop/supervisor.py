@@ -1,0 +1,184 @@
+"""Supervise child processes: prefixed output, restart on failure, clean shutdown.
+
+Each child runs in its own process group, so a Ctrl-C in the terminal reaches only the
+supervisor, which then stops the children in reverse start order (SIGINT, then SIGKILL after
+a grace period).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO
+
+
+@dataclass
+class Program:
+    label: str  # prefix of its output lines, e.g. "compute/decoder"
+    argv: list[str]
+    restart: str = "on-failure"  # "always", "never"
+    log_file: Path | None = None
+
+
+@dataclass
+class _Running:
+    program: Program
+    proc: subprocess.Popen | None = None
+    restarts: int = 0
+    due: float | None = None  # monotonic time of the next start
+    done: bool = False
+    pump: threading.Thread | None = None
+    log: IO[str] | None = field(default=None, repr=False)
+
+
+class Supervisor:
+    """Start ``programs``; ``poll()`` restarts the ones that exit, per their policy."""
+
+    def __init__(
+        self,
+        programs: list[Program],
+        max_restarts: int = 5,
+        restart_delay_s: float = 1.0,
+        out: Callable[[str], None] | None = None,
+        grace_s: float = 8.0,
+    ) -> None:
+        """``grace_s``: how long a child may take to stop after SIGINT before it is killed."""
+        self.children = [_Running(p) for p in programs]
+        self.grace_s = grace_s
+        self.max_restarts = max_restarts
+        self.restart_delay_s = restart_delay_s
+        self._lock = threading.Lock()
+        self._out = out or self._print
+
+    @staticmethod
+    def _print(line: str) -> None:
+        sys.stdout.write(line + "\n")
+        sys.stdout.flush()
+
+    def say(self, label: str, text: str) -> None:
+        with self._lock:
+            self._out(f"[{label}] {text}")
+
+    def start(self) -> None:
+        for child in self.children:
+            self._spawn(child)
+
+    def _spawn(self, child: _Running) -> None:
+        p = child.program
+        env = dict(os.environ, PYTHONUNBUFFERED="1")
+        child.proc = subprocess.Popen(
+            p.argv,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            text=True,
+            errors="replace",
+            env=env,
+            start_new_session=True,
+        )
+        child.due = None
+        if p.log_file is not None and child.log is None:
+            p.log_file.parent.mkdir(parents=True, exist_ok=True)
+            child.log = p.log_file.open("a")
+        child.pump = threading.Thread(target=self._pump, args=(child, child.proc), daemon=True)
+        child.pump.start()
+        self.say("launch", f"started {p.label} (pid {child.proc.pid})")
+
+    def _pump(self, child: _Running, proc: subprocess.Popen) -> None:
+        assert proc.stdout is not None
+        for line in proc.stdout:
+            line = line.rstrip("\n")
+            self.say(child.program.label, line)
+            if child.log is not None:
+                child.log.write(line + "\n")
+                child.log.flush()
+
+    def poll(self) -> None:
+        """Restart children that exited, per policy and budget."""
+        now = time.monotonic()
+        for child in self.children:
+            if child.done:
+                continue
+            if child.due is not None:
+                if now >= child.due:
+                    self._spawn(child)
+                continue
+            code = child.proc.poll() if child.proc else None
+            if code is None:
+                continue
+            if child.pump is not None:
+                child.pump.join(1.0)
+            p = child.program
+            wanted = p.restart == "always" or (p.restart == "on-failure" and code != 0)
+            if not wanted:
+                self.say("launch", f"{p.label} exited with {code}")
+                child.done = True
+            elif child.restarts >= self.max_restarts:
+                self.say(
+                    "launch",
+                    f"{p.label} exited with {code}; gave up after {child.restarts} restarts",
+                )
+                child.done = True
+            else:
+                child.restarts += 1
+                child.due = now + self.restart_delay_s
+                self.say(
+                    "launch",
+                    f"{p.label} exited with {code}; restart {child.restarts}/{self.max_restarts} "
+                    f"in {self.restart_delay_s:g} s",
+                )
+
+    @property
+    def finished(self) -> bool:
+        return all(c.done for c in self.children)
+
+    @property
+    def failed(self) -> list[str]:
+        return [
+            c.program.label
+            for c in self.children
+            if c.done and c.proc is not None and c.proc.returncode not in (0, None)
+        ]
+
+    def run(self, stop: threading.Event, tick_s: float = 0.1) -> int:
+        """Supervise until ``stop`` is set or every child is done; 1 if any failed for good."""
+        self.start()
+        while not stop.is_set() and not self.finished:
+            self.poll()
+            stop.wait(tick_s)
+        self.shutdown()
+        return 1 if self.failed else 0
+
+    def shutdown(self) -> None:
+        """SIGINT every live child, last started first; SIGKILL what is left after grace_s."""
+        live = [c for c in reversed(self.children) if c.proc is not None and c.proc.poll() is None]
+        for child in live:
+            self.say("launch", f"stopping {child.program.label}")
+            _signal_group(child.proc, signal.SIGINT)
+        deadline = time.monotonic() + self.grace_s
+        for child in live:
+            try:
+                child.proc.wait(max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                self.say("launch", f"{child.program.label} did not stop: killed")
+                _signal_group(child.proc, signal.SIGKILL)
+                child.proc.wait()
+        for child in self.children:
+            if child.pump is not None:
+                child.pump.join(1.0)
+            if child.log is not None:
+                child.log.close()
+                child.log = None
+
+
+def _signal_group(proc: subprocess.Popen, sig: int) -> None:
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, sig)

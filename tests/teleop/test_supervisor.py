@@ -1,0 +1,78 @@
+"""The supervisor with real child processes: prefixed output, restarts, clean shutdown."""
+
+import sys
+import threading
+import time
+
+from teleop.supervisor import Program, Supervisor
+
+
+def python(code: str) -> list[str]:
+    return [sys.executable, "-c", code]
+
+
+def run_until(sup: Supervisor, cond, timeout: float = 20.0) -> None:
+    deadline = time.monotonic() + timeout
+    sup.start()
+    while not cond() and time.monotonic() < deadline:
+        sup.poll()
+        time.sleep(0.05)
+
+
+def test_fails_twice_then_runs_and_output_is_prefixed(tmp_path):
+    counter = tmp_path / "n"
+    code = (
+        f"import pathlib, sys; p = pathlib.Path({str(counter)!r}); "
+        "n = int(p.read_text()) if p.exists() else 0; p.write_text(str(n + 1)); "
+        "print('attempt', n, flush=True); sys.exit(1 if n < 2 else 0)"
+    )
+    lines: list[str] = []
+    sup = Supervisor([Program("h/flaky", python(code))], 5, 0.1, out=lines.append)
+    run_until(sup, lambda: sup.finished)
+    sup.shutdown()
+    assert counter.read_text() == "3" and not sup.failed
+    assert "[h/flaky] attempt 2" in lines
+    assert any("restart 2/5" in line for line in lines)
+
+
+def test_gives_up_after_max_restarts_and_never_policy(tmp_path):
+    lines: list[str] = []
+    sup = Supervisor(
+        [
+            Program("a", python("import sys; sys.exit(3)")),
+            Program("b", python("import sys; sys.exit(4)"), restart="never"),
+        ],
+        max_restarts=2,
+        restart_delay_s=0.05,
+        out=lines.append,
+    )
+    run_until(sup, lambda: sup.finished)
+    sup.shutdown()
+    assert sup.failed == ["a", "b"]
+    assert any("gave up after 2 restarts" in line for line in lines)
+    assert sum("started a " in line for line in lines) == 3
+
+
+def test_shutdown_stops_children_and_kills_stubborn_ones(tmp_path):
+    polite = python(
+        "import time\ntry:\n    time.sleep(60)\n"
+        "except KeyboardInterrupt:\n    print('bye', flush=True)"
+    )
+    stubborn = python(
+        "import signal, time; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+        "print('ready', flush=True); time.sleep(60)"
+    )
+    lines: list[str] = []
+    sup = Supervisor([Program("p", polite), Program("s", stubborn)], out=lines.append, grace_s=1)
+    stop = threading.Event()
+    t = threading.Thread(target=lambda: sup.run(stop))
+    t.start()
+    deadline = time.monotonic() + 10
+    while "[s] ready" not in lines and time.monotonic() < deadline:
+        time.sleep(0.05)
+    t0 = time.monotonic()
+    stop.set()
+    t.join(15)
+    assert not t.is_alive() and time.monotonic() - t0 < 10
+    assert "[p] bye" in lines and any("s did not stop: killed" in line for line in lines)
+    assert all(c.proc.poll() is not None for c in sup.children)
