@@ -25,6 +25,7 @@ class NetnsLab:
         self.tag = uuid.uuid4().hex[:5]
         self.names: dict[str, str] = {}
         self._links = 0
+        self._ends: dict[int, dict[str, str]] = {}
 
     def __enter__(self) -> NetnsLab:
         return self
@@ -52,10 +53,15 @@ class NetnsLab:
         subprocess.run(
             ["ip", "link", "add", end_a, "type", "veth", "peer", "name", end_b], check=True
         )
+        self._ends[self._links] = {a: end_a, b: end_b}
         for host, end, addr in ((a, end_a, addr_a), (b, end_b, addr_b)):
             subprocess.run(["ip", "link", "set", end, "netns", self.names[host]], check=True)
             self.ip(host, "addr", "add", addr, "dev", end)
             self.ip(host, "link", "set", end, "up")
+
+    def link_end(self, host: str, link: int) -> str:
+        """The interface name of ``host``'s end of the ``link``-th link (counting from 1)."""
+        return self._ends[link][host]
 
     def argv(self, host: str, argv: list[str]) -> list[str]:
         """Run ``argv`` inside host's namespace, with its own hostname (a UTS namespace)."""
