@@ -2,7 +2,8 @@
 
 A service is listed when its liveliness token is up (it disappears the moment the process
 ends, even when it crashes); its heartbeat (``<prefix>/<rig>/status/<service>``) adds host,
-pid, method, uptime, message rates and rejected messages.
+pid, method, uptime, message rates and rejected messages. Routers are listed from their admin
+space (``@/<zid>/router``): host, pid, listening endpoints (in the METHOD column).
 """
 
 from __future__ import annotations
@@ -54,6 +55,29 @@ def rows(tokens: list[tuple[str, str, str]], status: dict[tuple[str, str], Statu
     return out
 
 
+def router_row(payload: str) -> dict | None:
+    """A row for a router from its admin space entry ``@/<zid>/router`` (JSON)."""
+    try:
+        data = json.loads(payload)
+    except json.JSONDecodeError:
+        return None
+    meta = data.get("metadata") or {}
+    sessions = data.get("sessions") or []
+    return {
+        "service": "router",
+        "rig": "-",
+        "instance": data.get("zid", "?"),
+        "host": meta.get("host"),
+        "pid": meta.get("pid"),
+        "method": ",".join(data.get("locators") or []) or "-",
+        "uptime_s": None,
+        "in_hz": None,
+        "out_hz": None,
+        "rejected": None,
+        "info": {"sessions": len(sessions), "version": str(data.get("version", "")).split()[0]},
+    }
+
+
 def render(table: list[dict]) -> str:
     if not table:
         return "no live services (is the router reachable? right --prefix?)"
@@ -85,8 +109,13 @@ class Census:
     def snapshot(self) -> list[dict]:
         replies = self.session.liveliness().get(f"{self.prefix}/*/alive/**", timeout=2.0)
         tokens = [t for r in replies if r.ok is not None if (t := parse_token(str(r.ok.key_expr)))]
+        routers = [
+            row
+            for r in self.session.get("@/*/router", timeout=1.0)
+            if r.ok is not None and (row := router_row(r.ok.payload.to_string()))
+        ]
         with self._lock:
-            return rows(tokens, dict(self.status))
+            return sorted(routers, key=lambda r: r["instance"]) + rows(tokens, dict(self.status))
 
     def close(self) -> None:
         self._sub.undeclare()

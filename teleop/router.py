@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import signal
+import socket
 import sys
 import threading
 
@@ -20,11 +23,13 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Run a zenoh router that services connect to. Default: listen on "
             f"{DEFAULT_LISTEN} (this machine only), multicast scouting off. To serve other "
-            "hosts, listen on a reachable address, e.g. --listen tcp/0.0.0.0:7447."
+            "hosts, listen on a reachable address, e.g. --listen tcp/0.0.0.0:7447. Its admin "
+            "space (@/<zid>/router: locators, sessions) is on, so `teleop ps` lists it."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     add_session_args(ap, default_mode="router")
+    ap.add_argument("--no-admin-space", action="store_true", help="turn the admin space off")
     return ap
 
 
@@ -33,6 +38,11 @@ def main(argv: list[str] | None = None) -> int:
     if not args.listen and args.config is None:
         args.listen = [DEFAULT_LISTEN]
     config = build_config(args)
+    config.insert_json5("adminspace/enabled", json.dumps(not args.no_admin_space))
+    config.insert_json5(
+        "metadata",
+        json.dumps({"teleop": "router", "host": socket.gethostname(), "pid": os.getpid()}),
+    )
     try:
         session = zenoh.open(config)
     except zenoh.ZError as exc:

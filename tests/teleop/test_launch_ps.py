@@ -58,6 +58,7 @@ def test_launch_ps_spy_zenoh_cli_and_takeover(tmp_path):
         rows = {r["service"]: r for r in table}
         assert all(rows[s]["host"] == socket.gethostname() for s in SERVICES)
         assert rows["decoder"]["method"] == "glove" and rows["emg_source"]["out_hz"] > 50
+        assert rows["router"]["method"] == endpoint and rows["router"]["info"]["sessions"] >= 5
         assert any(line.startswith("[local/decoder] ") for line in lines)
 
         spy = subprocess.run(

@@ -113,6 +113,7 @@ def test_grasp_across_three_hosts(tmp_path):
             table = json.loads(in_compute(lab, "ps", "--json").stdout)
             hosts = {r["service"]: r["host"] for r in table}
             assert hosts == {
+                "router": "compute",
                 "emg_source": "wearable",
                 "decoder": "compute",
                 "mapper": "compute",
