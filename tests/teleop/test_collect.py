@@ -80,7 +80,7 @@ def test_collect_reports_missing_data(router, tmp_path):
 def test_collect_wrist_motions_for_method_3_then_variance_check(router, spawn, tmp_path):
     spawn("run", "emg_source", "--scenario", "prompted", "--connect", router)
     out = tmp_path / "wrist.mcap"
-    args = ["--minutes", "0.67", "--interval", "10", "--hold", "3", "--repeats", "1"]
+    args = ["--minutes", "0.47", "--interval", "7", "--hold", "2.5", "--repeats", "1"]
     res = subprocess.run(
         teleop(
             "collect",
@@ -103,7 +103,7 @@ def test_collect_wrist_motions_for_method_3_then_variance_check(router, spawn, t
     rec = load_recording(out)
     for name in ("flexion", "extension", "abduction", "adduction"):
         held = (rec.labels == rec.label_names.index(name)).sum() / rec.rate_hz
-        assert held == pytest.approx(3.0, abs=0.1)
+        assert held == pytest.approx(2.5, abs=0.1)
     model = tmp_path / "m3.npz"
     res = subprocess.run(
         teleop("train", str(out), "--method", "matrone", "--out", str(model)),

@@ -42,7 +42,7 @@ def test_libemg_classification_part(libemg_dir, tmp_path):
 def test_synthetic_sessions_full_table_beats_baselines(human, tmp_path):
     paths = []  # per seed: a Method 1 session, then a Method 4 session
     for seed in (41, 42, 43):
-        for name, script in (("m1", training_protocol(minutes=1.0)), ("m4", pose_training())):
+        for name, script in (("m1", training_protocol(minutes=1.0)), ("m4", pose_training(2.0))):
             rec = record_synthetic(human, script, seed=seed)
             paths.append(str(rec.save(tmp_path / f"{name}_{seed}.mcap")))
     out = tmp_path / "t.json"

@@ -4,6 +4,7 @@ import json
 import os
 import socket
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -53,10 +54,13 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
         assert demo.poll() is None and time.monotonic() < deadline, demo.stdout.read()
         time.sleep(0.2)
     spy = subprocess.Popen(
-        teleop("spy", "teleop/**", "--connect", f"tcp/127.0.0.1:{port}", "--duration", "25"),
+        teleop("spy", "teleop/**", "--connect", f"tcp/127.0.0.1:{port}", "--duration", "30"),
         stdout=subprocess.PIPE,
         text=True,
     )
+    spy_lines: list[str] = []  # read as they come: a full pipe would stall the spy
+    reader = threading.Thread(target=lambda: spy_lines.extend(spy.stdout))
+    reader.start()
     seen: dict[str, set[int]] = {}
     multicast = False
     while demo.poll() is None and time.monotonic() < deadline + 60:
@@ -65,7 +69,9 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
         multicast |= zenoh_multicast_in_use()
         time.sleep(0.5)
     demo_out = demo.communicate(timeout=60)[0]
-    spy_out = spy.communicate(timeout=60)[0]
+    spy.wait(60)
+    reader.join(10)
+    spy_out = "".join(spy_lines)
     assert demo.returncode == 0, demo_out
     assert "SUCCESS" in demo_out
     assert not multicast, "a process opened zenoh multicast scouting"
