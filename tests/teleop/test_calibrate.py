@@ -10,6 +10,8 @@ from common.hand_model import load_hand
 from services.emg_source.hand_motion import operator_poses
 from tests.conftest import teleop
 
+pytestmark = pytest.mark.realtime
+
 
 @pytest.mark.slow
 def test_calibrate_a_synthetic_operator_and_the_file_changes_the_mapping(router, spawn, tmp_path):

@@ -8,6 +8,8 @@ import pytest
 from common.recording_files import load_recording
 from tests.conftest import teleop
 
+pytestmark = pytest.mark.realtime
+
 
 @pytest.mark.slow
 def test_collect_prompts_labels_and_checks_rates(router, spawn, tmp_path):

@@ -7,6 +7,8 @@ import pytest
 
 from tests.conftest import free_port, teleop
 
+pytestmark = pytest.mark.realtime
+
 
 @pytest.mark.slow
 @pytest.mark.parametrize("method", ["pca", "matrone", "pose_force", "glove"])

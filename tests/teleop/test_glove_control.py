@@ -9,6 +9,8 @@ import pytest
 from common.codec import decode_any
 from common.messages import RobotState, SubspacePoint
 
+pytestmark = pytest.mark.realtime
+
 PROX = ("f1_prox", "thumb_prox", "f2_prox")
 
 

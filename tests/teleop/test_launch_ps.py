@@ -14,6 +14,8 @@ import pytest
 
 from tests.conftest import free_port, teleop
 
+pytestmark = pytest.mark.realtime
+
 SPEC = Path(__file__).resolve().parents[2] / "deploy" / "launch" / "one_machine.toml"
 SERVICES = {"emg_source", "decoder", "mapper", "robot_bridge"}
 

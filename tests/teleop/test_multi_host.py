@@ -16,6 +16,8 @@ from tests.conftest import teleop
 from tests.netcheck import zenoh_multicast_in_use
 from tests.netns import NetnsLab, netns_available
 
+pytestmark = pytest.mark.realtime
+
 SPEC = Path(__file__).resolve().parents[2] / "deploy" / "launch" / "three_hosts.toml"
 ROUTER = "tcp/127.0.0.1:7447"  # inside the compute namespace
 

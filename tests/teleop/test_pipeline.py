@@ -13,10 +13,13 @@ import pytest
 from tests.conftest import free_port, teleop
 from tests.netcheck import zenoh_multicast_in_use
 
+pytestmark = pytest.mark.realtime
+
 SERVICES = ("emg_source", "decoder", "mapper", "robot_bridge")
 
 
-def service_processes() -> dict[str, set[int]]:
+def service_processes(port: int) -> dict[str, set[int]]:
+    """The demo's processes: those whose arguments name its router port."""
     found: dict[str, set[int]] = {name: set() for name in (*SERVICES, "router")}
     for pid in os.listdir("/proc"):
         if not pid.isdigit():
@@ -26,7 +29,7 @@ def service_processes() -> dict[str, set[int]]:
         except OSError:
             continue
         words = [a.decode(errors="replace") for a in argv]
-        if "teleop.cli" not in words:
+        if "teleop.cli" not in words or not any(w.endswith(f":{port}") for w in words):
             continue
         if "router" in words:
             found["router"].add(int(pid))
@@ -64,7 +67,7 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
     seen: dict[str, set[int]] = {}
     multicast = False
     while demo.poll() is None and time.monotonic() < deadline + 60:
-        for name, pids in service_processes().items():
+        for name, pids in service_processes(port).items():
             seen.setdefault(name, set()).update(pids)
         multicast |= zenoh_multicast_in_use()
         time.sleep(0.5)

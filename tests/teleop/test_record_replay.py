@@ -12,6 +12,8 @@ from services.decoder.hybrid import HybridParams, fit_hybrid
 from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 
+pytestmark = pytest.mark.realtime
+
 
 @pytest.fixture(scope="module")
 def small_model(tmp_path_factory, human):

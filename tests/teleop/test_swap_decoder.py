@@ -14,6 +14,8 @@ from common.subspace import SubspaceMap
 from services.decoder.methods import method_class, save_method
 from tests.services.decoder.test_methods import PLUGIN
 
+pytestmark = pytest.mark.realtime
+
 TARGET_PSI = [0.5, 0.3, 0.6]
 
 

@@ -14,6 +14,8 @@ from services.emg_source.myo_source import MyoSource
 from services.emg_source.service import build_parser
 from tests.services.emg_source.fake_myo import FakeBand, fake_factory
 
+pytestmark = pytest.mark.realtime
+
 
 def real_samples(folder, n):
     rows = [np.loadtxt(folder / f"R_0_C_{c}_EMG.csv", delimiter=",") for c in range(5)]

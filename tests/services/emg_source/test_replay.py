@@ -13,6 +13,8 @@ from common.recording import RecordingError
 from common.recording_files import load_recording
 from tests.conftest import teleop
 
+pytestmark = pytest.mark.realtime
+
 
 def collect(session, key, into):
     session.declare_subscriber(
