@@ -32,6 +32,7 @@ log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
 SCENARIO_NAMES = ("free", *SCENARIOS, "prompted")
 CHUNK_S = 0.1  # generated ahead of publishing: also the reaction time to a prompt
+MAX_CATCH_UP_FRAMES = 25  # frames one tick may publish to catch up with the clock
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -124,6 +125,7 @@ class SyntheticSource:
         self.glove_every = _every(args.rate_hz, args.glove_rate_hz)
         self.tracker_every = _every(args.rate_hz, args.tracker_rate_hz)
         self.t0_ns: int | None = None
+        self.t0_mono: float | None = None
         self.sample = 0
         self.seq = {"emg": 0, "glove": 0, "tracker": 0}
         self.buffer: Chunk | None = None
@@ -161,11 +163,23 @@ class SyntheticSource:
             self.saved.append(self.buffer)
 
     def tick(self) -> None:
+        """Publish every frame due by now: a source that fell behind (a busy machine) catches
+        up, as a Myo delivers its buffered packets, instead of losing samples."""
+        now = time.monotonic()
+        if self.t0_mono is None:
+            self.t0_mono = now
+        due = int((now - self.t0_mono) * self.args.rate_hz / self.k) + 1
+        for _ in range(min(MAX_CATCH_UP_FRAMES, due - self.sample // self.k)):
+            if not self._publish_frame():
+                return
+
+    def _publish_frame(self) -> bool:
+        """The next frame, its glove and tracker samples; False when the scenario is over."""
         if self.buffer is None or self.offset >= len(self.buffer.emg):
             self._refill()
             if self.buffer is None:
                 self.rt.stop()
-                return
+                return False
         b, i, k = self.buffer, self.offset, self.k
         if self.t0_ns is None:
             # the frame goes out when its last sample exists, as a Myo sends it
@@ -208,6 +222,7 @@ class SyntheticSource:
         self.offset += k
         self.sample += k
         self.rt.info["scenario_s"] = round(self.sample / self.args.rate_hz, 2)
+        return True
 
     def _next(self, what: str) -> int:
         self.seq[what] += 1

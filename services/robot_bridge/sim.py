@@ -16,14 +16,9 @@ import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
 from common import scene
-from services.robot_bridge.stall import StallDetector, StallRule
+from services.robot_bridge.sdh_hand import FINGERS, HAND_JOINTS, SdhHand
 
-HAND_JOINTS = ("knuckle", "f1_prox", "f1_dist", "thumb_prox", "thumb_dist", "f2_prox", "f2_dist")
-FINGERS = {
-    "f1": ["f1_prox", "f1_dist"],
-    "thumb": ["thumb_prox", "thumb_dist"],
-    "f2": ["f2_prox", "f2_dist"],
-}
+__all__ = ["FINGERS", "HAND_JOINTS", "SdhSimulation", "SimConfig", "urdf_path"]
 GANTRY = ("gantry_x", "gantry_y", "gantry_z")
 
 
@@ -67,31 +62,12 @@ class SdhSimulation:
             wrist_m = (x, y, c.table_top_z_m + scene.APPROACH_HEIGHT_M)
         flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER
         self.hand = p.loadURDF(str(urdf_path()), useFixedBase=True, flags=flags)
-        self.joint_index = {
-            p.getJointInfo(self.hand, i)[1].decode(): i for i in range(p.getNumJoints(self.hand))
-        }
-        self.link_finger = {}
-        for i in range(p.getNumJoints(self.hand)):
-            link = p.getJointInfo(self.hand, i)[12].decode()
-            for finger in FINGERS:
-                if link.startswith(finger + "_"):
-                    self.link_finger[i] = finger
-        self._idx = [self.joint_index[n] for n in HAND_JOINTS]
-        self.force_limits = np.array([p.getJointInfo(self.hand, i)[10] for i in self._idx])
-        self.lower = np.array([p.getJointInfo(self.hand, i)[8] for i in self._idx])
-        self.upper = np.array([p.getJointInfo(self.hand, i)[9] for i in self._idx])
-        for i in range(p.getNumJoints(self.hand)):
-            p.changeDynamics(self.hand, i, lateralFriction=c.friction, frictionAnchor=1)
+        self.fingers = SdhHand(p, self.hand, c.friction, c.finger_velocity_rad_s)
+        self.joint_index = self.fingers.joint_index
         for name, value in zip(GANTRY, wrist_m, strict=True):
             p.resetJointState(self.hand, self.joint_index[name], value)
-        self._gear()
-        self.targets = np.zeros(len(HAND_JOINTS))
         self.wrist_target = np.asarray(wrist_m, float)
-        self.set_hand_targets(dict(zip(HAND_JOINTS, self.targets, strict=True)))
         self.set_wrist_target(self.wrist_target)
-        fingers = {f: [HAND_JOINTS.index(j) for j in js] for f, js in FINGERS.items()}
-        self.stall = StallDetector(self.force_limits, fingers, StallRule())
-        self.stalled = {f: False for f in FINGERS}
         self.object = self._build_object()
 
     def _build_table(self) -> None:
@@ -127,33 +103,13 @@ class SdhSimulation:
         )
         return body
 
-    def _gear(self) -> None:
-        p = self.p
-        k1, k2 = self.joint_index["knuckle"], self.joint_index["f2_knuckle"]
-        p.setJointMotorControl2(self.hand, k2, p.VELOCITY_CONTROL, force=0)
-        gear = p.createConstraint(
-            self.hand, k1, self.hand, k2, p.JOINT_GEAR, [0, 0, 1], [0, 0, 0], [0, 0, 0]
-        )
-        p.changeConstraint(gear, gearRatio=-1, maxForce=50, erp=0.2)
-
     def set_hand_targets(self, targets: dict[str, float]) -> None:
         """Position targets (rad) by joint name; clipped to the joint limits."""
-        unknown = set(targets) - set(HAND_JOINTS)
-        if unknown:
-            raise ValueError(f"unknown hand joints {sorted(unknown)}; known: {HAND_JOINTS}")
-        for name, value in targets.items():
-            k = HAND_JOINTS.index(name)
-            self.targets[k] = np.clip(value, self.lower[k], self.upper[k])
-        p = self.p
-        for k, i in enumerate(self._idx):
-            p.setJointMotorControl2(
-                self.hand,
-                i,
-                p.POSITION_CONTROL,
-                targetPosition=float(self.targets[k]),
-                force=float(self.force_limits[k]),
-                maxVelocity=self.config.finger_velocity_rad_s,
-            )
+        self.fingers.set_targets(targets)
+
+    @property
+    def stalled(self) -> dict[str, bool]:
+        return self.fingers.stalled
 
     def set_wrist_target(self, position_m: np.ndarray) -> None:
         """Wrist (palm base) target position in the world frame, m; the palm faces down."""
@@ -176,21 +132,14 @@ class SdhSimulation:
             self.p.stepSimulation()
         dt = n * self.config.timestep_s
         self.time_s += dt
-        pos, _, eff = self.joint_state()
-        self.stalled = self.stall.update(pos, (pos - before) / dt, eff, self.targets, dt)
+        self.fingers.update_stall(before, dt)
 
     def joint_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions (rad), velocities (rad/s), applied motor torques (N m) of HAND_JOINTS."""
-        states = self.p.getJointStates(self.hand, self._idx)
-        return (
-            np.array([s[0] for s in states]),
-            np.array([s[1] for s in states]),
-            np.array([s[3] for s in states]),
-        )
+        return self.fingers.joint_state()
 
     def fingers_touching_object(self) -> set[str]:
-        contacts = self.p.getContactPoints(self.hand, self.object)
-        return {self.link_finger[c[3]] for c in contacts if c[3] in self.link_finger}
+        return self.fingers.fingers_touching(self.object)
 
     def object_height_m(self) -> float:
         """Height of the object's centre above the table top, m."""

@@ -1,0 +1,131 @@
+"""The rig of the paper's user study in pybullet: a table with a line across it, the SDH on the
+7-DOF arm, and one object of the study set at its start. Pure simulation, no zenoh.
+
+Objects start on the near side of the line (y < ``line_y_m``) and are carried across it; a
+stacking cup is carried onto the cup before it, which stands on the far side. ``observe``
+turns the scene into the trial scorer's observation (services/robot_bridge/trial_scoring.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
+
+from common import scene
+from services.robot_bridge.arm import ArmConfig, ArmWithHand, CartesianController
+from services.robot_bridge.objects import ObjectSpec, build, tilt_rad
+from services.robot_bridge.sdh_hand import SdhHand
+from services.robot_bridge.sim import urdf_path
+from services.robot_bridge.trial_scoring import Observation
+
+RESTING_SPEED_M_S = 0.02
+RESTING_TURN_RAD_S = 0.5
+
+
+@dataclass(frozen=True)
+class Layout:
+    table_top_z_m: float = scene.TABLE_TOP_Z_M
+    start_xy_m: tuple[float, float] = (0.05, -0.15)
+    line_y_m: float = 0.0
+    stack_base_xy_m: tuple[float, float] = (0.05, 0.15)
+    timestep_s: float = 1.0 / 500.0
+    solver_iterations: int = 50
+    friction: float = 1.0
+    finger_velocity_rad_s: float = 1.0
+
+
+class PickPlaceScene:
+    """Call :meth:`load` for each trial's object, then :meth:`step` and :meth:`observe`."""
+
+    def __init__(self, layout: Layout | None = None, arm: ArmConfig | None = None, gui=False):
+        self.layout = c = layout or Layout()
+        self.p = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        p = self.p
+        p.setGravity(0, 0, -9.81)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=c.timestep_s, numSolverIterations=c.solver_iterations
+        )
+        half = [0.45, 0.45, c.table_top_z_m / 2]
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half)
+        visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.6, 0.45, 0.3, 1])
+        self.table = p.createMultiBody(0, shape, visual, [0, 0, c.table_top_z_m / 2])
+        p.changeDynamics(self.table, -1, lateralFriction=c.friction)
+        line = p.createVisualShape(
+            p.GEOM_BOX, halfExtents=[0.45, 0.004, 0.0005], rgbaColor=[1, 1, 1, 1]
+        )
+        p.createMultiBody(0, -1, line, [0, c.line_y_m, c.table_top_z_m + 0.0005])
+        self.arm = ArmWithHand(p, urdf_path(), arm)
+        self.hand = SdhHand(p, self.arm.body, c.friction, c.finger_velocity_rad_s)
+        self.controller = CartesianController(self.arm)
+        self.time_s = 0.0
+        self.spec: ObjectSpec | None = None
+        self.object: int | None = None
+        self.base_spec: ObjectSpec | None = None
+        self.base: int | None = None
+
+    def load(self, spec: ObjectSpec, base: ObjectSpec | None = None) -> None:
+        """Put ``spec`` at the start; for a stacking cup, ``base`` (the cup it goes on) stands
+        on the far side."""
+        for body in (self.object, self.base):
+            if body is not None:
+                self.p.removeBody(body)
+        self.spec, self.base_spec = spec, base
+        self.object = build(self.p, spec, self._start(spec))
+        self.base = None
+        if spec.task == "stack" and base is not None:
+            x, y = self.layout.stack_base_xy_m
+            self.base = build(self.p, base, (x, y, self.layout.table_top_z_m + base.rest_height_m))
+
+    def _start(self, spec: ObjectSpec) -> tuple[float, float, float]:
+        x, y = self.layout.start_xy_m
+        return (x, y, self.layout.table_top_z_m + spec.rest_height_m)
+
+    def reset_object(self) -> None:
+        """Stand the object back at its start (after a knock-over)."""
+        assert self.spec is not None and self.object is not None
+        orn = self.p.getQuaternionFromEuler([0, np.pi / 2, 0] if self.spec.lying else [0, 0, 0])
+        self.p.resetBasePositionAndOrientation(self.object, self._start(self.spec), orn)
+        self.p.resetBaseVelocity(self.object, [0, 0, 0], [0, 0, 0])
+
+    def step(self, n: int = 1) -> None:
+        """One control period of n physics steps: the arm's controller moves its setpoint,
+        then the physics runs; the hand's stall flags from the mean velocity over the steps."""
+        self.controller.update(n * self.layout.timestep_s)
+        before, _, _ = self.hand.joint_state()
+        for _ in range(n):
+            self.p.stepSimulation()
+        dt = n * self.layout.timestep_s
+        self.time_s += dt
+        self.hand.update_stall(before, dt)
+
+    def object_position_m(self) -> np.ndarray:
+        assert self.object is not None
+        return np.array(self.p.getBasePositionAndOrientation(self.object)[0])
+
+    def observe(self, t_s: float) -> Observation:
+        p, spec, obj = self.p, self.spec, self.object
+        assert spec is not None and obj is not None
+        supports = [self.table] + ([self.base] if self.base is not None else [])
+        on_support = any(p.getContactPoints(obj, s) for s in supports)
+        lin, ang = p.getBaseVelocity(obj)
+        still = np.linalg.norm(lin) < RESTING_SPEED_M_S and np.linalg.norm(ang) < RESTING_TURN_RAD_S
+        held = len(self.hand.fingers_touching(obj)) >= 2 and not on_support
+        pos = self.object_position_m()
+        if spec.task == "stack" and self.base is not None:
+            base_top = self.layout.table_top_z_m + self.base_spec.top_height_m  # type: ignore[union-attr]
+            at_goal = bool(p.getContactPoints(obj, self.base)) and pos[2] > base_top
+        else:
+            at_goal = pos[1] > self.layout.line_y_m + 0.01
+        return Observation(
+            t_s=t_s,
+            held=held,
+            resting=on_support and still,
+            upright=tilt_rad(p, obj, spec) < spec.upright_tolerance_rad,
+            at_goal=at_goal,
+        )
+
+    def close(self) -> None:
+        self.p.disconnect()
