@@ -18,6 +18,7 @@ from common.messages import (
     RobotState,
     Status,
     SubspacePoint,
+    TaskEvent,
     TrackerPose,
 )
 
@@ -35,6 +36,7 @@ TOPIC_SCHEMAS: dict[str, type[Message]] = {
     "state": RobotState,
     "calibration": CalibrationPrompt,
     "gesture": GestureLabel,
+    "task": TaskEvent,
 }
 
 

@@ -7,7 +7,17 @@ from dataclasses import dataclass
 
 _SEGMENT = re.compile(r"^[A-Za-z0-9_.\-]+$")
 
-TOPICS = ("emg", "glove", "tracker", "subspace", "command", "state", "calibration", "gesture")
+TOPICS = (
+    "emg",
+    "glove",
+    "tracker",
+    "subspace",
+    "command",
+    "state",
+    "calibration",
+    "gesture",
+    "task",
+)
 
 
 def _check_segment(what: str, value: str) -> str:
@@ -71,6 +81,10 @@ class KeySpace:
     @property
     def gesture(self) -> str:
         return self.topic("gesture")
+
+    @property
+    def task(self) -> str:
+        return self.topic("task")
 
     def status(self, service: str) -> str:
         return f"{self.root}/status/{_check_segment('service', service)}"

@@ -172,6 +172,23 @@ class GestureLabel(Message):
     published_ns: int
 
 
+class TaskEvent(Message):
+    """An event of a pick-and-place trial (services/robot_bridge/trial_scoring.py): a trial
+    starts, the object is picked, placed, dropped or knocked over, or time runs out."""
+
+    SCHEMA: ClassVar[str] = "TaskEvent"
+    seq: int = Field(ge=0)
+    stamp_ns: int
+    trial: int = Field(ge=0, description="index of the object in the run")
+    object: str
+    kind: Literal["trial_start", "picked", "placed", "dropped", "knocked_over", "timeout"]
+    t_s: float = Field(description="time since the trial started (simulation clock), s")
+    tries: int = Field(ge=0, description="tries so far in this trial")
+    done: bool
+    success: bool | None = None
+    published_ns: int
+
+
 class CalibrationPrompt(Message):
     """What `teleop calibrate` asks the operator to do now (so a simulated operator can follow)."""
 
@@ -220,4 +237,5 @@ WIRE_TYPES: tuple[type[Message], ...] = (
     Status,
     CalibrationPrompt,
     GestureLabel,
+    TaskEvent,
 )

@@ -21,6 +21,7 @@ from services.robot_bridge.sdh_hand import SdhHand
 from services.robot_bridge.sim import urdf_path
 from services.robot_bridge.trial_scoring import Observation
 
+PALM_DOWN_XYZW = scene.PALM_DOWN_XYZW  # the wrist frame is the palm frame turned by this
 RESTING_SPEED_M_S = 0.02
 RESTING_TURN_RAD_S = 0.5
 
@@ -100,6 +101,36 @@ class PickPlaceScene:
         dt = n * self.layout.timestep_s
         self.time_s += dt
         self.hand.update_stall(before, dt)
+
+    # -- what the bridge service drives (the same calls as the gantry's SdhSimulation) --
+    @property
+    def config(self) -> Layout:
+        return self.layout
+
+    @property
+    def stalled(self) -> dict[str, bool]:
+        return self.hand.stalled
+
+    def set_hand_targets(self, targets: dict[str, float]) -> None:
+        self.hand.set_targets(targets)
+
+    def set_wrist_target(self, position_m, palm_xyzw=None) -> None:
+        """Wrist position (m) and palm orientation (xyzw, default facing down) for the arm."""
+        palm = PALM_DOWN_XYZW if palm_xyzw is None else palm_xyzw
+        wrist = self.p.multiplyTransforms([0, 0, 0], palm, [0, 0, 0], PALM_DOWN_XYZW)[1]
+        self.controller.set_target(position_m, wrist)
+
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.hand.joint_state()
+
+    def fingers_touching_object(self) -> set[str]:
+        return self.hand.fingers_touching(self.object) if self.object is not None else set()
+
+    def object_height_m(self) -> float:
+        return float(self.object_position_m()[2] - self.layout.table_top_z_m)
+
+    def object_lifted(self) -> bool:
+        return self.observe(self.time_s).held
 
     def object_position_m(self) -> np.ndarray:
         assert self.object is not None

@@ -1,14 +1,21 @@
-"""robot_bridge service: hand commands in, simulated SDH joint state (with stalls) out."""
+"""robot_bridge service: hand commands in, simulated SDH joint state (with stalls) out; on the
+pick-and-place rig also the trials' events."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
+from pathlib import Path
 
-from common.messages import HandCommand, RobotState, TaskState
+from common.messages import HandCommand, RobotState, TaskEvent, TaskState
 from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
+from services.robot_bridge.objects import select
+from services.robot_bridge.pick_place_scene import Layout, PickPlaceScene
+from services.robot_bridge.pick_place_trials import PickPlaceTrials
 from services.robot_bridge.sim import FINGERS, HAND_JOINTS, SdhSimulation, SimConfig
+from services.robot_bridge.trial_scoring import TIMEOUT_S
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -18,7 +25,11 @@ def build_parser() -> argparse.ArgumentParser:
             "Drive a Schunk SDH simulated in pybullet (DIRECT mode, a table and one cylinder to "
             "grasp) from hand commands, in real time. The wrist follows the command's arm "
             "position through an x-y-z gantry. Publishes joint state with per-finger stall "
-            "flags and the task state (object height, contacts, lifted)."
+            "flags and the task state (object height, contacts, lifted). --scene pick_place "
+            "is the user study's rig instead: the SDH on a 7-DOF arm (KUKA iiwa) whose wrist "
+            "follows the command's arm pose through a Cartesian controller, and one object of "
+            "the study set after another (--objects), each scored by the paper's rules; trial "
+            "events go out on <prefix>/<rig>/task and, with --results, into a JSON-lines file."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -27,13 +38,29 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--control-rate-hz", type=float, default=100.0, help="command/step rate")
     ap.add_argument("--state-rate-hz", type=float, default=50.0, help="state publishing rate")
     ap.add_argument("--timestep", type=float, default=1 / 500, metavar="S", help="physics step")
+    ap.add_argument("--scene", choices=["grasp", "pick_place"], default="grasp")
+    ap.add_argument(
+        "--objects", default="all", help="pick_place: all, a count, or names separated by commas"
+    )
+    ap.add_argument(
+        "--trial-timeout", type=float, default=TIMEOUT_S, metavar="S", help="pick_place: per object"
+    )
+    ap.add_argument("--results", type=Path, metavar="FILE", help="pick_place: append trial results")
     add_service_args(ap)
     return ap
 
 
 class BridgeNode:
-    def __init__(self, rt: ServiceRuntime, sim: SdhSimulation, args: argparse.Namespace):
-        self.rt, self.sim = rt, sim
+    def __init__(
+        self,
+        rt: ServiceRuntime,
+        sim: SdhSimulation | PickPlaceScene,
+        args: argparse.Namespace,
+        trials: PickPlaceTrials | None = None,
+    ):
+        self.rt, self.sim, self.trials, self.results = rt, sim, trials, args.results
+        self.events = rt.publisher(rt.keys.task, TaskEvent, block=True) if trials else None
+        self.event_seq = 0
         self.substeps = max(1, round(1.0 / args.control_rate_hz / sim.config.timestep_s))
         self.state_every = max(1, round(args.control_rate_hz / args.state_rate_hz))
         self.out = rt.publisher(rt.keys.state, RobotState)
@@ -62,15 +89,47 @@ class BridgeNode:
             cmd, self.pending = self.pending, None
             self.sim.set_hand_targets(dict(zip(cmd.joint_names, cmd.positions_rad, strict=True)))
             if cmd.arm_position_m is not None:
-                self.sim.set_wrist_target(cmd.arm_position_m)
+                self.sim.set_wrist_target(cmd.arm_position_m, cmd.arm_orientation_xyzw)
             self.applied += 1
             self.rt.counters["applied"] += 1
             self.end_to_end.add_ns(time.time_ns() - cmd.source_stamp_ns)
             self.last = cmd
         self.sim.step(self.substeps)
         self.ticks += 1
+        if self.trials is not None:
+            self.score()
         if self.ticks % self.state_every == 0:
             self.publish()
+
+    def score(self) -> None:
+        assert self.trials is not None and self.events is not None
+        done_before = len(self.trials.results)
+        for e in self.trials.tick():
+            now = time.time_ns()
+            self.events.put(
+                TaskEvent(
+                    seq=self.event_seq,
+                    stamp_ns=now,
+                    trial=e.trial,
+                    object=e.object,
+                    kind=e.kind,
+                    t_s=round(e.t_s, 3),
+                    tries=e.tries,
+                    done=e.done,
+                    success=e.success,
+                    published_ns=now,
+                )
+            )
+            self.event_seq += 1
+        for result in self.trials.results[done_before:]:
+            self.rt.info["trials_done"] = len(self.trials.results)
+            if self.results is not None:
+                with self.results.open("a") as f:
+                    f.write(json.dumps(result.to_json()) + "\n")
+        if self.trials.current is not None:
+            self.rt.info["object"] = self.trials.current.name
+        if self.trials.finished:
+            self.rt.stop()
 
     def publish(self) -> None:
         pos, vel, eff = self.sim.joint_state()
@@ -107,9 +166,21 @@ def main(argv: list[str] | None = None) -> int:
     setup_logging(args.log_level, "robot_bridge")
     if args.control_rate_hz <= 0 or args.state_rate_hz <= 0 or args.timestep <= 0:
         raise SystemExit("error: rates and --timestep must be positive")
-    sim = SdhSimulation(SimConfig(timestep_s=args.timestep, gui=args.gui))
-    rt = ServiceRuntime("robot_bridge", args, {"sim": args.sim, "hand": "schunk_sdh"})
-    node = BridgeNode(rt, sim, args)
+    trials = None
+    if args.scene == "pick_place":
+        try:
+            objects = select(args.objects)
+        except ValueError as exc:
+            raise SystemExit(f"error: {exc}") from exc
+        sim: SdhSimulation | PickPlaceScene = PickPlaceScene(
+            Layout(timestep_s=args.timestep), gui=args.gui
+        )
+        trials = PickPlaceTrials(sim, objects, args.trial_timeout)
+    else:
+        sim = SdhSimulation(SimConfig(timestep_s=args.timestep, gui=args.gui))
+    info = {"sim": args.sim, "hand": "schunk_sdh", "scene": args.scene}
+    rt = ServiceRuntime("robot_bridge", args, info)
+    node = BridgeNode(rt, sim, args, trials)
     rt.every(1.0 / args.control_rate_hz, node.tick)
     try:
         rt.run()

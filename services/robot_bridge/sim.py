@@ -111,8 +111,9 @@ class SdhSimulation:
     def stalled(self) -> dict[str, bool]:
         return self.fingers.stalled
 
-    def set_wrist_target(self, position_m: np.ndarray) -> None:
-        """Wrist (palm base) target position in the world frame, m; the palm faces down."""
+    def set_wrist_target(self, position_m: np.ndarray, palm_xyzw=None) -> None:
+        """Wrist (palm base) target position in the world frame, m; the palm faces down (the
+        gantry cannot turn it: ``palm_xyzw`` is ignored)."""
         self.wrist_target = np.asarray(position_m, float)
         for name, value in zip(GANTRY, self.wrist_target, strict=True):
             self.p.setJointMotorControl2(
