@@ -60,6 +60,27 @@ def _training_summary(X, labels, label_names, rate_hz, t0: float) -> dict[str, A
     }
 
 
+def _stream_header(method: DecoderMethod, m: Any) -> dict[str, Any]:
+    """The stream and filter settings of model ``m`` and the training summary, for a header."""
+    return {
+        "rate_hz": m.rate_hz,
+        "channels": m.channels,
+        "filter_window_s": m.filter_window_s,
+        "filter_cutoff_hz": m.filter_cutoff_hz,
+        "training": getattr(method, "summary_", {}),
+    }
+
+
+def _stream_args(header: dict[str, Any]) -> tuple[float, int, float, float]:
+    """(rate_hz, channels, filter_window_s, filter_cutoff_hz) back from a header."""
+    return (
+        float(header["rate_hz"]),
+        int(header["channels"]),
+        float(header["filter_window_s"]),
+        float(header["filter_cutoff_hz"]),
+    )
+
+
 class _EnvelopeRegressionParams(DecoderMethod):
     """Parameters shared by the EMG methods: those of HybridParams."""
 
@@ -277,15 +298,7 @@ class PoseForceMethod(_EnvelopeRegressionParams):
     def to_arrays(self):
         m = self.model_
         arrays = {**m.forest.arrays(), "mvc_low": m.mvc_low, "mvc_high": m.mvc_high}
-        header = {
-            "poses": list(m.poses),
-            "rate_hz": m.rate_hz,
-            "channels": m.channels,
-            "filter_window_s": m.filter_window_s,
-            "filter_cutoff_hz": m.filter_cutoff_hz,
-            "training": getattr(self, "summary_", {}),
-        }
-        return arrays, header
+        return arrays, {"poses": list(m.poses), **_stream_header(self, m)}
 
     @classmethod
     def from_arrays(cls, arrays, header):
@@ -295,10 +308,7 @@ class PoseForceMethod(_EnvelopeRegressionParams):
             tuple(header["poses"]),
             arrays["mvc_low"],
             arrays["mvc_high"],
-            float(header["rate_hz"]),
-            int(header["channels"]),
-            float(header["filter_window_s"]),
-            float(header["filter_cutoff_hz"]),
+            *_stream_args(header),
         )
         method.summary_ = header.get("training", {})
         return method
@@ -349,14 +359,7 @@ class MatroneMethod(_EnvelopeRegressionParams):
     def to_arrays(self):
         m = self.model_
         arrays = {"channels_used": m.channels_used, "rest": m.rest, "mvc": m.mvc}
-        header = {
-            "rate_hz": m.rate_hz,
-            "channels": m.channels,
-            "filter_window_s": m.filter_window_s,
-            "filter_cutoff_hz": m.filter_cutoff_hz,
-            "training": getattr(self, "summary_", {}),
-        }
-        return arrays, header
+        return arrays, _stream_header(self, m)
 
     @classmethod
     def from_arrays(cls, arrays, header):
@@ -365,10 +368,7 @@ class MatroneMethod(_EnvelopeRegressionParams):
             arrays["channels_used"].astype(int),
             arrays["rest"],
             arrays["mvc"],
-            float(header["rate_hz"]),
-            int(header["channels"]),
-            float(header["filter_window_s"]),
-            float(header["filter_cutoff_hz"]),
+            *_stream_args(header),
         )
         method.summary_ = header.get("training", {})
         return method

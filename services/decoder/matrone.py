@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from services.decoder.filters import EnvelopeFilter, RunningMedian
+from services.decoder.envelope_stepper import EnvelopeStepper
 from services.decoder.online import Decoded
 
 MOTIONS = ("flexion", "extension", "abduction", "adduction")
@@ -91,29 +91,22 @@ def calibrate(
     return np.array(chosen), rest, mvc
 
 
-class OnlineMatroneDecoder:
+class OnlineMatroneDecoder(EnvelopeStepper):
     """Per frame: envelope -> (C1, C2) -> median over ``median_window_s`` -> psi."""
 
     def __init__(self, model: MatroneModel, median_window_s: float = 0.2) -> None:
-        self.model = model
-        self.filter = EnvelopeFilter(
-            model.rate_hz, model.channels, model.filter_window_s, model.filter_cutoff_hz
+        super().__init__(
+            model.rate_hz,
+            model.channels,
+            model.filter_window_s,
+            model.filter_cutoff_hz,
+            median_window_s,
         )
-        self.median_window_s = median_window_s
-        self._median: RunningMedian | None = None
+        self.model = model
 
-    def step(self, samples: np.ndarray, stalled: bool = False) -> Decoded:
-        samples = np.asarray(samples)
-        if samples.ndim != 2 or samples.shape[1] != self.model.channels:
-            raise ValueError(
-                f"frame has shape {samples.shape}, the model expects (k, {self.model.channels})"
-            )
-        if self._median is None:
-            self._median = RunningMedian(
-                round(self.median_window_s * self.model.rate_hz / len(samples))
-            )
-        env = self.filter(samples)[-1:]
-        c = self._median(self.model.project(env)[0])
+    def decode(self, env: np.ndarray) -> Decoded:
+        assert self.median is not None
+        c = self.median(self.model.project(env)[0])
         levels = self.model.levels(env)[0]
         k = int(np.argmax(levels))
         gesture = MOTIONS[k] if levels[k] > ACTIVE_LEVEL else "rest"

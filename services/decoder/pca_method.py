@@ -22,7 +22,7 @@ from sklearn.decomposition import PCA
 from common.recording import Recording
 from common.subspace import SubspaceMap
 from services.decoder.artifact import load_artifact, save_artifact
-from services.decoder.filters import EnvelopeFilter, RunningMedian
+from services.decoder.envelope_stepper import EnvelopeStepper
 from services.decoder.hybrid import (
     HybridParams,
     envelope_features,
@@ -151,27 +151,17 @@ def fit_pca(
     )
 
 
-class OnlinePcaDecoder:
+class OnlinePcaDecoder(EnvelopeStepper):
     """One call per EMG frame: envelope -> KRR -> median -> back-projection -> psi."""
 
     def __init__(self, model: PcaModel, median_window_s: float = 0.2) -> None:
-        self.model = model
         p = model.params
-        self.filter = EnvelopeFilter(
-            model.rate_hz, model.channels, p.filter_window_s, p.filter_cutoff_hz
+        super().__init__(
+            model.rate_hz, model.channels, p.filter_window_s, p.filter_cutoff_hz, median_window_s
         )
-        self.median_window_s = median_window_s
-        self._median: RunningMedian | None = None
+        self.model = model
 
-    def step(self, samples: np.ndarray, stalled: bool = False) -> Decoded:
-        samples = np.asarray(samples)
-        if samples.ndim != 2 or samples.shape[1] != self.model.channels:
-            raise ValueError(
-                f"frame has shape {samples.shape}, the model expects (k, {self.model.channels})"
-            )
-        if self._median is None:
-            self._median = RunningMedian(
-                round(self.median_window_s * self.model.rate_hz / len(samples))
-            )
-        coords = self._median(self.model.krr.predict(self.filter(samples)[-1:])[0])
+    def decode(self, envelope: np.ndarray) -> Decoded:
+        assert self.median is not None
+        coords = self.median(self.model.krr.predict(envelope)[0])
         return Decoded(self.model.to_subspace(coords), "normal", "none")

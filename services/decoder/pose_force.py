@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from services.decoder.filters import EnvelopeFilter, RunningMedian
+from services.decoder.envelope_stepper import EnvelopeStepper
 from services.decoder.online import Decoded
 from services.decoder.packed_models import PackedForest
 
@@ -73,7 +73,7 @@ def mvc_bounds(
     return low, high
 
 
-class OnlinePoseForceDecoder:
+class OnlinePoseForceDecoder(EnvelopeStepper):
     """Per frame: envelope -> pose (majority over ``vote_s``, changed only while theta exceeds
     ``switch_theta``) and theta (median over ``median_window_s``) -> psi."""
 
@@ -84,33 +84,26 @@ class OnlinePoseForceDecoder:
         vote_s: float = 0.3,
         switch_theta: float = 0.3,
     ):
-        self.model = model
-        self.filter = EnvelopeFilter(
-            model.rate_hz, model.channels, model.filter_window_s, model.filter_cutoff_hz
+        super().__init__(
+            model.rate_hz,
+            model.channels,
+            model.filter_window_s,
+            model.filter_cutoff_hz,
+            median_window_s,
         )
-        self.median_window_s, self.vote_s = median_window_s, vote_s
-        self.switch_theta = switch_theta
-        self._theta: RunningMedian | None = None
+        self.model = model
+        self.vote_s, self.switch_theta = vote_s, switch_theta
         self._votes: list[int] = []
-        self._vote_n = 1
         self._pose: int | None = None
 
-    def step(self, samples: np.ndarray, stalled: bool = False) -> Decoded:
-        samples = np.asarray(samples)
-        if samples.ndim != 2 or samples.shape[1] != self.model.channels:
-            raise ValueError(
-                f"frame has shape {samples.shape}, the model expects (k, {self.model.channels})"
-            )
-        if self._theta is None:
-            frames_per_s = self.model.rate_hz / len(samples)
-            self._theta = RunningMedian(round(self.median_window_s * frames_per_s))
-            self._vote_n = max(1, round(self.vote_s * frames_per_s))
-        env = self.filter(samples)[-1:]
-        self._votes = (self._votes + [int(self.model.forest.predict(env)[0])])[-self._vote_n :]
+    def decode(self, env: np.ndarray) -> Decoded:
+        assert self.median is not None
+        vote_n = max(1, round(self.vote_s * self.frames_per_s))
+        self._votes = (self._votes + [int(self.model.forest.predict(env)[0])])[-vote_n:]
         voted = int(np.bincount(self._votes).argmax())
         lv = float(level(env)[0])
         if self._pose is None or self.model.theta(voted, lv) > self.switch_theta:
             self._pose = voted
         pose = self.model.poses[self._pose]
-        theta = float(self._theta(np.array([self.model.theta(self._pose, lv)]))[0])
+        theta = float(self.median(np.array([self.model.theta(self._pose, lv)]))[0])
         return Decoded(self.model.psi(pose, theta), "normal", pose)

@@ -11,35 +11,22 @@ from tests.conftest import teleop
 pytestmark = pytest.mark.realtime
 
 
+SHORT = ["--minutes", "0.5", "--interval", "15", "--hold", "2", "--repeats", "1"]
+
+
+def run(argv: list[str]) -> subprocess.CompletedProcess:
+    res = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr
+    return res
+
+
 @pytest.mark.slow
 def test_collect_prompts_labels_and_checks_rates(router, spawn, tmp_path):
     spawn(
         "run", "emg_source", "--scenario", "prompted", "--glove-rate-hz", "50", "--connect", router
     )
     out = tmp_path / "session.mcap"
-    res = subprocess.run(
-        teleop(
-            "collect",
-            "--out",
-            str(out),
-            "--minutes",
-            "0.5",
-            "--interval",
-            "15",
-            "--hold",
-            "2",
-            "--repeats",
-            "1",
-            "--countdown",
-            "1",
-            "--connect",
-            router,
-        ),
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert res.returncode == 0, res.stdout + res.stderr
+    res = run(teleop("collect", "--out", str(out), *SHORT, "--countdown", "1", "--connect", router))
     assert "SPREAD" in res.stdout and "CONTRACT" in res.stdout and "relax" in res.stdout
     rec = load_recording(out)
     assert 0.95 * 6000 < len(rec.emg) < 1.05 * 6000 and rec.has_glove
@@ -82,45 +69,28 @@ def test_collect_reports_missing_data(router, tmp_path):
 def test_collect_wrist_motions_for_method_3_then_variance_check(router, spawn, tmp_path):
     spawn("run", "emg_source", "--scenario", "prompted", "--connect", router)
     out = tmp_path / "wrist.mcap"
-    args = ["--minutes", "0.47", "--interval", "7", "--hold", "2.5", "--repeats", "1"]
-    res = subprocess.run(
-        teleop(
-            "collect",
-            "--out",
-            str(out),
-            *args,
-            "--countdown",
-            "1",
-            "--gestures",
-            "flexion,extension,abduction,adduction",
-            "--connect",
-            router,
-        ),
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert res.returncode == 0, res.stdout + res.stderr
+    wrist = [
+        "--minutes",
+        "0.47",
+        "--interval",
+        "7",
+        "--hold",
+        "2.5",
+        "--repeats",
+        "1",
+        "--countdown",
+        "1",
+    ]
+    gestures = ["--gestures", "flexion,extension,abduction,adduction"]
+    res = run(teleop("collect", "--out", str(out), *wrist, *gestures, "--connect", router))
     assert "FLEX your wrist" in res.stdout and "LITTLE FINGER" in res.stdout
     rec = load_recording(out)
     for name in ("flexion", "extension", "abduction", "adduction"):
         held = (rec.labels == rec.label_names.index(name)).sum() / rec.rate_hz
         assert held == pytest.approx(2.5, abs=0.1)
     model = tmp_path / "m3.npz"
-    res = subprocess.run(
-        teleop("train", str(out), "--method", "matrone", "--out", str(model)),
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert res.returncode == 0, res.stdout + res.stderr
-    res = subprocess.run(
-        teleop("variance-check", str(out), "--model", str(model)),
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert res.returncode == 0, res.stdout + res.stderr
+    run(teleop("train", str(out), "--method", "matrone", "--out", str(model)))
+    res = run(teleop("variance-check", str(out), "--model", str(model)))
     assert "C1 follows flexion/extension:   yes" in res.stdout
 
 
