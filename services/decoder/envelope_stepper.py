@@ -9,6 +9,12 @@ from services.decoder.filters import EnvelopeFilter, RunningMedian
 from services.decoder.online import Decoded
 
 
+def stream_of(model: object) -> tuple[float, int, float, float]:
+    """(rate_hz, channels, filter_window_s, filter_cutoff_hz) of a fitted model."""
+    m = model
+    return (m.rate_hz, m.channels, m.filter_window_s, m.filter_cutoff_hz)  # type: ignore[attr-defined]
+
+
 class EnvelopeStepper:
     """``step(samples (k, C))`` -> :meth:`decode` of the last envelope sample (1, C)."""
 

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from services.decoder.envelope_stepper import EnvelopeStepper
+from services.decoder.envelope_stepper import EnvelopeStepper, stream_of
 from services.decoder.online import Decoded
 
 MOTIONS = ("flexion", "extension", "abduction", "adduction")
@@ -95,13 +95,7 @@ class OnlineMatroneDecoder(EnvelopeStepper):
     """Per frame: envelope -> (C1, C2) -> median over ``median_window_s`` -> psi."""
 
     def __init__(self, model: MatroneModel, median_window_s: float = 0.2) -> None:
-        super().__init__(
-            model.rate_hz,
-            model.channels,
-            model.filter_window_s,
-            model.filter_cutoff_hz,
-            median_window_s,
-        )
+        super().__init__(*stream_of(model), median_window_s)
         self.model = model
 
     def decode(self, env: np.ndarray) -> Decoded:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from services.decoder.envelope_stepper import EnvelopeStepper
+from services.decoder.envelope_stepper import EnvelopeStepper, stream_of
 from services.decoder.online import Decoded
 from services.decoder.packed_models import PackedForest
 
@@ -84,13 +84,7 @@ class OnlinePoseForceDecoder(EnvelopeStepper):
         vote_s: float = 0.3,
         switch_theta: float = 0.3,
     ):
-        super().__init__(
-            model.rate_hz,
-            model.channels,
-            model.filter_window_s,
-            model.filter_cutoff_hz,
-            median_window_s,
-        )
+        super().__init__(*stream_of(model), median_window_s)
         self.model = model
         self.vote_s, self.switch_theta = vote_s, switch_theta
         self._votes: list[int] = []
