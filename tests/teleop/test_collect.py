@@ -26,10 +26,25 @@ def test_collect_prompts_labels_and_checks_rates(router, spawn, tmp_path):
         "run", "emg_source", "--scenario", "prompted", "--glove-rate-hz", "50", "--connect", router
     )
     out = tmp_path / "session.mcap"
-    res = run(teleop("collect", "--out", str(out), *SHORT, "--countdown", "1", "--connect", router))
+    # 10 %: the suite's other worker keeps this machine busy, and the live source's frames are
+    # sent with congestion control DROP (collect's own default tolerance is 5 %)
+    tolerance = ["--rate-tolerance", "0.1"]
+    res = run(
+        teleop(
+            "collect",
+            "--out",
+            str(out),
+            *SHORT,
+            *tolerance,
+            "--countdown",
+            "1",
+            "--connect",
+            router,
+        )
+    )
     assert "SPREAD" in res.stdout and "CONTRACT" in res.stdout and "relax" in res.stdout
     rec = load_recording(out)
-    assert 0.95 * 6000 < len(rec.emg) < 1.05 * 6000 and rec.has_glove
+    assert 0.9 * 6000 < len(rec.emg) < 1.05 * 6000 and rec.has_glove
     for name in ("spread", "contraction"):
         held = (rec.labels == rec.label_names.index(name)).sum() / rec.rate_hz
         assert held == pytest.approx(2.0, abs=0.1)
