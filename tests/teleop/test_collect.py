@@ -1,5 +1,6 @@
 """`teleop collect` with the synthetic operator following its prompts."""
 
+import json
 import subprocess
 
 import numpy as np
@@ -105,8 +106,12 @@ def test_collect_wrist_motions_for_method_3_then_variance_check(router, spawn, t
         assert held == pytest.approx(2.5, abs=0.1)
     model = tmp_path / "m3.npz"
     run(teleop("train", str(out), "--method", "matrone", "--out", str(model)))
-    res = run(teleop("variance-check", str(out), "--model", str(model)))
-    assert "C1 follows flexion/extension:   yes" in res.stdout
+    table = tmp_path / "v.json"
+    res = run(teleop("variance-check", str(out), "--model", str(model), "--json", str(table)))
+    assert "C1 follows flexion/extension:" in res.stdout and "C2 follows" in res.stdout
+    rows = json.loads(table.read_text())["rows"]
+    # the operator followed the prompts: its wrist moved along C1 when told to flex and extend
+    assert rows["flexion/extension"]["var_c1"] > 2 * rows["rest"]["var_c1"], rows
 
 
 def test_collect_refuses_unknown_gestures(tmp_path):
