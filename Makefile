@@ -16,11 +16,17 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/teleop demo --out $(OUT)
 
+# Two passes: everything else on two workers, then the tests that run services in real time
+# one at a time with the machine to themselves (they check rates and lossless delivery).
 test: $(STAMP)
-	$(BIN)/python -m pytest -n 2 --dist loadgroup
+	$(BIN)/python -m pytest -n 2 -m "not realtime"; a=$$?; \
+	$(BIN)/python -m pytest -m realtime; b=$$?; \
+	test $$a -eq 0 -a $$b -eq 0
 
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -n 2 --dist loadgroup -m "not slow"
+	$(BIN)/python -m pytest -n 2 -m "not slow and not realtime"; a=$$?; \
+	$(BIN)/python -m pytest -m "realtime and not slow"; b=$$?; \
+	test $$a -eq 0 -a $$b -eq 0
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -90,12 +90,3 @@ def spawn(tmp_path):
         except subprocess.TimeoutExpired:
             proc.kill()
             print(log.read_text())
-
-
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Tests that run services in real time (and check their rates and latencies) run one at a
-    time on one xdist worker, so they do not starve each other; the rest spread over the
-    others (`make test` runs two workers)."""
-    for item in items:
-        if item.get_closest_marker("realtime"):
-            item.add_marker(pytest.mark.xdist_group("realtime"))
