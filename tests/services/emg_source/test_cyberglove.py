@@ -45,24 +45,24 @@ class FakeGlove:
         self.thread.start()
 
     def serve(self) -> None:
-        while self.running:
-            try:
-                data = os.read(self.master, 64)
-            except OSError:
-                return
-            for byte in data:
-                if byte == ord("G"):
-                    self.polls += 1
-                    if self.polls == 5:  # one corrupt record: the source must resync
-                        os.write(self.master, b"G\x07\x07")
-                        continue
-                    self.value = min(255, self.value + 1)
-                    os.write(self.master, b"G" + bytes([self.value] * 22) + b"\x00")
+        try:
+            while self.running:
+                for byte in os.read(self.master, 64):
+                    if byte == ord("G"):
+                        self.polls += 1
+                        if self.polls == 5:  # one corrupt record: the source must resync
+                            os.write(self.master, b"G\x07\x07")
+                            continue
+                        self.value = min(255, self.value + 1)
+                        os.write(self.master, b"G" + bytes([self.value] * 22) + b"\x00")
+        except OSError:  # the test closed the pty
+            return
 
     def close(self) -> None:
         self.running = False
         os.close(self.master)
         os.close(self.slave)
+        self.thread.join(2)
 
 
 @pytest.mark.slow
