@@ -8,6 +8,7 @@ method needs, lift it and hold it.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 from common import scene
 from common.protocol import training_schedule
@@ -74,6 +75,20 @@ def _approach(object_xy_m: tuple[float, float], table_top_z_m: float) -> Callabl
     return lambda h: (x, y, table_top_z_m + h)
 
 
+def _reach_close_lift(
+    at: Callable[[float], Wrist], opened: Segment, closed: Segment
+) -> list[Segment]:
+    """The 13 s timetable of the grasps without gestures: reach (2 s) and descend (2.5 s) in
+    ``opened``, close (3 s), lift (2.5 s) and hold (3 s) in ``closed``."""
+    return [
+        replace(opened, duration_s=2.0, wrist_to_m=at(scene.APPROACH_HEIGHT_M)),
+        replace(opened, duration_s=2.5, wrist_to_m=at(scene.GRASP_HEIGHT_M)),
+        replace(closed, duration_s=3.0),
+        replace(closed, duration_s=2.5, wrist_to_m=at(scene.LIFT_HEIGHT_M)),
+        replace(closed, duration_s=3.0),
+    ]
+
+
 def grasp_scenario(
     object_xy_m: tuple[float, float] = scene.OBJECT_XY_M,
     table_top_z_m: float = scene.TABLE_TOP_Z_M,
@@ -98,14 +113,11 @@ def natural_grasp_scenario(
 ) -> list[Segment]:
     """Reach, close the hand around the object as one would, lift and hold (13 s): for methods
     that follow the hand's shape (glove, pca) rather than gestures."""
-    at = _approach(object_xy_m, table_top_z_m)
-    return [
-        Segment("hold", 2.0, OPEN_HAND, at(scene.APPROACH_HEIGHT_M)),
-        Segment("hold", 2.5, OPEN_HAND, at(scene.GRASP_HEIGHT_M)),
-        Segment("hold", 3.0, CLOSED_HAND),
-        Segment("hold", 2.5, CLOSED_HAND, at(scene.LIFT_HEIGHT_M)),
-        Segment("hold", 3.0, CLOSED_HAND),
-    ]
+    return _reach_close_lift(
+        _approach(object_xy_m, table_top_z_m),
+        Segment("hold", 0.0, OPEN_HAND),
+        Segment("hold", 0.0, CLOSED_HAND),
+    )
 
 
 def pose_grasp_scenario(
@@ -115,14 +127,11 @@ def pose_grasp_scenario(
 ) -> list[Segment]:
     """Method 4: in the ``grasp`` pose, contract hard to keep the robot hand open while reaching,
     relax to close it on the object, lift and hold relaxed (13 s)."""
-    at = _approach(object_xy_m, table_top_z_m)
-    return [
-        Segment("grip", 2.0, wrist_to_m=at(scene.APPROACH_HEIGHT_M), grasp=grasp, effort=0.9),
-        Segment("grip", 2.5, wrist_to_m=at(scene.GRASP_HEIGHT_M), grasp=grasp, effort=0.9),
-        Segment("grip", 3.0, grasp=grasp, effort=0.05),
-        Segment("grip", 2.5, wrist_to_m=at(scene.LIFT_HEIGHT_M), grasp=grasp, effort=0.05),
-        Segment("grip", 3.0, grasp=grasp, effort=0.05),
-    ]
+    return _reach_close_lift(
+        _approach(object_xy_m, table_top_z_m),
+        Segment("grip", 0.0, grasp=grasp, effort=0.9),
+        Segment("grip", 0.0, grasp=grasp, effort=0.05),
+    )
 
 
 def wrist_grasp_scenario(
@@ -131,14 +140,11 @@ def wrist_grasp_scenario(
 ) -> list[Segment]:
     """Method 3: extend the wrist to open the robot hand while reaching, flex it to close the
     hand on the object, keep flexing while lifting and holding (13 s)."""
-    at = _approach(object_xy_m, table_top_z_m)
-    return [
-        Segment("wrist", 2.0, OPEN_HAND, at(scene.APPROACH_HEIGHT_M), wrist="extension"),
-        Segment("wrist", 2.5, OPEN_HAND, at(scene.GRASP_HEIGHT_M), wrist="extension"),
-        Segment("wrist", 3.0, OPEN_HAND, wrist="flexion", effort=0.9),
-        Segment("wrist", 2.5, OPEN_HAND, at(scene.LIFT_HEIGHT_M), wrist="flexion", effort=0.9),
-        Segment("wrist", 3.0, OPEN_HAND, wrist="flexion", effort=0.9),
-    ]
+    return _reach_close_lift(
+        _approach(object_xy_m, table_top_z_m),
+        Segment("wrist", 0.0, OPEN_HAND, wrist="extension"),
+        Segment("wrist", 0.0, OPEN_HAND, wrist="flexion", effort=0.9),
+    )
 
 
 def close_scenario() -> list[Segment]:

@@ -66,6 +66,7 @@ class PickPlaceScene:
         self.object: int | None = None
         self.base_spec: ObjectSpec | None = None
         self.base: int | None = None
+        self._last: tuple[float, Observation] | None = None  # (scene time, observation)
 
     def load(self, spec: ObjectSpec, base: ObjectSpec | None = None) -> None:
         """Put ``spec`` at the start; for a stacking cup, ``base`` (the cup it goes on) stands
@@ -75,6 +76,7 @@ class PickPlaceScene:
                 self.p.removeBody(body)
         self.spec, self.base_spec = spec, base
         self.object = build(self.p, spec, self._start(spec))
+        self._last = None
         self.base = None
         if spec.task == "stack" and base is not None:
             x, y = self.layout.stack_base_xy_m
@@ -90,6 +92,7 @@ class PickPlaceScene:
         orn = self.p.getQuaternionFromEuler([0, np.pi / 2, 0] if self.spec.lying else [0, 0, 0])
         self.p.resetBasePositionAndOrientation(self.object, self._start(self.spec), orn)
         self.p.resetBaseVelocity(self.object, [0, 0, 0], [0, 0, 0])
+        self._last = None
 
     def step(self, n: int = 1) -> None:
         """One control period of n physics steps: the arm's controller moves its setpoint,
@@ -130,7 +133,13 @@ class PickPlaceScene:
         return float(self.object_position_m()[2] - self.layout.table_top_z_m)
 
     def object_lifted(self) -> bool:
-        return self.observe(self.time_s).held
+        """Held by the hand now (the last observation when it was made at this instant)."""
+        last = self._last
+        if last is None or last[0] != self.time_s:
+            self.observe(0.0)
+            last = self._last
+        assert last is not None
+        return last[1].held
 
     def object_position_m(self) -> np.ndarray:
         assert self.object is not None
@@ -150,13 +159,15 @@ class PickPlaceScene:
             at_goal = bool(p.getContactPoints(obj, self.base)) and pos[2] > base_top
         else:
             at_goal = pos[1] > self.layout.line_y_m + 0.01
-        return Observation(
+        obs = Observation(
             t_s=t_s,
             held=held,
             resting=on_support and still,
             upright=tilt_rad(p, obj, spec) < spec.upright_tolerance_rad,
             at_goal=at_goal,
         )
+        self._last = (self.time_s, obs)
+        return obs
 
     def close(self) -> None:
         self.p.disconnect()
