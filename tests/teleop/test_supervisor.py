@@ -55,7 +55,7 @@ def test_gives_up_after_max_restarts_and_never_policy(tmp_path):
 
 def test_shutdown_stops_children_and_kills_stubborn_ones(tmp_path):
     polite = python(
-        "import time\ntry:\n    time.sleep(60)\n"
+        "import time\ntry:\n    print('ready', flush=True)\n    time.sleep(60)\n"
         "except KeyboardInterrupt:\n    print('bye', flush=True)"
     )
     stubborn = python(
@@ -68,7 +68,7 @@ def test_shutdown_stops_children_and_kills_stubborn_ones(tmp_path):
     t = threading.Thread(target=lambda: sup.run(stop))
     t.start()
     deadline = time.monotonic() + 10
-    while "[s] ready" not in lines and time.monotonic() < deadline:
+    while not {"[p] ready", "[s] ready"} <= set(lines) and time.monotonic() < deadline:
         time.sleep(0.05)
     t0 = time.monotonic()
     stop.set()
