@@ -87,9 +87,13 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["success"] and summary["object_lift_m"] > 0.05
     frames = summary["frames"]
-    assert frames["published"] >= 1600 and frames["decoded"] == frames["published"]
+    # live hops publish with congestion control DROP (real time first) and the demo counts what
+    # its own subscriber sees: one message in a few thousand may go missing on a busy machine
+    assert frames["published"] >= 1600
+    assert frames["published"] >= frames["decoded"] >= 0.995 * frames["published"]
+    assert frames["decoded"] >= frames["commands"] >= 0.995 * frames["decoded"]
     # the bridge supersedes commands it has no tick for when the machine is busy
-    assert frames["commands"] == frames["decoded"] and frames["applied"] > 0.5 * frames["commands"]
+    assert frames["applied"] > 0.5 * frames["commands"]
     for hop in ("input_to_decoder", "decoder_to_mapper", "mapper_to_bridge", "source_to_applied"):
         assert summary["latency_ms"][hop]["count"] > 1000
         assert 0 < summary["latency_ms"][hop]["p50_ms"] <= summary["latency_ms"][hop]["p99_ms"]
