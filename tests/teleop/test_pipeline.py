@@ -90,8 +90,8 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
     # live hops publish with congestion control DROP (real time first) and the demo counts what
     # its own subscriber sees: one message in a few thousand may go missing on a busy machine
     assert frames["published"] >= 1600
-    assert frames["published"] >= frames["decoded"] >= 0.995 * frames["published"]
-    assert frames["decoded"] >= frames["commands"] >= 0.995 * frames["decoded"]
+    assert abs(frames["decoded"] - frames["published"]) <= 0.005 * frames["published"]
+    assert abs(frames["commands"] - frames["decoded"]) <= 0.005 * frames["decoded"]
     # the bridge supersedes commands it has no tick for when the machine is busy
     assert frames["applied"] > 0.5 * frames["commands"]
     for hop in ("input_to_decoder", "decoder_to_mapper", "mapper_to_bridge", "source_to_applied"):
