@@ -125,12 +125,30 @@ class HandCommand(Message):
 
 
 class TaskState(Message):
-    """What the simulated task looks like: the graspable object's height and contacts."""
+    """What the simulated task looks like: the graspable object's height and contacts; on the
+    pick-and-place rig also what an operator watching the robot sees (world frame, m)."""
 
     SCHEMA: ClassVar[str] = "TaskState"
     object_height_m: float = Field(description="object centre height above the table top, m")
     fingers_in_contact: int = Field(ge=0)
     lifted: bool = Field(description="object off the table and touching the hand")
+    trial: int | None = Field(default=None, description="index of the trial's object in the run")
+    object: str | None = Field(default=None, description="name of the trial's object")
+    object_position_m: list[float] | None = Field(default=None, min_length=3, max_length=3)
+    object_extent_m: list[float] | None = Field(
+        default=None, min_length=3, max_length=3, description="its bounding box now (x, y, z)"
+    )
+    object_lying: bool | None = Field(default=None, description="a long object lying along x")
+    goal_position_m: list[float] | None = Field(
+        default=None,
+        min_length=3,
+        max_length=3,
+        description="where to put it: x, y and the height of the surface it goes on",
+    )
+    wrist_position_m: list[float] | None = Field(default=None, min_length=3, max_length=3)
+    hand_closure: float | None = Field(
+        default=None, ge=0.0, le=1.0, description="how closed the hand looks: 0 open, 1 closed"
+    )
 
 
 class RobotState(Message):
@@ -138,7 +156,9 @@ class RobotState(Message):
 
     SCHEMA: ClassVar[str] = "RobotState"
     seq: int = Field(ge=0)
-    stamp_ns: int
+    stamp_ns: int = Field(
+        description="wall clock, ns; under --clock sim the simulation time since its start, ns"
+    )
     joint_names: list[str]
     positions_rad: list[float]
     velocities_rad_s: list[float]

@@ -44,6 +44,13 @@ def add_service_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--log-level", default="INFO", choices=["DEBUG", "INFO", "WARNING", "ERROR"]
     )
+    parser.add_argument(
+        "--congestion",
+        choices=["drop", "block"],
+        default="drop",
+        help="when a subscriber is slow: drop data messages (live use, real time first) or "
+        "block until it takes them (simulated studies, recordings: nothing is lost)",
+    )
 
 
 def setup_logging(level: str, name: str) -> None:
@@ -124,15 +131,16 @@ class ServiceRuntime:
         self._subs: list = []
         self._takeover: zenoh.Queryable | None = None
         self._token = self.session.liveliness().declare_token(self.keys.alive(name, self.instance))
+        self.block = getattr(args, "congestion", "drop") == "block"
         self._status = Publisher(self, self.keys.status(name), Status, express=False, block=False)
         log.info("%s started as %s on %s", name, self.instance, self.keys.root)
 
     # -- wiring ---------------------------------------------------------------------------
     def publisher(
-        self, key: str, cls: type[Message], express: bool = True, block: bool = False
+        self, key: str, cls: type[Message], express: bool = True, block: bool | None = None
     ) -> Publisher:
-        """``block``: wait for slow subscribers instead of dropping (for replays)."""
-        return Publisher(self, key, cls, express, block)
+        """``block``: wait for slow subscribers instead of dropping (default: --congestion)."""
+        return Publisher(self, key, cls, express, self.block if block is None else block)
 
     def subscribe(self, key: str, cls: type[Message], handler: Callable[[Any], None]) -> None:
         """Call ``handler(msg)`` on the main loop for every valid ``cls`` message on ``key``."""

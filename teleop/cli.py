@@ -21,6 +21,7 @@ COMMANDS = {
     "evaluate": "the paper's Table II: offline scores of regressors and classifiers",
     "variance-check": "does Method 3 (Matrone) suit this armband placement? (paper, IV-C)",
     "demo": "the whole pipeline on this machine, from synthetic EMG to a simulated grasp",
+    "experiment": "the paper's pick-and-place study (Table III) with simulated novices",
 }
 _MODULES = {
     "router": "teleop.router",
@@ -29,6 +30,7 @@ _MODULES = {
     "spy": "teleop.spy",
     "train": "services.decoder.train",
     "demo": "teleop.demo",
+    "experiment": "teleop.experiment",
     "hands": "teleop.hands",
     "calibrate": "teleop.calibrate",
     "record": "teleop.record",

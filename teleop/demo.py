@@ -25,6 +25,7 @@ import zenoh
 from common.keys import KeySpace
 from common.session import client_config, open_session
 from teleop.demo_report import Capture, summarise, write_timeline
+from teleop.method_training import TRAINING
 from teleop.processes import Child, port_free, teleop_argv, wait_for_port
 
 SERVICES = ("robot_bridge", "mapper", "decoder")
@@ -35,12 +36,6 @@ SCENARIO = {
     "matrone": "wrist_grasp",
     "pose_force": "pose_grasp",
     "glove": "natural_grasp",
-}
-TRAINING = {
-    "hybrid": "training",
-    "pca": "training",
-    "matrone": "wrist",
-    "pose_force": "pose_training",
 }
 
 

@@ -28,8 +28,8 @@ POSES = ("power", "precision", "pinch")
 # precision: three-finger centric, fingertips; pinch: fingers 1 and 2 face each other.
 TRAJECTORIES = {
     "power": ((0.0, -0.3, 0.6), (0.0, 0.9, 0.1)),
-    "precision": ((0.67, 0.2, 0.25), (0.67, 0.9, 0.0)),
-    "pinch": ((1.0, 0.15, 0.45), (1.0, 0.9, 0.05)),
+    "precision": ((0.67, 0.0, 0.25), (0.67, 0.9, 0.0)),
+    "pinch": ((1.0, 0.0, 0.45), (1.0, 0.9, 0.05)),
 }
 
 

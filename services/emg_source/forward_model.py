@@ -124,11 +124,12 @@ class EmgGenerator:
         impulse = signal.sosfilt(self.sos, np.r_[1.0, np.zeros(2000)])
         self.gain = 1.0 / np.sqrt(np.sum(impulse**2))
         self.zi = np.zeros((self.sos.shape[0], 2, len(MUSCLES)))
+        self.drift = np.ones(physiology.gains.shape[0])  # slow change of electrode contact
 
     def generate(self, act: np.ndarray) -> np.ndarray:
         white = self.source_rng.standard_normal(act.shape)
         sources, self.zi = signal.sosfilt(self.sos, white, axis=0, zi=self.zi)
         sources *= self.gain * act * self.phys.full_scale_counts
-        emg = sources @ self.phys.gains.T
+        emg = (sources @ self.phys.gains.T) * self.drift
         emg += self.phys.electrode_noise_counts * self.noise_rng.standard_normal(emg.shape)
         return np.clip(np.rint(emg), -128, 127).astype(np.int8)

@@ -134,7 +134,7 @@ class SyntheticOperator:
         self._wrist_from = self._wrist.copy()
         self._seg_index = -1
         self._pose_target: np.ndarray | None = None
-        self._live_gesture: str | None = None
+        self._live: Segment | None = None
         self._glove_state: np.ndarray | None = None
 
     def perform(self, gesture: str | None) -> None:
@@ -142,9 +142,15 @@ class SyntheticOperator:
         (None) now, whatever the script."""
         if gesture is not None and gesture not in GESTURES:
             raise ValueError(f"unknown gesture {gesture!r}: use one of {', '.join(GESTURES)}")
-        if gesture is not None and self._live_gesture is None:
-            self._frozen = self._latent.copy()  # an isometric contraction holds this pose
-        self._live_gesture = gesture
+        self.act(None if gesture is None else _live_segment(gesture))
+
+    def act(self, segment: Segment | None) -> None:
+        """Behave as ``segment`` from now on, whatever the script (None: back to the script).
+        Its duration is ignored; a contraction holds the pose the hand has when it starts."""
+        starts = segment is not None and segment.kind == "contraction"
+        if starts and (self._live is None or self._live.kind != "contraction"):
+            self._frozen = self._latent.copy()
+        self._live = segment
 
     def hold_pose(self, name: str | None) -> None:
         """Move the hand to one of the operator's calibration poses (None: back to the script)."""
@@ -165,7 +171,9 @@ class SyntheticOperator:
         k = min(k, len(self.segments) - 1)
         return k, self.segments[k]
 
-    def generate(self, n: int) -> Chunk:
+    def generate(self, n: int, wrist_m: np.ndarray | None = None) -> Chunk:
+        """The next ``n`` samples; ``wrist_m`` (n, 3) sets the wrist's path instead of the
+        script."""
         free_z = self.motion.draw(n)
         tremor = 0.02 * self.tremor.draw(n)
         free = np.stack(
@@ -185,8 +193,8 @@ class SyntheticOperator:
         for j in range(n):
             i = self.sample + j
             k, seg = self._segment_at(i)
-            if self._live_gesture is not None:
-                seg = _live_segment(self._live_gesture)
+            if self._live is not None:
+                seg = self._live
             if k != self._seg_index:
                 self._seg_index = k
                 self._frozen = self._latent.copy()
@@ -213,6 +221,8 @@ class SyntheticOperator:
                 start, stop = self._bounds[k], self._bounds[k + 1]
                 f = (i + 1 - start) / max(stop - start, 1)
                 self._wrist = self._wrist_from + f * (np.asarray(seg.wrist_to_m) - self._wrist_from)
+            if wrist_m is not None:
+                self._wrist = wrist_m[j]
             latent[j] = self._latent
             gest[j] = self._efforts
             wrist[j] = self._wrist

@@ -27,10 +27,12 @@ from services.emg_source.operator import GESTURES, LABEL_NAMES, Chunk, Synthetic
 from services.emg_source.replay import ReplaySource
 from services.emg_source.scenarios import SCENARIOS
 from services.emg_source.session_file import record_synthetic
+from services.emg_source.study_source import StudySource
+from services.emg_source.techniques import TECHNIQUES
 
 log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
-SCENARIO_NAMES = ("free", *SCENARIOS, "prompted")
+SCENARIO_NAMES = ("free", *SCENARIOS, "prompted", "pick_place")
 CHUNK_S = 0.1  # generated ahead of publishing: also the reaction time to a prompt
 MAX_CATCH_UP_FRAMES = 25  # frames one tick may publish to catch up with the clock
 
@@ -45,7 +47,9 @@ def build_parser() -> argparse.ArgumentParser:
             "on a serial port, glove only). Synthetic scenarios: 'free' moves freely forever; "
             + "; ".join(f"'{name}' {text}" for name, (_, text) in SCENARIOS.items())
             + "; 'prompted' moves freely and performs what `teleop calibrate` and "
-            "`teleop collect` prompt."
+            "`teleop collect` prompt; 'pick_place' is a novice of the user study: it watches "
+            "the robot's state (robot_bridge --scene pick_place) and picks and places each "
+            "object with the gestures of --technique."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -68,6 +72,27 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--minutes", type=float, default=2.0, help="length of the training scenario")
     g.add_argument("--tracker-rate-hz", type=float, default=50.0, help="0 to publish no pose")
     g.add_argument("--save", type=Path, metavar="FILE", help="also save the session (.mcap)")
+    g.add_argument(
+        "--technique",
+        choices=TECHNIQUES,
+        default="hybrid",
+        help="pick_place: the decoding method whose gestures the operator makes",
+    )
+    g.add_argument(
+        "--clock",
+        choices=["wall", "sim"],
+        default="wall",
+        help="pick_place: wall: real time; sim: lockstep with robot_bridge --clock sim "
+        "(stamps are simulation time, as fast as the machine allows)",
+    )
+    g.add_argument(
+        "--lookahead",
+        type=float,
+        default=0.1,
+        metavar="S",
+        help="pick_place: how late the operator sees the robot (sim clock: how far the "
+        "source runs ahead of the newest robot state)",
+    )
     g.add_argument(
         "--offline",
         action="store_true",
@@ -124,6 +149,7 @@ class SyntheticSource:
         self.tracker = rt.publisher(rt.keys.tracker, TrackerPose)
         self.glove_every = _every(args.rate_hz, args.glove_rate_hz)
         self.tracker_every = _every(args.rate_hz, args.tracker_rate_hz)
+        self.palm_xyzw = list(scene.PALM_DOWN_XYZW)
         self.t0_ns: int | None = None
         self.t0_mono: float | None = None
         self.sample = 0
@@ -215,7 +241,7 @@ class SyntheticSource:
                         seq=self._next("tracker"),
                         stamp_ns=s_stamp,
                         position_m=b.wrist_m[j].tolist(),
-                        orientation_xyzw=list(scene.PALM_DOWN_XYZW),
+                        orientation_xyzw=self.palm_xyzw,
                         published_ns=now,
                     )
                 )
@@ -250,6 +276,14 @@ class SyntheticSource:
         log.info("saved %d samples to %s", len(emg), self.args.save)
 
 
+class StudySyntheticSource(StudySource, SyntheticSource):
+    """The novice operator of the pick-and-place study (study_source.py)."""
+
+    def __init__(self, rt: ServiceRuntime, op: SyntheticOperator, args: argparse.Namespace):
+        SyntheticSource.__init__(self, rt, op, args)
+        self.setup_study(rt, op, args)
+
+
 def _every(rate_hz: float, sub_rate_hz: float) -> int:
     if sub_rate_hz <= 0:
         return 0
@@ -261,6 +295,10 @@ def main(argv: list[str] | None = None) -> int:
     setup_logging(args.log_level, "emg_source")
     if args.samples_per_frame < 1 or args.rate_hz <= 0 or args.speed < 0:
         raise SystemExit("error: --samples-per-frame and --rate-hz must be positive, --speed >= 0")
+    if args.lookahead <= 0:
+        raise SystemExit("error: --lookahead must be positive (seconds)")
+    if args.clock == "sim" and args.scenario != "pick_place":
+        raise SystemExit("error: --clock sim needs --scenario pick_place (the robot sets the pace)")
     try:
         hand = load_hand(args.hand)
     except HandModelError as exc:
@@ -289,8 +327,12 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
         args,
         {"source": "synthetic", "scenario": args.scenario, "operator": args.operator},
     )
-    src = SyntheticSource(rt, op, args)
-    rt.every(args.samples_per_frame / args.rate_hz, src.tick)
+    if args.scenario == "pick_place":
+        src: SyntheticSource = StudySyntheticSource(rt, op, args)
+    else:
+        src = SyntheticSource(rt, op, args)
+    period = 0.05 if args.clock == "sim" else args.samples_per_frame / args.rate_hz
+    rt.every(period, src.tick)
     rt.run()
     src.save()
     return 0

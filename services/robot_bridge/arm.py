@@ -132,8 +132,8 @@ class ArmWithHand:
             upperLimits=self.upper.tolist(),
             jointRanges=(self.upper - self.lower).tolist(),
             restPoses=rest.tolist(),
-            maxNumIterations=100,
-            residualThreshold=1e-5,
+            maxNumIterations=20,
+            residualThreshold=1e-4,
         )
         return np.clip(np.array(q[:ARM_JOINTS]), self.lower[:ARM_JOINTS], self.upper[:ARM_JOINTS])
 
@@ -158,6 +158,7 @@ class CartesianController:
         self.arm = arm
         self.setpoint_pos, self.setpoint_orn = arm.wrist_pose()
         self.target_pos, self.target_orn = self.setpoint_pos.copy(), self.setpoint_orn.copy()
+        self._driven: tuple[np.ndarray, np.ndarray] | None = None  # setpoint of the last IK
 
     def set_target(self, position_m, orientation_xyzw) -> None:
         q = np.asarray(orientation_xyzw, float)
@@ -174,6 +175,11 @@ class CartesianController:
         self.setpoint_orn = _slerp_towards(
             self.setpoint_orn, self.target_orn, c.max_turn_rad_s * dt_s
         )
+        last = self._driven
+        still = last is not None and (last[0] == self.setpoint_pos).all()
+        if still and (last[1] == self.setpoint_orn).all():  # type: ignore[index]
+            return  # the setpoint holds still: the joint targets stand
+        self._driven = (self.setpoint_pos.copy(), self.setpoint_orn.copy())
         self.arm.drive(self.arm.solve(self.setpoint_pos, self.setpoint_orn))
 
     def tracking_error(self) -> tuple[float, float]:

@@ -31,7 +31,7 @@ class Layout:
     table_top_z_m: float = scene.TABLE_TOP_Z_M
     start_xy_m: tuple[float, float] = (0.05, -0.15)
     line_y_m: float = 0.0
-    stack_base_xy_m: tuple[float, float] = (0.05, 0.15)
+    stack_base_xy_m: tuple[float, float] = (0.05, 0.15)  # also where other objects go
     timestep_s: float = 1.0 / 500.0
     solver_iterations: int = 50
     friction: float = 1.0
@@ -145,6 +145,33 @@ class PickPlaceScene:
         assert self.object is not None
         return np.array(self.p.getBasePositionAndOrientation(self.object)[0])
 
+    def view(self) -> dict:
+        """What an operator watching the rig sees: the object (position, bounding box, whether
+        it lies along x), where it should go (x, y, height of the surface) and the wrist (m)."""
+        assert self.spec is not None and self.object is not None
+        lo, hi = self.p.getAABB(self.object)
+        x, y = self.layout.stack_base_xy_m
+        surface = self.layout.table_top_z_m
+        if self.base is not None and self.base_spec is not None:
+            surface += self.base_spec.top_height_m
+        return {
+            "object_position_m": self.object_position_m().tolist(),
+            "object_extent_m": (np.array(hi) - np.array(lo)).tolist(),
+            "object_lying": self.spec.lying,
+            "goal_position_m": [x, y, surface],
+            "wrist_position_m": self.arm.wrist_pose()[0].tolist(),
+        }
+
+    def camera_image(self, width: int = 320, height: int = 240) -> np.ndarray:
+        """An RGB picture of the rig (height, width, 3) uint8, rendered without a display."""
+        p = self.p
+        view = p.computeViewMatrix(
+            [0.75, -0.75, 1.05], [0.05, 0.0, self.layout.table_top_z_m], [0, 0, 1]
+        )
+        proj = p.computeProjectionMatrixFOV(50, width / height, 0.05, 5.0)
+        img = p.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER)[2]
+        return np.asarray(img, np.uint8).reshape(height, width, 4)[:, :, :3]
+
     def observe(self, t_s: float) -> Observation:
         p, spec, obj = self.p, self.spec, self.object
         assert spec is not None and obj is not None
@@ -165,6 +192,7 @@ class PickPlaceScene:
             resting=on_support and still,
             upright=tilt_rad(p, obj, spec) < spec.upright_tolerance_rad,
             at_goal=at_goal,
+            off_table=bool(pos[2] < self.layout.table_top_z_m - 0.02),
         )
         self._last = (self.time_s, obs)
         return obs

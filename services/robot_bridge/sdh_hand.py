@@ -16,6 +16,12 @@ FINGERS = {
 }
 
 
+def closure(positions_rad: dict[str, float]) -> float:
+    """How closed the hand looks: the proximal joints' mean flexion over 90 degrees, 0..1."""
+    flex = [positions_rad[fingers[0]] for fingers in FINGERS.values()]
+    return float(np.clip(np.mean(flex) / (np.pi / 2), 0.0, 1.0))
+
+
 class SdhHand:
     """Drives the hand joints of ``body`` (found by name) in the pybullet client ``p``."""
 

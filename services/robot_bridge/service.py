@@ -5,15 +5,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
 
 from common.messages import HandCommand, RobotState, TaskEvent, TaskState
 from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
+from services.robot_bridge.frames import FrameSaver
+from services.robot_bridge.lockstep import CommandTimeline
 from services.robot_bridge.objects import select
 from services.robot_bridge.pick_place_scene import Layout, PickPlaceScene
 from services.robot_bridge.pick_place_trials import PickPlaceTrials
+from services.robot_bridge.sdh_hand import closure
 from services.robot_bridge.sim import FINGERS, HAND_JOINTS, SdhSimulation, SimConfig
 from services.robot_bridge.trial_scoring import TIMEOUT_S
 
@@ -46,6 +50,37 @@ def build_parser() -> argparse.ArgumentParser:
         "--trial-timeout", type=float, default=TIMEOUT_S, metavar="S", help="pick_place: per object"
     )
     ap.add_argument("--results", type=Path, metavar="FILE", help="pick_place: append trial results")
+    ap.add_argument(
+        "--clock",
+        choices=["wall", "sim"],
+        default="wall",
+        help="wall: step in real time; sim: lockstep, step as far as the commands received "
+        "allow, as fast as the machine can (the source must run with --clock sim too; stamps "
+        "are then simulation time)",
+    )
+    ap.add_argument(
+        "--latency",
+        type=float,
+        default=0.015,
+        metavar="S",
+        help="sim clock: the modelled pipeline latency, EMG sample to applied command",
+    )
+    ap.add_argument(
+        "--stall-timeout",
+        type=float,
+        default=5.0,
+        metavar="S",
+        help="sim clock: step on without commands after waiting this long (wall clock)",
+    )
+    ap.add_argument(
+        "--frames", type=Path, metavar="DIR", help="pick_place: save PNG pictures of the rig here"
+    )
+    ap.add_argument(
+        "--frame-period", type=float, default=0.5, metavar="S", help="simulated time between frames"
+    )
+    ap.add_argument(
+        "--frame-trials", type=int, default=1, metavar="N", help="save frames of the first N trials"
+    )
     add_service_args(ap)
     return ap
 
@@ -59,9 +94,15 @@ class BridgeNode:
         trials: PickPlaceTrials | None = None,
     ):
         self.rt, self.sim, self.trials, self.results = rt, sim, trials, args.results
+        self.sim_clock = args.clock == "sim"
+        self.timeline: CommandTimeline[HandCommand] = CommandTimeline(args.latency)
+        self.stall_timeout_s = args.stall_timeout
+        self.last_progress = time.monotonic()
+        self.frames = FrameSaver(args.frames, args.frame_period, args.frame_trials)
         self.events = rt.publisher(rt.keys.task, TaskEvent, block=True) if trials else None
         self.event_seq = 0
         self.substeps = max(1, round(1.0 / args.control_rate_hz / sim.config.timestep_s))
+        self.period_s = self.substeps * sim.config.timestep_s
         self.state_every = max(1, round(args.control_rate_hz / args.state_rate_hz))
         self.out = rt.publisher(rt.keys.state, RobotState)
         self.pending: HandCommand | None = None
@@ -80,24 +121,61 @@ class BridgeNode:
             raise Rejected(
                 f"command for hand {msg.hand!r} names joints {sorted(unknown)} this SDH lacks"
             )
+        if self.sim_clock:
+            self.timeline.add(msg.source_stamp_ns / 1e9, msg)
+            self.advance()
+            return
         if self.pending is not None:
             self.rt.counters["superseded"] += 1
         self.pending = msg
 
-    def tick(self) -> None:
-        if self.pending is not None:
-            cmd, self.pending = self.pending, None
-            self.sim.set_hand_targets(dict(zip(cmd.joint_names, cmd.positions_rad, strict=True)))
-            if cmd.arm_position_m is not None:
-                self.sim.set_wrist_target(cmd.arm_position_m, cmd.arm_orientation_xyzw)
-            self.applied += 1
-            self.rt.counters["applied"] += 1
+    def advance(self, max_ticks: int = 50) -> None:
+        """Sim clock: step while the commands received allow it (a few ticks per call, so
+        that messages and heartbeats are served in between)."""
+        for _ in range(max_ticks):
+            if not self.timeline.ready(self.sim.time_s + self.period_s):
+                return
+            self.tick()
+
+    def watchdog(self) -> None:
+        """Sim clock: before the first command, repeat the state for late subscribers; when no
+        command has come for --stall-timeout, step on (counted as clock_timeouts)."""
+        waited = time.monotonic() - self.last_progress
+        if self.timeline.newest_s is None:
+            if waited > 0.5:
+                self.publish()
+                self.last_progress = time.monotonic()
+        elif waited > self.stall_timeout_s:
+            self.rt.counters["clock_timeouts"] += 1
+            self.tick()
+
+    def apply(self, cmd: HandCommand) -> None:
+        self.sim.set_hand_targets(dict(zip(cmd.joint_names, cmd.positions_rad, strict=True)))
+        if cmd.arm_position_m is not None:
+            self.sim.set_wrist_target(cmd.arm_position_m, cmd.arm_orientation_xyzw)
+        self.applied += 1
+        self.rt.counters["applied"] += 1
+        if self.sim_clock:
+            self.end_to_end.add_ns(round(self.sim.time_s * 1e9) - cmd.source_stamp_ns)
+        else:
             self.end_to_end.add_ns(time.time_ns() - cmd.source_stamp_ns)
-            self.last = cmd
+        self.last = cmd
+
+    def tick(self) -> None:
+        if self.sim_clock:
+            cmd = self.timeline.due(self.sim.time_s + self.period_s)
+            self.last_progress = time.monotonic()
+            self.rt.counters["superseded"] = self.timeline.out_of_order
+        else:
+            cmd, self.pending = self.pending, None
+        if cmd is not None:
+            self.apply(cmd)
         self.sim.step(self.substeps)
         self.ticks += 1
         if self.trials is not None:
             self.score()
+            if self.trials.current is not None:
+                self.frames.maybe_save(self.sim, self.trials.index)  # type: ignore[arg-type]
         if self.ticks % self.state_every == 0:
             self.publish()
 
@@ -105,7 +183,7 @@ class BridgeNode:
         assert self.trials is not None and self.events is not None
         done_before = len(self.trials.results)
         for e in self.trials.tick():
-            now = time.time_ns()
+            now = self.stamp_ns()
             self.events.put(
                 TaskEvent(
                     seq=self.event_seq,
@@ -131,13 +209,22 @@ class BridgeNode:
         if self.trials.finished:
             self.rt.stop()
 
+    def stamp_ns(self) -> int:
+        return round(self.sim.time_s * 1e9) if self.sim_clock else time.time_ns()
+
     def publish(self) -> None:
         pos, vel, eff = self.sim.joint_state()
-        now = time.time_ns()
+        now = self.stamp_ns()
+        view = {}
+        if self.trials is not None and self.trials.current is not None:
+            view = {"trial": self.trials.index, "object": self.trials.current.name}
+            view.update(self.sim.view())  # type: ignore[union-attr]
         task = TaskState(
             object_height_m=self.sim.object_height_m(),
             fingers_in_contact=len(self.sim.fingers_touching_object()),
             lifted=self.sim.object_lifted(),
+            hand_closure=closure(dict(zip(HAND_JOINTS, pos.tolist(), strict=True))),
+            **view,
         )
         self.out.put(
             RobotState(
@@ -153,7 +240,7 @@ class BridgeNode:
                 commands_applied=self.applied,
                 last_command_seq=self.last.seq if self.last else None,
                 last_command_source_stamp_ns=self.last.source_stamp_ns if self.last else None,
-                published_ns=now,
+                published_ns=time.time_ns(),
             )
         )
         self.seq += 1
@@ -166,6 +253,15 @@ def main(argv: list[str] | None = None) -> int:
     setup_logging(args.log_level, "robot_bridge")
     if args.control_rate_hz <= 0 or args.state_rate_hz <= 0 or args.timestep <= 0:
         raise SystemExit("error: rates and --timestep must be positive")
+    if args.latency < 0 or args.stall_timeout <= 0 or args.frame_period <= 0:
+        raise SystemExit("error: --latency must be >= 0, --stall-timeout, --frame-period > 0")
+    if args.gui and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise SystemExit(
+            "error: --gui needs a display (DISPLAY is not set); on a headless machine save "
+            "pictures of the rig with --frames DIR instead"
+        )
+    if args.frames is not None and args.scene != "pick_place":
+        raise SystemExit("error: --frames needs --scene pick_place")
     trials = None
     if args.scene == "pick_place":
         try:
@@ -181,7 +277,13 @@ def main(argv: list[str] | None = None) -> int:
     info = {"sim": args.sim, "hand": "schunk_sdh", "scene": args.scene}
     rt = ServiceRuntime("robot_bridge", args, info)
     node = BridgeNode(rt, sim, args, trials)
-    rt.every(1.0 / args.control_rate_hz, node.tick)
+    if node.sim_clock:
+        if trials is not None:
+            node.score()  # loads the first object
+        node.publish()
+        rt.every(0.05, node.watchdog)
+    else:
+        rt.every(1.0 / args.control_rate_hz, node.tick)
     try:
         rt.run()
     finally:

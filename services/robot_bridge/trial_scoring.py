@@ -3,8 +3,9 @@
 The operator has ``timeout_s`` (four minutes) per object. A try is a completed pick and place,
 a drop, or a knock-over. The trial succeeds when the object, released, comes to rest upright
 at its goal (past the line, or on the cup it is stacked on); an object not placed in time
-counts as failed with the full four minutes. After a knock-over the object is put back at its
-start (the experimenter's job in the study): :attr:`TrialScorer.reset_object` says when.
+counts as failed with the full four minutes. After a knock-over, or when the object fell off the
+table, it is put back at its start (the experimenter's job in the study):
+:attr:`TrialScorer.reset_object` says when.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ class Observation:
     resting: bool  # on a support (table or cup), nearly still
     upright: bool  # tilted less than the object's tolerance
     at_goal: bool  # past the line / on the target cup
+    off_table: bool = False  # fell off the table (put back at its start, like a knock-over)
 
 
 @dataclass(frozen=True)
@@ -74,7 +76,11 @@ class TrialScorer:
         elif not obs.held and self._held:
             self._held, self._released_at = False, t
         settled = self._resting_since is not None and t - self._resting_since >= self.settle_s
-        if self._released_at is not None and settled:
+        if obs.off_table and not obs.held:
+            kind: EventKind = "dropped" if self._released_at is not None else "knocked_over"
+            out.append(self._emit(t, kind, True))
+            self._released_at, self.reset_object = None, True
+        elif self._released_at is not None and settled:
             self._released_at = None
             if obs.at_goal and obs.upright:
                 out.append(self._emit(t, "placed", True))

@@ -135,3 +135,18 @@ def test_bad_segments_and_gestures_are_refused(human):
     op.perform("pinch")
     c = op.generate(400)
     assert (np.array(LABEL_NAMES)[c.labels] == "pinch").all()
+
+
+def test_a_live_behaviour_and_wrist_path_override_the_script(human):
+    op = SyntheticOperator(human, [Segment("free", 10.0)], seed=2)
+    path = np.linspace([0.0, 0.0, 0.5], [0.1, 0.0, 0.5], 100)
+    op.act(Segment("hold", 0.0, (0.3, 0.9, 0.1)))
+    chunk = op.generate(100, path)
+    np.testing.assert_allclose(chunk.wrist_m, path)
+    assert chunk.latent[-1, 1] > chunk.latent[0, 1]  # opening towards the held pose
+    op.act(Segment("contraction", 0.0))
+    frozen = op.generate(200).latent
+    assert np.ptp(frozen, axis=0).max() < 1e-9  # an isometric contraction: the pose stays
+    assert (op.generate(1).labels == LABEL_NAMES.index("contraction")).all()
+    op.act(None)
+    assert (op.generate(1).labels == LABEL_NAMES.index("normal")).all()

@@ -64,3 +64,13 @@ def test_timeout_fails_with_four_minutes():
     assert kinds == ["timeout"] and s.done and not s.success
     assert s.time_s == TIMEOUT_S and s.tries == 1
     assert s.update(Observation(300.0, True, False, True, True)) == []  # over is over
+
+
+def test_falling_off_the_table_is_a_try_and_asks_for_a_reset():
+    s = TrialScorer()
+    kinds, t = feed(s, [ON_TABLE, CARRY, FALLING])
+    events = s.update(Observation(t, False, False, True, False, off_table=True))
+    assert kinds == ["picked"] and [e.kind for e in events] == ["dropped"]
+    assert s.reset_object and s.tries == 1 and not s.done
+    pushed = s.update(Observation(t + 1, False, False, True, False, off_table=True))
+    assert [e.kind for e in pushed] == ["knocked_over"] and s.tries == 2

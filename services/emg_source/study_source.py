@@ -1,0 +1,93 @@
+"""emg_source wiring of the pick-and-place study: the novice operator (novice.py) watches the
+robot's state, and its EMG, glove angles and wrist pose go out as from any synthetic source.
+
+With ``--clock wall`` it runs in real time. With ``--clock sim`` (lockstep with the bridge's
+``--clock sim``) its stamps are simulation time and it runs ``--lookahead`` seconds ahead of the
+newest robot state it has seen, no further: the operator sees the rig that late (its visual
+latency), and the pipeline runs as fast as the machine allows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+
+import numpy as np
+
+from common.messages import RobotState
+from common.runtime import ServiceRuntime
+from services.emg_source.novice import NoviceOperator, SceneView, Traits
+from services.emg_source.operator import SyntheticOperator
+
+log = logging.getLogger("emg_source")
+DECISION_S = 0.02  # the operator decides what to do next every 20 ms of its time
+
+
+def yaw_palm_down_xyzw(yaw_rad: float) -> list[float]:
+    """Palm facing down, turned ``yaw_rad`` about the vertical: (x, y, z, w)."""
+    return [float(np.cos(yaw_rad / 2)), float(np.sin(yaw_rad / 2)), 0.0, 0.0]
+
+
+class StudySource:
+    """Mixin over SyntheticSource: chunks come from the novice's decisions."""
+
+    def setup_study(self, rt: ServiceRuntime, op: SyntheticOperator, args: argparse.Namespace):
+        self.policy = NoviceOperator(
+            args.technique, Traits.for_operator(args.operator), args.seed, op.emg.drift.shape[0]
+        )
+        self.sim_clock = args.clock == "sim"
+        self.lookahead_s = args.lookahead
+        self.view: SceneView | None = None
+        self.seen_s: float | None = None
+        self.started = False
+        self.logged = 0
+        if self.sim_clock:
+            self.t0_ns = 0
+        rt.subscribe(rt.keys.state, RobotState, self.on_state)
+        rt.info["technique"] = args.technique
+
+    def on_state(self, msg: RobotState) -> None:
+        view = SceneView.from_state(msg)
+        if view is not None:
+            self.view = view
+        self.seen_s = msg.stamp_ns / 1e9
+        if self.sim_clock:
+            self.tick()
+
+    def tick(self) -> None:
+        if not self.sim_clock:
+            super().tick()  # type: ignore[misc]
+            return
+        if self.seen_s is None:
+            return
+        if not self.started:
+            wanted = self.tracker.has_subscribers and (
+                self.emg.has_subscribers or self.glove.has_subscribers
+            )
+            if not wanted:
+                return
+            self.started = True
+            log.info("decoder, mapper and robot are up: the study starts")
+        horizon = self.seen_s + self.lookahead_s
+        while self.sample / self.args.rate_hz < horizon:
+            if not self._publish_frame():
+                return
+
+    def _refill(self) -> None:
+        fs = self.args.rate_hz
+        n = max(self.k, round(fs * DECISION_S))
+        n -= n % self.k
+        t = self.op.sample / fs
+        self.policy.update(self.view, t)
+        self.op.act(self.policy.segment)
+        self.op.emg.drift = self.policy.drift
+        self.palm_xyzw = yaw_palm_down_xyzw(self.policy.yaw_rad)
+        wrist = self.policy.wrist_path(t + np.arange(n) / fs)
+        self.buffer = self.op.generate(n, wrist)
+        self.offset = 0
+        for t_s, what in self.policy.log[self.logged :]:
+            log.info("t=%.2f s trial %s: %s", t_s, self.policy.trial, what)
+        self.logged = len(self.policy.log)
+        self.rt.info["phase"] = self.policy.phase
+        if self.args.save:
+            self.saved.append(self.buffer)
