@@ -134,6 +134,7 @@ class NoviceOperator:
         self.segment: Segment = self.tech.open[0][0]
         self.aim_xy = np.array(HOME_M[:2])
         self.grasp_z = self.goal_wrist_z = 0.0
+        self.reopened_at = -np.inf  # when it last opened a hand it saw closed
         self.wait_until = 0.0
         self.phase_started = 0.0
         self.seen_since: float | None = None

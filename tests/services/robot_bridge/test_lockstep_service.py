@@ -66,8 +66,10 @@ def test_the_bridge_steps_as_far_as_the_commands_allow(router, session, spawn, t
     wait_for(lambda: states[-1].stamp_ns >= round(0.98e9), 20, "the simulation did not advance")
     time.sleep(1.0)  # it waits for commands: it does not step on
     assert max(s.stamp_ns for s in states) <= limit_ns
-    assert states[-1].commands_applied == 101
-    assert states[-1].last_command_source_stamp_ns == round(1.0e9)
+    # the 1.0 s command acts only at 1.015 s: the last one applied is stamped 0.98-0.99 s; a
+    # command that falls due in the same 10 ms step as the next one is superseded by it
+    assert 0.98e9 - 1e3 <= states[-1].last_command_source_stamp_ns <= 0.99e9 + 1e3
+    assert 90 <= states[-1].commands_applied <= 100
     assert states[-1].task.wrist_position_m is not None
     for k in range(101, 400):  # up to 4 s: the 3 s time limit ends the only trial (simulated time)
         pub.put(command(k, k * PERIOD_S))
