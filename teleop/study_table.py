@@ -53,10 +53,10 @@ def mean_se(values: list[float]) -> tuple[float, float]:
     return float(v.mean()), se
 
 
-def _per_operator(trials: list[dict], method: str, objects=None) -> dict[int, list[dict]]:
+def _per_operator(trials: list[dict], method: str) -> dict[int, list[dict]]:
     out: dict[int, list[dict]] = {}
     for t in trials:
-        if t["method"] == method and (objects is None or t["object"] in objects):
+        if t["method"] == method:
             out.setdefault(int(t["operator"]), []).append(t)
     return out
 

@@ -123,6 +123,7 @@ class BridgeNode:
             )
         if self.sim_clock:
             self.timeline.add(msg.source_stamp_ns / 1e9, msg)
+            self.rt.counters["superseded"] = self.timeline.out_of_order
             self.advance()
             return
         if self.pending is not None:
@@ -140,6 +141,7 @@ class BridgeNode:
     def watchdog(self) -> None:
         """Sim clock: before the first command, repeat the state for late subscribers; when no
         command has come for --stall-timeout, step on (counted as clock_timeouts)."""
+        self.advance()  # what the last command allowed beyond advance's per-call limit
         waited = time.monotonic() - self.last_progress
         if self.timeline.newest_s is None:
             if waited > 0.5:
@@ -165,7 +167,6 @@ class BridgeNode:
         if self.sim_clock:
             cmd = self.timeline.due(self.sim.time_s + self.period_s)
             self.last_progress = time.monotonic()
-            self.rt.counters["superseded"] = self.timeline.out_of_order
         else:
             cmd, self.pending = self.pending, None
         if cmd is not None:
