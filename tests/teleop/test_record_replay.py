@@ -54,13 +54,15 @@ def test_replayed_session_gives_the_live_decoder_output(
     router, session, spawn, small_model, tmp_path
 ):
     live, again = tmp_path / "live.mcap", tmp_path / "again.mcap"
-    decoder = spawn("run", "decoder", "--model", str(small_model), "--connect", router)
+    # a session recorded to compare with: block instead of dropping, so no frame is lost
+    lossless = ["--connect", router, "--congestion", "block"]
+    decoder = spawn("run", "decoder", "--model", str(small_model), *lossless)
     recorder = spawn(
         "record", str(live), "teleop/rig0/emg", "teleop/rig0/subspace", "--connect", router
     )
     wait_alive(session, ["decoder"])
     time.sleep(1.0)
-    source = spawn("run", "emg_source", "--scenario", "grasp", "--seed", "3", "--connect", router)
+    source = spawn("run", "emg_source", "--scenario", "grasp", "--seed", "3", *lossless)
     assert source.wait(60) == 0
     time.sleep(1.0)
     stop(recorder)
