@@ -1,4 +1,4 @@
-"""The zenoh key space (DESIGN.md section 7): ``<prefix>/<rig>/<topic>``."""
+"""The zenoh key space (docs/architecture.md): ``<prefix>/<rig>/<topic>``."""
 
 from __future__ import annotations
 
@@ -94,6 +94,18 @@ class KeySpace:
             f"{self.root}/alive/{_check_segment('service', service)}/"
             f"{_check_segment('instance', instance)}"
         )
+
+    def alive_of(self, service: str | None = None) -> str:
+        """Key expression of the liveliness tokens of every instance of ``service`` on the rig
+        (of every service when None)."""
+        if service is None:
+            return f"{self.root}/alive/**"
+        return f"{self.root}/alive/{_check_segment('service', service)}/*"
+
+    def of_every_rig(self, topic: str) -> str:
+        """Key expression of ``topic`` on every rig under this prefix, e.g. ``teleop/*/task``."""
+        self.topic(topic)  # a known topic
+        return f"{self.prefix}/*/{topic}"
 
     def takeover(self, service: str) -> str:
         """Queryable of every running ``service`` of the rig: a query asks it to stop."""

@@ -3,6 +3,11 @@
 Subscriber callbacks only queue the raw sample; decoding and handling run on the service's
 main loop, one message at a time, so service cores need no locks. A payload that fails to decode,
 or that a handler refuses by raising :class:`Rejected`, is counted and logged, never fatal.
+
+The runtime talks through a :class:`~common.bus.Bus`: :meth:`ServiceRuntime.from_args` puts it on
+a zenoh session, a test hands it a :class:`~common.bus.MemoryBus` and a
+:class:`~common.clock.ManualClock` and drives it with :meth:`ServiceRuntime.process` and
+:meth:`ServiceRuntime.run_due`, with no network and no waiting.
 """
 
 from __future__ import annotations
@@ -20,12 +25,13 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-import zenoh
 
+from common.bus import Bus, BusPublisher
+from common.clock import SystemClock
 from common.codec import DecodeError, decode, encode, encoding_of
 from common.keys import KeySpace
 from common.messages import LatencyFigures, Message, Status
-from common.session import add_session_args, keyspace_from_args, session_from_args
+from common.session import add_session_args, keyspace_from_args
 
 log = logging.getLogger(__name__)
 HEARTBEAT_PERIOD_S = 1.0
@@ -81,18 +87,10 @@ class LatencyRecorder:
 
 
 class Publisher:
-    """A zenoh publisher for one message type that counts what it sends."""
+    """A publisher for one message type that counts what it sends."""
 
-    def __init__(
-        self, runtime: ServiceRuntime, key: str, cls: type[Message], express: bool, block: bool
-    ):
-        congestion = zenoh.CongestionControl.BLOCK if block else zenoh.CongestionControl.DROP
-        self._pub = runtime.session.declare_publisher(
-            key,
-            encoding=zenoh.Encoding(encoding_of(cls)),
-            express=express,
-            congestion_control=congestion,
-        )
+    def __init__(self, runtime: ServiceRuntime, pub: BusPublisher, key: str, cls: type[Message]):
+        self._pub = pub
         self._cls = cls
         self._runtime = runtime
         self.key = key
@@ -100,7 +98,7 @@ class Publisher:
     @property
     def has_subscribers(self) -> bool:
         """Whether any subscriber matches this publisher's key right now."""
-        return bool(self._pub.matching_status.matching)
+        return self._pub.matching
 
     def put(self, msg: Message) -> None:
         if not isinstance(msg, self._cls):
@@ -110,45 +108,79 @@ class Publisher:
 
 
 class ServiceRuntime:
-    """One service process: session, token, heartbeat, subscriptions and periodic tasks."""
+    """One service process: bus, token, heartbeat, subscriptions and periodic tasks."""
 
-    def __init__(self, name: str, args: argparse.Namespace, info: dict[str, Any] | None = None):
+    def __init__(
+        self,
+        name: str,
+        bus: Bus,
+        keys: KeySpace,
+        *,
+        instance: str | None = None,
+        info: dict[str, Any] | None = None,
+        block: bool = False,
+        clock: Any = None,
+    ):
+        """``block``: publishers wait for slow subscribers (--congestion block) unless told
+        otherwise; ``clock``: ``monotonic()`` / ``time_ns()`` (default: the system's)."""
         self.name = name
-        self.keys: KeySpace = keyspace_from_args(args)
+        self.bus = bus
+        self.keys = keys
+        self.clock = clock or SystemClock()
         self.host = socket.gethostname()
-        self.instance = args.instance or f"{self.host}-{os.getpid()}"
+        self.instance = instance or f"{self.host}-{os.getpid()}"
         self.info: dict[str, Any] = dict(info or {})
         self.counters: Counter[str] = Counter(received=0, published=0, rejected=0, errors=0)
         self.latency: dict[str, LatencyRecorder] = {}
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
         self._stop = threading.Event()
         self._periodic: list[list] = []
-        self._started = time.monotonic()
+        self._started = self.clock.monotonic()
+        self._next_hb = self._started + HEARTBEAT_PERIOD_S
         self._last_counts: dict[str, int] = {}
         self._last_hb = self._started
-        self._rejects_logged = 0
-        self.session = session_from_args(args)
-        self._subs: list = []
-        self._takeover: zenoh.Queryable | None = None
-        self._token = self.session.liveliness().declare_token(self.keys.alive(name, self.instance))
-        self.block = getattr(args, "congestion", "drop") == "block"
-        self._status = Publisher(self, self.keys.status(name), Status, express=False, block=False)
+        self._declared: list = []
+        self._token = bus.declare_token(self.keys.alive(name, self.instance))
+        self.block = block
+        self._status = self.publisher(self.keys.status(name), Status, express=False, block=False)
         log.info("%s started as %s on %s", name, self.instance, self.keys.root)
+
+    @classmethod
+    def from_args(
+        cls, name: str, args: argparse.Namespace, info: dict[str, Any] | None = None
+    ) -> ServiceRuntime:
+        """A runtime on the zenoh session that the service flags (add_service_args) describe."""
+        from common.session import session_from_args
+        from common.zenoh_bus import ZenohBus
+
+        return cls(
+            name,
+            ZenohBus(session_from_args(args)),
+            keyspace_from_args(args),
+            instance=args.instance,
+            info=info,
+            block=getattr(args, "congestion", "drop") == "block",
+        )
+
+    @property
+    def stopped(self) -> bool:
+        return self._stop.is_set()
 
     # -- wiring ---------------------------------------------------------------------------
     def publisher(
         self, key: str, cls: type[Message], express: bool = True, block: bool | None = None
     ) -> Publisher:
         """``block``: wait for slow subscribers instead of dropping (default: --congestion)."""
-        return Publisher(self, key, cls, express, self.block if block is None else block)
+        block = self.block if block is None else block
+        return Publisher(self, self.bus.publisher(key, encoding_of(cls), express, block), key, cls)
 
     def subscribe(self, key: str, cls: type[Message], handler: Callable[[Any], None]) -> None:
         """Call ``handler(msg)`` on the main loop for every valid ``cls`` message on ``key``."""
 
-        def on_sample(sample: zenoh.Sample) -> None:
-            self._queue.put((cls, handler, sample.payload.to_bytes(), str(sample.encoding)))
+        def on_payload(_key: str, payload: bytes, encoding: str) -> None:
+            self._queue.put((cls, handler, payload, encoding))
 
-        self._subs.append(self.session.declare_subscriber(key, on_sample))
+        self._declared.append(self.bus.subscribe(key, on_payload))
 
     def post(self, fn: Callable[..., None], *args: object) -> None:
         """Run ``fn(*args)`` on the main loop; safe to call from any thread."""
@@ -156,37 +188,29 @@ class ServiceRuntime:
 
     def every(self, period_s: float, fn: Callable[[], None]) -> None:
         """Run ``fn`` every ``period_s`` seconds on the main loop (absolute schedule)."""
-        self._periodic.append([period_s, time.monotonic() + period_s, fn])
+        self._periodic.append([period_s, self.clock.monotonic() + period_s, fn])
 
     def allow_takeover(self) -> None:
         """Stop (exit cleanly) when another instance of this service on the rig takes over."""
 
-        def on_query(query: zenoh.Query) -> None:
-            by = query.payload.to_string() if query.payload is not None else "?"
+        def on_query(by: str) -> str | None:
             if by == self.instance:
-                return
-            query.reply(query.key_expr, self.instance)
-            log.warning("%s taken over by %s: stopping", self.instance, by)
-            self.info["taken_over_by"] = by
+                return None
+            log.warning("%s taken over by %s: stopping", self.instance, by or "?")
+            self.info["taken_over_by"] = by or "?"
             self.post(self.stop)
+            return self.instance
 
-        self._takeover = self.session.declare_queryable(self.keys.takeover(self.name), on_query)
+        self._declared.append(self.bus.queryable(self.keys.takeover(self.name), on_query))
 
     def take_over(self, timeout_s: float = 3.0) -> list[str]:
         """Ask every running instance of this service on the rig to stop; wait until their
         liveliness tokens are gone. Returns the instances that stopped."""
-        replies = self.session.get(
-            self.keys.takeover(self.name), payload=self.instance, timeout=timeout_s
-        )
-        stopped = [r.ok.payload.to_string() for r in replies if r.ok is not None]
+        stopped = self.bus.query(self.keys.takeover(self.name), self.instance, timeout_s)
         deadline = time.monotonic() + timeout_s
-        alive = self.keys.alive(self.name, self.instance).rsplit("/", 1)[0] + "/*"
+        alive = self.keys.alive_of(self.name)
         while stopped and time.monotonic() < deadline:
-            left = {
-                str(r.ok.key_expr).rsplit("/", 1)[-1]
-                for r in self.session.liveliness().get(alive)
-                if r.ok
-            }
+            left = {key.rsplit("/", 1)[-1] for key in self.bus.alive(alive)}
             if not left & set(stopped):
                 break
             time.sleep(0.05)
@@ -208,30 +232,47 @@ class ServiceRuntime:
         if threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGINT, self.stop)
             signal.signal(signal.SIGTERM, self.stop)
-        next_hb = time.monotonic() + HEARTBEAT_PERIOD_S
         try:
             while not self._stop.is_set():
-                now = time.monotonic()
-                deadline = min([next_hb] + [p[1] for p in self._periodic])
+                deadline = min([self._next_hb] + [p[1] for p in self._periodic])
                 try:
-                    item = self._queue.get(timeout=max(0.0, deadline - now))
+                    item = self._queue.get(timeout=max(0.0, deadline - self.clock.monotonic()))
                 except queue.Empty:
                     item = None
                 if item is not None:
                     self._dispatch(*item)
-                now = time.monotonic()
-                for task in self._periodic:
-                    if now >= task[1]:
-                        task[1] += task[0]
-                        if task[1] < now - task[0]:
-                            task[1] = now + task[0]
-                            self.counters["overruns"] += 1
-                        self._guard(task[2])
-                if now >= next_hb:
-                    next_hb += HEARTBEAT_PERIOD_S
-                    self.publish_status()
+                self.run_due()
         finally:
             self.close()
+
+    def process(self) -> int:
+        """Dispatch every message queued now (and those their handlers cause); returns how
+        many. What :meth:`run` does between periodic tasks, for driving a runtime by hand."""
+        n = 0
+        while True:
+            try:
+                item = self._queue.get_nowait()
+            except queue.Empty:
+                return n
+            if item is not None:
+                self._dispatch(*item)
+                n += 1
+
+    def run_due(self) -> None:
+        """Run the periodic tasks and the heartbeat that are due by the clock's now."""
+        now = self.clock.monotonic()
+        for task in self._periodic:
+            if now >= task[1]:
+                task[1] += task[0]
+                if task[1] < now - task[0]:
+                    task[1] = now + task[0]
+                    self.counters["overruns"] += 1
+                self._guard(task[2])
+        if now >= self._next_hb:
+            self._next_hb += HEARTBEAT_PERIOD_S
+            if self._next_hb < now:
+                self._next_hb = now + HEARTBEAT_PERIOD_S
+            self.publish_status()
 
     def _guard(self, fn: Callable[..., None], *a: object) -> None:
         try:
@@ -261,7 +302,7 @@ class ServiceRuntime:
             log.warning("rejected message #%d: %s", n, why)
 
     def status(self) -> Status:
-        now = time.monotonic()
+        now = self.clock.monotonic()
         dt = max(now - self._last_hb, 1e-9)
         rates = {k: (v - self._last_counts.get(k, 0)) / dt for k, v in self.counters.items()}
         self._last_counts = dict(self.counters)
@@ -276,22 +317,20 @@ class ServiceRuntime:
             rates_hz=rates,
             latency={k: r.figures() for k, r in self.latency.items()},
             info=self.info,
-            published_ns=time.time_ns(),
+            published_ns=self.clock.time_ns(),
         )
 
     def publish_status(self) -> None:
         self._status.put(self.status())
 
     def close(self) -> None:
-        if self.session.is_closed():
+        if self.bus.is_closed():
             return
         try:
             self.publish_status()
             self._token.undeclare()
-            if self._takeover is not None:
-                self._takeover.undeclare()
-            for sub in self._subs:
-                sub.undeclare()
+            for declared in self._declared:
+                declared.undeclare()
         finally:
-            self.session.close()
+            self.bus.close()
         log.info("%s stopped: %s", self.name, dict(self.counters))

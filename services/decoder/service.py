@@ -119,7 +119,7 @@ class Output:
         self.last_input_seq: int | None = None
 
     def received(self, seq: int, published_ns: int) -> None:
-        self.hop.add_ns(time.time_ns() - published_ns)
+        self.hop.add_ns(self.rt.clock.time_ns() - published_ns)
         if self.last_input_seq is not None and seq != self.last_input_seq + 1:
             self.rt.counters["gaps"] += 1
         self.last_input_seq = seq
@@ -134,7 +134,7 @@ class Output:
                 method=self.method,
                 source_seq=source_seq,
                 source_stamp_ns=source_stamp_ns,
-                published_ns=time.time_ns(),
+                published_ns=self.rt.clock.time_ns(),
             )
         )
         self.seq += 1
@@ -217,7 +217,7 @@ def main(argv: list[str] | None = None) -> int:
     except (ArtifactError, CalibrationError, HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
     info = {"method": method.name, "mode": "normal", "model": str(args.model or "-")}
-    rt = ServiceRuntime("decoder", args, info)
+    rt = ServiceRuntime.from_args("decoder", args, info)
     if args.takeover:
         rt.take_over()
     rt.allow_takeover()

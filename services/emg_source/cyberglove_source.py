@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import serial
 
 from common.hand_model import HandModel
@@ -35,7 +33,7 @@ class CyberGloveSource:
     def poll(self) -> None:
         self.serial.write(POLL)
         reply = self.serial.read_until(b"\x00", self.hand.dof + 2)
-        stamp = time.time_ns()
+        stamp = self.rt.clock.time_ns()
         try:
             raw = parse_record(reply, self.hand.dof)
         except GloveProtocolError as exc:
@@ -47,7 +45,7 @@ class CyberGloveSource:
                 stamp_ns=stamp,
                 layout=self.hand.name,
                 angles_rad=self.calibration.angles(raw).tolist(),
-                published_ns=time.time_ns(),
+                published_ns=self.rt.clock.time_ns(),
             )
         )
         self.seq += 1

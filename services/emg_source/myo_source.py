@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from dataclasses import asdict
 
 from common.messages import EmgFrame
@@ -44,7 +43,7 @@ class MyoSource:
 
     def on_notification(self, char: int, data: bytes, arrival_ns: int) -> None:
         for frame in self.stream.push(char, data, arrival_ns):
-            self.quality.add(frame.samples, time.monotonic())
+            self.quality.add(frame.samples, self.rt.clock.monotonic())
             self.emg.put(
                 EmgFrame(
                     seq=frame.seq,
@@ -52,12 +51,12 @@ class MyoSource:
                     rate_hz=protocol.RATE_HZ,
                     channels=protocol.CHANNELS,
                     samples=frame.samples.tolist(),
-                    published_ns=time.time_ns(),
+                    published_ns=self.rt.clock.time_ns(),
                 )
             )
 
     def report(self) -> None:
         for name, value in asdict(self.stream.counters).items():
             self.rt.counters[name] = value
-        self.rt.info.update(self.quality.report(time.monotonic()))
+        self.rt.info.update(self.quality.report(self.rt.clock.monotonic()))
         self.rt.info["connections"] = self.link.connections

@@ -5,7 +5,6 @@ gesture labels when the file has them; stamps on the replay's clock, spaced as r
 from __future__ import annotations
 
 import logging
-import time
 
 import numpy as np
 
@@ -28,7 +27,7 @@ class ReplaySource:
     ):
         """``wait_s``: wait this long for a subscriber to the EMG key before starting."""
         self.rt, self.rec, self.k, self.speed = rt, rec, samples_per_frame, speed
-        self.wait_until = time.monotonic() + wait_s
+        self.wait_until = self.rt.clock.monotonic() + wait_s
         # a replay must not lose data: wait for slow subscribers rather than drop
         self.emg = rt.publisher(rt.keys.emg, EmgFrame, block=True)
         self.glove = rt.publisher(rt.keys.glove, GloveFrame, express=False, block=True)
@@ -48,7 +47,7 @@ class ReplaySource:
 
     def tick(self) -> None:
         if self.t0_ns is None and not self.emg.has_subscribers:
-            if time.monotonic() < self.wait_until:
+            if self.rt.clock.monotonic() < self.wait_until:
                 return
             log.warning("nobody subscribes to %s yet; replaying anyway", self.rt.keys.emg)
         for _ in range(FAST_BATCH if self.speed == 0 else 1):
@@ -60,10 +59,12 @@ class ReplaySource:
     def _frame(self) -> None:
         rec, i, k = self.rec, self.i, self.k
         if self.t0_ns is None:
-            self.t0_ns = time.time_ns() - round((k - 1) * 1e9 / rec.rate_hz / max(self.speed, 1))
+            self.t0_ns = self.rt.clock.time_ns() - round(
+                (k - 1) * 1e9 / rec.rate_hz / max(self.speed, 1)
+            )
         end = min(i + k, len(rec.emg))
         last = int(rec.emg_stamp_ns[end - 1])
-        now = time.time_ns()
+        now = self.rt.clock.time_ns()
         while self.event_i < len(self.events) and self.events[self.event_i][0] <= last:
             t, label, phase = self.events[self.event_i]
             self.gesture.put(

@@ -9,32 +9,26 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
-import time
 from pathlib import Path
 
-import numpy as np
-
-from common import scene
 from common.hand_model import HandModelError, load_hand
-from common.messages import CalibrationPrompt, EmgFrame, GestureLabel, GloveFrame, TrackerPose
-from common.recording import Recording, RecordingError
+from common.recording import RecordingError
 from common.recording_files import load_recording
-from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
+from common.runtime import ServiceRuntime, add_service_args, setup_logging
 from services.emg_source.cyberglove import GloveCalibration
 from services.emg_source.cyberglove_source import CyberGloveSource
 from services.emg_source.myo_source import MyoSource
-from services.emg_source.operator import GESTURES, LABEL_NAMES, Chunk, SyntheticOperator
+from services.emg_source.operator import SyntheticOperator
 from services.emg_source.replay import ReplaySource
 from services.emg_source.scenarios import SCENARIOS
 from services.emg_source.session_file import record_synthetic
 from services.emg_source.study_source import StudySource
+from services.emg_source.synthetic_source import SourceSettings, SyntheticSource
 from services.emg_source.techniques import TECHNIQUES
 
 log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
 SCENARIO_NAMES = ("free", *SCENARIOS, "prompted", "pick_place")
-CHUNK_S = 0.1  # generated ahead of publishing: also the reaction time to a prompt
-MAX_CATCH_UP_FRAMES = 25  # frames one tick may publish to catch up with the clock
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -138,158 +132,6 @@ def _segments(args: argparse.Namespace):
     return None
 
 
-class SyntheticSource:
-    """Publishes one EMG frame per tick from chunks generated one second ahead."""
-
-    def __init__(self, rt: ServiceRuntime, op: SyntheticOperator, args: argparse.Namespace):
-        self.rt, self.op, self.args = rt, op, args
-        self.k = args.samples_per_frame
-        self.emg = rt.publisher(rt.keys.emg, EmgFrame)
-        self.glove = rt.publisher(rt.keys.glove, GloveFrame, express=False)
-        self.tracker = rt.publisher(rt.keys.tracker, TrackerPose)
-        self.glove_every = _every(args.rate_hz, args.glove_rate_hz)
-        self.tracker_every = _every(args.rate_hz, args.tracker_rate_hz)
-        self.palm_xyzw = list(scene.PALM_DOWN_XYZW)
-        self.t0_ns: int | None = None
-        self.t0_mono: float | None = None
-        self.sample = 0
-        self.seq = {"emg": 0, "glove": 0, "tracker": 0}
-        self.buffer: Chunk | None = None
-        self.offset = 0
-        self.saved: list[Chunk] = []
-        if args.scenario == "prompted":
-            rt.subscribe(rt.keys.calibration, CalibrationPrompt, self.on_prompt)
-            rt.subscribe(rt.keys.gesture, GestureLabel, self.on_gesture)
-
-    def on_gesture(self, msg: GestureLabel) -> None:
-        if msg.phase == "done":
-            self.rt.stop()
-        elif msg.phase in ("start", "stop"):
-            if msg.label not in GESTURES:
-                raise Rejected(f"the synthetic operator cannot perform {msg.label!r}")
-            self.op.perform(msg.label if msg.phase == "start" else None)
-
-    def on_prompt(self, msg: CalibrationPrompt) -> None:
-        if msg.phase == "done":
-            self.rt.stop()
-        elif msg.pose not in self.op.pose.poses:
-            raise Rejected(f"unknown calibration pose {msg.pose!r}")
-        else:
-            self.op.hold_pose(msg.pose)
-            self.rt.info["pose"] = msg.pose
-
-    def _refill(self) -> None:
-        n = max(self.k, int(self.args.rate_hz * CHUNK_S))
-        if self.op.total_samples is not None:
-            n = min(n, self.op.total_samples - self.op.sample)
-        n -= n % self.k
-        self.buffer = self.op.generate(n) if n > 0 else None
-        self.offset = 0
-        if self.buffer is not None and self.args.save:
-            self.saved.append(self.buffer)
-
-    def tick(self) -> None:
-        """Publish every frame due by now: a source that fell behind (a busy machine) catches
-        up, as a Myo delivers its buffered packets, instead of losing samples."""
-        now = time.monotonic()
-        if self.t0_mono is None:
-            self.t0_mono = now
-        due = int((now - self.t0_mono) * self.args.rate_hz / self.k) + 1
-        for _ in range(min(MAX_CATCH_UP_FRAMES, due - self.sample // self.k)):
-            if not self._publish_frame():
-                return
-
-    def _publish_frame(self) -> bool:
-        """The next frame, its glove and tracker samples; False when the scenario is over."""
-        if self.buffer is None or self.offset >= len(self.buffer.emg):
-            self._refill()
-            if self.buffer is None:
-                self.rt.stop()
-                return False
-        b, i, k = self.buffer, self.offset, self.k
-        if self.t0_ns is None:
-            # the frame goes out when its last sample exists, as a Myo sends it
-            self.t0_ns = time.time_ns() - round((k - 1) * 1e9 / self.args.rate_hz)
-        stamp = self.t0_ns + round(self.sample * 1e9 / self.args.rate_hz)
-        now = time.time_ns()
-        self.emg.put(
-            EmgFrame(
-                seq=self._next("emg"),
-                stamp_ns=stamp,
-                rate_hz=self.args.rate_hz,
-                channels=b.emg.shape[1],
-                samples=b.emg[i : i + k].tolist(),
-                published_ns=now,
-            )
-        )
-        for j in range(i, i + k):
-            s = self.sample + (j - i)
-            s_stamp = self.t0_ns + round(s * 1e9 / self.args.rate_hz)
-            if self.glove_every and s % self.glove_every == 0:
-                self.glove.put(
-                    GloveFrame(
-                        seq=self._next("glove"),
-                        stamp_ns=s_stamp,
-                        layout=self.op.pose.model.name,
-                        angles_rad=b.glove_rad[j].tolist(),
-                        published_ns=now,
-                    )
-                )
-            if self.tracker_every and s % self.tracker_every == 0:
-                self.tracker.put(
-                    TrackerPose(
-                        seq=self._next("tracker"),
-                        stamp_ns=s_stamp,
-                        position_m=b.wrist_m[j].tolist(),
-                        orientation_xyzw=self.palm_xyzw,
-                        published_ns=now,
-                    )
-                )
-        self.offset += k
-        self.sample += k
-        self.rt.info["scenario_s"] = round(self.sample / self.args.rate_hz, 2)
-        return True
-
-    def _next(self, what: str) -> int:
-        self.seq[what] += 1
-        return self.seq[what] - 1
-
-    def save(self) -> None:
-        if not self.args.save or not self.saved:
-            return
-        emg = np.concatenate([c.emg for c in self.saved])
-        stamps = self.t0_ns + np.rint(np.arange(len(emg)) * 1e9 / self.args.rate_hz).astype(
-            np.int64
-        )
-        every = max(self.glove_every, 1)
-        Recording(
-            emg=emg,
-            emg_stamp_ns=stamps,
-            labels=np.concatenate([c.labels for c in self.saved]),
-            glove_rad=np.concatenate([c.glove_rad for c in self.saved])[::every],
-            glove_stamp_ns=stamps[::every],
-            rate_hz=self.args.rate_hz,
-            label_names=LABEL_NAMES,
-            glove_layout=self.op.pose.model.name,
-            meta={"source": "synthetic", "operator": self.args.operator, "seed": self.args.seed},
-        ).save(self.args.save)
-        log.info("saved %d samples to %s", len(emg), self.args.save)
-
-
-class StudySyntheticSource(StudySource, SyntheticSource):
-    """The novice operator of the pick-and-place study (study_source.py)."""
-
-    def __init__(self, rt: ServiceRuntime, op: SyntheticOperator, args: argparse.Namespace):
-        SyntheticSource.__init__(self, rt, op, args)
-        self.setup_study(rt, op, args)
-
-
-def _every(rate_hz: float, sub_rate_hz: float) -> int:
-    if sub_rate_hz <= 0:
-        return 0
-    return max(1, round(rate_hz / sub_rate_hz))
-
-
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     setup_logging(args.log_level, "emg_source")
@@ -322,15 +164,27 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
         print(f"saved {rec.duration_s:.0f} s ({len(rec.emg)} samples) to {args.save}")
         return 0
     op = SyntheticOperator(hand, segments, args.operator, args.seed, args.rate_hz)
-    rt = ServiceRuntime(
+    rt = ServiceRuntime.from_args(
         "emg_source",
         args,
         {"source": "synthetic", "scenario": args.scenario, "operator": args.operator},
     )
+    settings = SourceSettings(
+        rate_hz=args.rate_hz,
+        samples_per_frame=args.samples_per_frame,
+        glove_rate_hz=args.glove_rate_hz,
+        tracker_rate_hz=args.tracker_rate_hz,
+        prompted=args.scenario == "prompted",
+        save=args.save,
+        operator=args.operator,
+        seed=args.seed,
+    )
     if args.scenario == "pick_place":
-        src: SyntheticSource = StudySyntheticSource(rt, op, args)
+        src: SyntheticSource = StudySource(
+            rt, op, settings, args.technique, args.clock == "sim", args.lookahead
+        )
     else:
-        src = SyntheticSource(rt, op, args)
+        src = SyntheticSource(rt, op, settings)
     period = 0.05 if args.clock == "sim" else args.samples_per_frame / args.rate_hz
     rt.every(period, src.tick)
     rt.run()
@@ -345,7 +199,7 @@ def run_replay(args: argparse.Namespace, hand) -> int:
         rec = load_recording(args.file, rate_hz=args.rate_hz)
     except RecordingError as exc:
         raise SystemExit(f"error: {exc}") from exc
-    rt = ServiceRuntime("emg_source", args, {"source": "replay", "file": str(args.file)})
+    rt = ServiceRuntime.from_args("emg_source", args, {"source": "replay", "file": str(args.file)})
     src = ReplaySource(rt, rec, args.samples_per_frame, args.speed, args.wait)
     log.info(
         "replaying %.1f s of %d-channel EMG from %s", rec.duration_s, rec.emg.shape[1], args.file
@@ -356,7 +210,9 @@ def run_replay(args: argparse.Namespace, hand) -> int:
 
 
 def run_myo(args: argparse.Namespace, hand) -> int:
-    rt = ServiceRuntime("emg_source", args, {"source": "myo", "target": args.address or args.name})
+    rt = ServiceRuntime.from_args(
+        "emg_source", args, {"source": "myo", "target": args.address or args.name}
+    )
     src = MyoSource(
         rt,
         address=args.address,
@@ -385,7 +241,7 @@ def run_cyberglove(args: argparse.Namespace, hand) -> int:
             log.warning("no --glove-calibration: raw values spread over the joint limits")
     except ValueError as exc:
         raise SystemExit(f"error: {exc}") from exc
-    rt = ServiceRuntime("emg_source", args, {"source": "cyberglove"})
+    rt = ServiceRuntime.from_args("emg_source", args, {"source": "cyberglove"})
     src = CyberGloveSource(rt, args.port, hand, calibration, args.baud)
     rt.every(1.0 / args.glove_rate_hz, src.poll)
     try:

@@ -9,7 +9,6 @@ latency), and the pipeline runs as fast as the machine allows.
 
 from __future__ import annotations
 
-import argparse
 import logging
 
 import numpy as np
@@ -18,6 +17,7 @@ from common.messages import RobotState
 from common.runtime import ServiceRuntime
 from services.emg_source.novice import NoviceOperator, SceneView, Traits
 from services.emg_source.operator import SyntheticOperator
+from services.emg_source.synthetic_source import SourceSettings, SyntheticSource
 
 log = logging.getLogger("emg_source")
 DECISION_S = 0.02  # the operator decides what to do next every 20 ms of its time
@@ -28,15 +28,26 @@ def yaw_palm_down_xyzw(yaw_rad: float) -> list[float]:
     return [float(np.cos(yaw_rad / 2)), float(np.sin(yaw_rad / 2)), 0.0, 0.0]
 
 
-class StudySource:
-    """Mixin over SyntheticSource: chunks come from the novice's decisions."""
+class StudySource(SyntheticSource):
+    """A synthetic source whose chunks come from the novice's decisions."""
 
-    def setup_study(self, rt: ServiceRuntime, op: SyntheticOperator, args: argparse.Namespace):
+    def __init__(
+        self,
+        rt: ServiceRuntime,
+        op: SyntheticOperator,
+        settings: SourceSettings,
+        technique: str,
+        sim_clock: bool = False,
+        lookahead_s: float = 0.1,
+    ):
+        """``technique``: the method whose instructions the novice follows; ``sim_clock``: stamp
+        in simulated time, ``lookahead_s`` ahead of the newest robot state."""
+        super().__init__(rt, op, settings)
         self.policy = NoviceOperator(
-            args.technique, Traits.for_operator(args.operator), args.seed, op.emg.drift.shape[0]
+            technique, Traits.for_operator(settings.operator), settings.seed, op.emg.drift.shape[0]
         )
-        self.sim_clock = args.clock == "sim"
-        self.lookahead_s = args.lookahead
+        self.sim_clock = sim_clock
+        self.lookahead_s = lookahead_s
         self.view: SceneView | None = None
         self.seen_s: float | None = None
         self.started = False
@@ -44,7 +55,7 @@ class StudySource:
         if self.sim_clock:
             self.t0_ns = 0
         rt.subscribe(rt.keys.state, RobotState, self.on_state)
-        rt.info["technique"] = args.technique
+        rt.info["technique"] = technique
 
     def on_state(self, msg: RobotState) -> None:
         view = SceneView.from_state(msg)
@@ -56,7 +67,7 @@ class StudySource:
 
     def tick(self) -> None:
         if not self.sim_clock:
-            super().tick()  # type: ignore[misc]
+            super().tick()
             return
         if self.seen_s is None:
             return
@@ -69,12 +80,12 @@ class StudySource:
             self.started = True
             log.info("decoder, mapper and robot are up: the study starts")
         horizon = self.seen_s + self.lookahead_s
-        while self.sample / self.args.rate_hz < horizon:
+        while self.sample / self.rate_hz < horizon:
             if not self._publish_frame():
                 return
 
     def _refill(self) -> None:
-        fs = self.args.rate_hz
+        fs = self.rate_hz
         n = max(self.k, round(fs * DECISION_S))
         n -= n % self.k
         t = self.op.sample / fs
@@ -89,5 +100,5 @@ class StudySource:
             log.info("t=%.2f s trial %s: %s", t_s, self.policy.trial, what)
         self.logged = len(self.policy.log)
         self.rt.info["phase"] = self.policy.phase
-        if self.args.save:
+        if self.settings.save:
             self.saved.append(self.buffer)

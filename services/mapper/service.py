@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 from common.hand_model import HandModelError, available_hands, load_hand
 from common.messages import HandCommand, SubspacePoint, TrackerPose
@@ -46,7 +45,7 @@ class MapperNode:
         self.pose = msg
 
     def on_psi(self, msg: SubspacePoint) -> None:
-        self.hop.add_ns(time.time_ns() - msg.published_ns)
+        self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
         try:
             q = self.mapper.joints_for(msg.psi)
         except PsiOutOfRange as exc:
@@ -62,7 +61,7 @@ class MapperNode:
                 source_seq=msg.source_seq,
                 source_stamp_ns=msg.source_stamp_ns,
                 subspace_published_ns=msg.published_ns,
-                published_ns=time.time_ns(),
+                published_ns=self.rt.clock.time_ns(),
             )
         )
         self.seq += 1
@@ -78,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
         mapper = HandMapper(hand)
     except (HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
-    rt = ServiceRuntime("mapper", args, {"hand": hand.name})
+    rt = ServiceRuntime.from_args("mapper", args, {"hand": hand.name})
     MapperNode(rt, mapper, hand.name)
     rt.run()
     return 0

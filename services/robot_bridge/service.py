@@ -7,7 +7,6 @@ import argparse
 import json
 import os
 import sys
-import time
 from pathlib import Path
 
 from common.messages import HandCommand, RobotState, TaskEvent, TaskState
@@ -97,7 +96,7 @@ class BridgeNode:
         self.sim_clock = args.clock == "sim"
         self.timeline: CommandTimeline[HandCommand] = CommandTimeline(args.latency)
         self.stall_timeout_s = args.stall_timeout
-        self.last_progress = time.monotonic()
+        self.last_progress = self.rt.clock.monotonic()
         self.frames = FrameSaver(args.frames, args.frame_period, args.frame_trials)
         self.events = rt.publisher(rt.keys.task, TaskEvent, block=True) if trials else None
         self.event_seq = 0
@@ -115,7 +114,7 @@ class BridgeNode:
         rt.subscribe(rt.keys.command, HandCommand, self.on_command)
 
     def on_command(self, msg: HandCommand) -> None:
-        self.hop.add_ns(time.time_ns() - msg.published_ns)
+        self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
         unknown = set(msg.joint_names) - set(HAND_JOINTS)
         if unknown:
             raise Rejected(
@@ -142,11 +141,11 @@ class BridgeNode:
         """Sim clock: before the first command, repeat the state for late subscribers; when no
         command has come for --stall-timeout, step on (counted as clock_timeouts)."""
         self.advance()  # what the last command allowed beyond advance's per-call limit
-        waited = time.monotonic() - self.last_progress
+        waited = self.rt.clock.monotonic() - self.last_progress
         if self.timeline.newest_s is None:
             if waited > 0.5:
                 self.publish()
-                self.last_progress = time.monotonic()
+                self.last_progress = self.rt.clock.monotonic()
         elif waited > self.stall_timeout_s:
             self.rt.counters["clock_timeouts"] += 1
             self.tick()
@@ -160,13 +159,13 @@ class BridgeNode:
         if self.sim_clock:
             self.end_to_end.add_ns(round(self.sim.time_s * 1e9) - cmd.source_stamp_ns)
         else:
-            self.end_to_end.add_ns(time.time_ns() - cmd.source_stamp_ns)
+            self.end_to_end.add_ns(self.rt.clock.time_ns() - cmd.source_stamp_ns)
         self.last = cmd
 
     def tick(self) -> None:
         if self.sim_clock:
             cmd = self.timeline.due(self.sim.time_s + self.period_s)
-            self.last_progress = time.monotonic()
+            self.last_progress = self.rt.clock.monotonic()
         else:
             cmd, self.pending = self.pending, None
         if cmd is not None:
@@ -211,7 +210,7 @@ class BridgeNode:
             self.rt.stop()
 
     def stamp_ns(self) -> int:
-        return round(self.sim.time_s * 1e9) if self.sim_clock else time.time_ns()
+        return round(self.sim.time_s * 1e9) if self.sim_clock else self.rt.clock.time_ns()
 
     def publish(self) -> None:
         pos, vel, eff = self.sim.joint_state()
@@ -241,7 +240,7 @@ class BridgeNode:
                 commands_applied=self.applied,
                 last_command_seq=self.last.seq if self.last else None,
                 last_command_source_stamp_ns=self.last.source_stamp_ns if self.last else None,
-                published_ns=time.time_ns(),
+                published_ns=self.rt.clock.time_ns(),
             )
         )
         self.seq += 1
@@ -276,7 +275,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         sim = SdhSimulation(SimConfig(timestep_s=args.timestep, gui=args.gui))
     info = {"sim": args.sim, "hand": "schunk_sdh", "scene": args.scene}
-    rt = ServiceRuntime("robot_bridge", args, info)
+    rt = ServiceRuntime.from_args("robot_bridge", args, info)
     node = BridgeNode(rt, sim, args, trials)
     if node.sim_clock:
         if trials is not None:

@@ -38,7 +38,7 @@ def test_decodes_reconnects_and_reports_gaps(router, session, libemg_dir):
         lambda s: status.append(decode_any(s.payload.to_bytes(), str(s.encoding))),
     )
     args = build_parser().parse_args(["--source", "myo", "--connect", router])
-    rt = ServiceRuntime("emg_source", args, {"source": "myo"})
+    rt = ServiceRuntime.from_args("emg_source", args, {"source": "myo"})
     src = MyoSource(rt, client_factory=make, find_device=find, scan_timeout_s=1.0)
     loop = threading.Thread(target=rt.run)
     loop.start()
