@@ -19,14 +19,9 @@ from sklearn.preprocessing import StandardScaler
 from common.hand_model import load_hand
 from common.subspace import SubspaceMap
 from services.decoder.filters import EnvelopeFilter
-from services.decoder.hybrid import (
-    HybridParams,
-    envelope_features,
-    fit_hybrid,
-    regression_mask,
-    subspace_targets,
-)
-from services.decoder.online import OnlineHybridDecoder
+from services.decoder.learning import LearnerParams, envelope_features, regression_mask
+from services.decoder.methods.base import fit_recording
+from services.decoder.methods.hybrid import HybridMethod
 from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 
@@ -39,19 +34,20 @@ def pct(values: list[float]) -> str:
 def main() -> None:
     human = load_hand("human")
     rec = record_synthetic(human, training_protocol(), seed=1)
-    params = HybridParams(rotation_augment=False)
-    model = fit_hybrid(rec, SubspaceMap.for_hand(human), params)
-    x = envelope_features(rec, params)
+    hm = SubspaceMap.for_hand(human)
+    model = fit_recording(HybridMethod(rotation_augment=False), rec, hm)
+    params = LearnerParams.of(model.get_params())
+    x = envelope_features(rec.emg, rec.rate_hz, params)
     labelled = slice(100, None)
     rf = RandomForestClassifier(100, min_samples_leaf=5, random_state=0, n_jobs=1)
     rf.fit(x[labelled], rec.labels[labelled])
-    mask = regression_mask(rec, params, 0)
+    mask = regression_mask(rec.labels, 0, rec.rate_hz, params)
     idx = np.flatnonzero(mask)[:: max(1, mask.sum() // params.krr_max_samples)]
-    y = subspace_targets(rec, SubspaceMap.for_hand(human))[:, 1:]
+    y = hm.to_subspace(rec.glove_at_emg())[:, 1:]
     krr = make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", alpha=0.1, gamma=0.03))
     krr.fit(x[idx], y[idx])
 
-    decoder = OnlineHybridDecoder(model)
+    decoder = model.stepper()
     frames = rec.emg[: 2 * 1000].reshape(-1, 2, 8)
     packed, sk = [], []
     for f in frames:

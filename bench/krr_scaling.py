@@ -9,20 +9,15 @@ gamma come from the same cross-validation for all three). Exact KRR needs ~2.6 G
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import time
 
 import numpy as np
 
 from common.hand_model import load_hand
 from common.subspace import SubspaceMap
-from services.decoder.hybrid import (
-    HybridParams,
-    envelope_features,
-    fit_hybrid,
-    regression_mask,
-    subspace_targets,
-)
+from services.decoder.learning import LearnerParams, envelope_features, regression_mask
+from services.decoder.methods.base import fit_recording
+from services.decoder.methods.hybrid import HybridMethod
 from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 
@@ -42,19 +37,19 @@ def main() -> None:
     solvers = ["subsample", "nystroem"] + ([] if args.no_exact else ["exact"])
     rows = {}
     for solver in solvers:
-        params = dataclasses.replace(HybridParams(), krr_solver=solver)
         t = time.perf_counter()
-        model = fit_hybrid(train, hm, params)
+        model = fit_recording(HybridMethod(krr_solver=solver), train, hm)
         fit_s = time.perf_counter() - t
-        x = envelope_features(test, params)
-        y = subspace_targets(test, hm)[:, 1:]
-        mask = regression_mask(test, params, 0)
-        pred = model.predict_regression(x[mask])
+        params = LearnerParams.of(model.get_params())
+        x = envelope_features(test.emg, test.rate_hz, params)
+        y = hm.to_subspace(test.glove_at_emg())[:, 1:]
+        mask = regression_mask(test.labels, 0, test.rate_hz, params)
+        pred = model.krr_.predict(x[mask])
         rows[solver] = (
             fit_s,
             nrmse(pred[:, 0], y[mask, 0]),
             nrmse(pred[:, 1], y[mask, 1]),
-            model.summary["regression_samples"],
+            model.summary_["regression_samples"],
         )
         print(
             f"{solver:<10} fit {fit_s:6.1f} s (whole Method 1)  regression samples "

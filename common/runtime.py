@@ -51,12 +51,28 @@ def add_service_args(parser: argparse.ArgumentParser) -> None:
         "--log-level", default="INFO", choices=["DEBUG", "INFO", "WARNING", "ERROR"]
     )
     parser.add_argument(
+        "--after",
+        type=_service_list,
+        default=(),
+        metavar="SERVICES",
+        help="start working only once these services of the rig are alive (their liveliness "
+        "tokens), e.g. robot_bridge,mapper,decoder: a source then loses nothing to services "
+        "still starting",
+    )
+    parser.add_argument(
         "--congestion",
         choices=["drop", "block"],
         default="drop",
         help="when a subscriber is slow: drop data messages (live use, real time first) or "
         "block until it takes them (simulated studies, recordings: nothing is lost)",
     )
+
+
+def _service_list(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    for name in names:
+        KeySpace().alive_of(name)  # a valid key segment, or a ValueError argparse reports
+    return names
 
 
 def setup_logging(level: str, name: str) -> None:
@@ -119,10 +135,13 @@ class ServiceRuntime:
         instance: str | None = None,
         info: dict[str, Any] | None = None,
         block: bool = False,
+        after: tuple[str, ...] = (),
         clock: Any = None,
     ):
         """``block``: publishers wait for slow subscribers (--congestion block) unless told
-        otherwise; ``clock``: ``monotonic()`` / ``time_ns()`` (default: the system's)."""
+        otherwise; ``after``: services whose liveliness :meth:`run` waits for before it
+        dispatches anything; ``clock``: ``monotonic()`` / ``time_ns()`` (default: the
+        system's)."""
         self.name = name
         self.bus = bus
         self.keys = keys
@@ -142,6 +161,7 @@ class ServiceRuntime:
         self._declared: list = []
         self._token = bus.declare_token(self.keys.alive(name, self.instance))
         self.block = block
+        self.after = tuple(after)
         self._status = self.publisher(self.keys.status(name), Status, express=False, block=False)
         log.info("%s started as %s on %s", name, self.instance, self.keys.root)
 
@@ -160,6 +180,7 @@ class ServiceRuntime:
             instance=args.instance,
             info=info,
             block=getattr(args, "congestion", "drop") == "block",
+            after=getattr(args, "after", ()),
         )
 
     @property
@@ -219,6 +240,28 @@ class ServiceRuntime:
         self.info["took_over_from"] = ",".join(stopped) or "-"
         return stopped
 
+    def wait_for(self, services: tuple[str, ...], poll_s: float = 0.1) -> bool:
+        """Block until every service in ``services`` has a live instance on the rig, or until
+        :meth:`stop`; True when they are all up."""
+        missing = list(services)
+        logged = -1.0
+        started = time.monotonic()
+        while missing and not self._stop.is_set():
+            missing = [s for s in missing if not self.bus.alive(self.keys.alive_of(s))]
+            if not missing:
+                break
+            waited = time.monotonic() - started
+            if waited - logged >= 10.0:
+                log.info("waiting for %s to come up (%.0f s so far)", ", ".join(missing), waited)
+                logged = waited
+            self._stop.wait(poll_s)
+        if not missing:
+            log.info("%s alive: starting", ", ".join(services))
+            now = self.clock.monotonic()
+            for task in self._periodic:
+                task[1] = now + task[0]
+        return not missing
+
     def recorder(self, name: str) -> LatencyRecorder:
         return self.latency.setdefault(name, LatencyRecorder())
 
@@ -233,6 +276,8 @@ class ServiceRuntime:
             signal.signal(signal.SIGINT, self.stop)
             signal.signal(signal.SIGTERM, self.stop)
         try:
+            if self.after:
+                self.wait_for(self.after)
             while not self._stop.is_set():
                 deadline = min([self._next_hb] + [p[1] for p in self._periodic])
                 try:

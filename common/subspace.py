@@ -1,8 +1,9 @@
-"""Teleoperation subspace T (DESIGN.md section 2): psi = (alpha, sigma, epsilon).
+"""Teleoperation subspace T (docs/architecture.md): psi = (alpha, sigma, epsilon).
 
 Into T: ``psi = ((q - o) @ A) / R``; out of T: ``q = clip(((psi * R) @ A.T) + o)``, with R the
 per-axis range (rad) of the hand. psi is normalised: it spans about 1 per axis, and that
-normalised point is the contract between every decoder and every hand.
+normalised point is the contract between every decoder and every hand. A PCA basis of the
+human hand's joint angles (Method 2) maps into T through the same projection.
 """
 
 from __future__ import annotations
@@ -13,6 +14,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from common.hand_model import HandModel
+
+
+def project(
+    q_rad: np.ndarray, origin_rad: np.ndarray, a: np.ndarray, ranges_rad: np.ndarray
+) -> np.ndarray:
+    """Joint angles (..., N) rad -> normalised psi (..., 3): ((q - o) @ A) / R; an axis of
+    range 0 gives 0."""
+    raw = (np.asarray(q_rad, float) - origin_rad) @ a
+    scale = np.divide(1.0, ranges_rad, out=np.zeros(3), where=np.asarray(ranges_rad) > 0)
+    return raw * scale
 
 
 def _span(values: np.ndarray) -> float:
@@ -68,11 +79,34 @@ class SubspaceMap:
 
     def to_subspace(self, q_rad: np.ndarray) -> np.ndarray:
         """Joint angles (..., N) rad -> normalised psi (..., 3); an unused axis gives 0."""
-        raw = (np.asarray(q_rad, float) - self.model.origin_rad) @ self.model.A
-        scale = np.divide(1.0, self.ranges_rad, out=np.zeros(3), where=self.ranges_rad > 0)
-        return raw * scale
+        return project(q_rad, self.model.origin_rad, self.model.A, self.ranges_rad)
 
     def from_subspace(self, psi: np.ndarray) -> np.ndarray:
         """Normalised psi (..., 3) -> joint angles (..., N) rad, clipped to the joint limits."""
         q = (np.asarray(psi, float) * self.ranges_rad) @ self.model.A.T + self.model.origin_rad
         return self.model.clip(q)
+
+
+@dataclass(frozen=True)
+class PcaBasis:
+    """A PCA basis of a human hand's joint angles and that hand's projection into T (Method
+    2): coordinates (..., k) -> joint angles ``mean + c @ components`` (rad) -> psi. Holds the
+    projection's arrays, so a saved basis needs no hand model or calibration to load."""
+
+    mean_rad: np.ndarray  # (J,)
+    components: np.ndarray  # (k, J)
+    origin_rad: np.ndarray  # (J,)
+    a: np.ndarray  # (J, 3)
+    ranges_rad: np.ndarray  # (3,)
+
+    @classmethod
+    def of(cls, mean_rad: np.ndarray, components: np.ndarray, human: SubspaceMap) -> PcaBasis:
+        return cls(mean_rad, components, human.model.origin_rad, human.model.A, human.ranges_rad)
+
+    def to_joints(self, coords: np.ndarray) -> np.ndarray:
+        """PCA coordinates (..., k) -> joint angles (..., J) rad."""
+        return self.mean_rad + np.asarray(coords) @ self.components
+
+    def to_subspace(self, coords: np.ndarray) -> np.ndarray:
+        """PCA coordinates (..., k) -> normalised psi (..., 3)."""
+        return project(self.to_joints(coords), self.origin_rad, self.a, self.ranges_rad)

@@ -1,20 +1,23 @@
 """`teleop demo`: the whole pipeline on this machine, each service its own process.
 
-1. records a synthetic training session for the method and trains it (--method hybrid, the
-   paper's Method 1, by default: the 2-minute protocol; pca, Method 2: the same; matrone,
-   Method 3: the wrist MVC holds; pose_force, Method 4: the grasp poses relaxed and contracted;
-   glove needs no model);
-2. starts `teleop router` on 127.0.0.1 and robot_bridge, mapper and decoder;
-3. runs the synthetic operator's grasp live over zenoh, the way the method is used: hybrid
-   reaches, spreads, contracts to close, lifts and holds; pca and glove close the hand on the
-   object; matrone extends the wrist to open and flexes it to close; pose_force holds the
-   power pose, contracting to keep the hand open and relaxing to close it;
+1. records a synthetic training session for the method and trains it (each method's card names
+   its session: the paper's 2-minute protocol for hybrid (Method 1, the default) and pca, the
+   wrist MVC holds for matrone, the grasp poses relaxed and contracted for pose_force; glove
+   needs no model);
+2. starts a launch spec made for this machine (a router on 127.0.0.1, robot_bridge, mapper,
+   decoder and the synthetic operator) under `teleop launch`'s supervisor;
+3. the operator waits until the other services are alive, then grasps live over zenoh the way
+   its method's card says to use it: hybrid reaches, spreads, contracts to close, lifts and
+   holds; pca and glove close the hand on the object; matrone extends the wrist to open and
+   flexes it to close; pose_force holds the power pose, contracting to keep the hand open and
+   relaxing to close it;
 4. writes summary.json and timeline.png into --out and exits 0 only if the object was lifted.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 import time
@@ -22,21 +25,18 @@ from pathlib import Path
 
 import zenoh
 
+from common.codec import DecodeError, decode
 from common.keys import KeySpace
+from common.messages import EmgFrame, RobotState
+from common.method_card import MethodCard
+from common.method_registry import method_card, method_names
 from common.session import client_config, open_session
 from teleop.demo_report import Capture, summarise, write_timeline
-from teleop.method_training import TRAINING
-from teleop.processes import Child, port_free, teleop_argv, wait_for_port
+from teleop.launch import local_supervisor
+from teleop.launch_spec import ServiceSpec, one_machine
+from teleop.processes import port_free, run_step, teleop_argv, wait_for_port
 
 SERVICES = ("robot_bridge", "mapper", "decoder")
-# how the operator grasps with each method: gestures for hybrid, a natural closing otherwise
-SCENARIO = {
-    "hybrid": "grasp",
-    "pca": "natural_grasp",
-    "matrone": "wrist_grasp",
-    "pose_force": "pose_grasp",
-    "glove": "natural_grasp",
-}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -52,21 +52,136 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--model", type=Path, help="use this model instead of training one")
     ap.add_argument(
         "--method",
-        choices=sorted(SCENARIO),
+        choices=method_names(),
         default="hybrid",
-        help="decoder method; the operator grasps the way that method is used",
+        help="decoder method; the operator grasps the way its card says to use it",
     )
     ap.add_argument("--rig", default="rig0")
     return ap
 
 
-def _run(step: str, argv: list[str], log: Path, timeout: float) -> None:
-    child = Child(step, argv, log)
-    code = child.wait(timeout)
-    if code != 0:
-        child.stop()
-        raise SystemExit(f"error: {step} failed (exit {code}); log {log}:\n{child.tail()}")
-    child.stop()
+def _train(args, card: MethodCard, out: Path, logs: Path) -> Path:
+    training = out / "training.mcap"
+    model = out / "model.npz"
+    print(f"[1/4] recording a synthetic training session -> {training}", flush=True)
+    run_step(
+        "training session",
+        teleop_argv("run", "emg_source", "--scenario", card.training_scenario, "--offline",
+                    "--save", str(training), "--seed", str(args.seed),
+                    "--operator", str(args.operator)),
+        logs / "training.log",
+        120,
+    )  # fmt: skip
+    print(f"[2/4] training {args.method} -> {model}", flush=True)
+    run_step(
+        "teleop train",
+        teleop_argv("train", str(training), "--out", str(model), "--method", args.method),
+        logs / "train.log",
+        300,
+    )
+    return model
+
+
+def services_of(args, card: MethodCard, model: Path | None) -> list[ServiceSpec]:
+    """The demo's services; the operator starts once the others are alive."""
+    decoder = ["--method", args.method] + (["--model", str(model)] if model else [])
+    source = ["--scenario", card.demo_scenario, "--seed", str(args.seed + 1),
+              "--operator", str(args.operator), "--after", ",".join(SERVICES)]  # fmt: skip
+    return [
+        ServiceSpec(service="robot_bridge", restart="never"),
+        ServiceSpec(service="mapper", restart="never"),
+        ServiceSpec(service="decoder", args=decoder, restart="never"),
+        ServiceSpec(service="emg_source", args=source, restart="never"),
+    ]
+
+
+def _tail(log: Path, lines: int = 15) -> str:
+    text = log.read_text(errors="replace").splitlines() if log.exists() else []
+    return "\n".join(text[-lines:])
+
+
+def run_live(args, card: MethodCard, model: Path | None, logs: Path, capture: Capture) -> None:
+    """The spec's services under a supervisor until the operator's scenario ends."""
+    endpoint = f"tcp/127.0.0.1:{args.port}"
+    spec = one_machine(endpoint, services_of(args, card, model), rig=args.rig)
+    supervisor = local_supervisor(spec, logs)
+    observer = None
+    print(f"[3/4] starting the router on {endpoint} and the services", flush=True)
+    try:
+        supervisor.start()
+        if not wait_for_port("127.0.0.1", args.port, 15):
+            raise SystemExit(f"error: the router did not come up:\n{_tail(logs / 'router.log')}")
+        observer = open_session(client_config([endpoint]), 10)
+        keys = KeySpace(rig=args.rig)
+        sub = observer.declare_subscriber(keys.everything, capture.on_sample)
+        applied = Applied()
+        subs = [
+            observer.declare_subscriber(keys.emg, applied.on_emg),
+            observer.declare_subscriber(keys.state, applied.on_state),
+        ]
+        alive: set[str] = set()
+        token_sub = observer.liveliness().declare_subscriber(
+            keys.alive_of(),
+            lambda s: (
+                alive.add(str(s.key_expr).split("/")[-2])
+                if s.kind == zenoh.SampleKind.PUT
+                else None
+            ),
+            history=True,
+        )
+        deadline = time.monotonic() + 90
+        while not supervisor.done("emg_source"):
+            supervisor.poll()
+            if not capture.running and alive.issuperset((*SERVICES, "emg_source")):
+                print(f"[4/4] the operator's {card.demo_scenario} scenario, live", flush=True)
+                capture.start()
+            ended = [n for n in ("router", *SERVICES) if supervisor.done(n)]
+            if ended or time.monotonic() > deadline:
+                who = ended[0] if ended else "emg_source"
+                raise SystemExit(f"error: {who} stopped early:\n{_tail(logs / f'{who}.log')}")
+            time.sleep(0.1)
+        if supervisor.returncode("emg_source") != 0:
+            raise SystemExit(f"error: emg_source failed:\n{_tail(logs / 'emg_source.log')}")
+        # the robot acts on the operator's last frame (a DROP hop may lose it: then time out)
+        wait_until(applied.caught_up, 3.0)
+        capture.stop()
+        for declared in (token_sub, sub, *subs):
+            declared.undeclare()
+    finally:
+        supervisor.shutdown()
+        if observer is not None:
+            observer.close()
+
+
+class Applied:
+    """The newest EMG stamp published and the newest one the robot says it acted on (ns)."""
+
+    def __init__(self) -> None:
+        self.emg_ns = 0
+        self.applied_ns = 0
+
+    def on_emg(self, sample: zenoh.Sample) -> None:
+        with contextlib.suppress(DecodeError):
+            msg = decode(sample.payload.to_bytes(), str(sample.encoding), EmgFrame)
+            self.emg_ns = max(self.emg_ns, msg.stamp_ns)
+
+    def on_state(self, sample: zenoh.Sample) -> None:
+        with contextlib.suppress(DecodeError):
+            msg = decode(sample.payload.to_bytes(), str(sample.encoding), RobotState)
+            if msg.last_command_source_stamp_ns is not None:
+                self.applied_ns = max(self.applied_ns, msg.last_command_source_stamp_ns)
+
+    def caught_up(self) -> bool:
+        return self.emg_ns > 0 and self.applied_ns >= self.emg_ns
+
+
+def wait_until(predicate, timeout_s: float, poll_s: float = 0.05) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(poll_s)
+    return True
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -79,108 +194,13 @@ def main(argv: list[str] | None = None) -> int:
             f"error: port {args.port} on 127.0.0.1 is in use (another router or demo?); "
             "stop it or pass --port"
         )
-    endpoint = f"tcp/127.0.0.1:{args.port}"
-    common = ["--connect", endpoint, "--rig", args.rig]
+    card = method_card(args.method)
     t_start = time.monotonic()
-
     model = args.model
-    if model is None and args.method in TRAINING:
-        training = out / "training.mcap"
-        model = out / "model.npz"
-        print(f"[1/4] recording a synthetic training session -> {training}", flush=True)
-        _run(
-            "training session",
-            teleop_argv(
-                "run",
-                "emg_source",
-                "--scenario",
-                TRAINING[args.method],
-                "--offline",
-                "--save",
-                str(training),
-                "--seed",
-                str(args.seed),
-                "--operator",
-                str(args.operator),
-            ),
-            logs / "training.log",
-            120,
-        )
-        print(f"[2/4] training {args.method} -> {model}", flush=True)
-        _run(
-            "teleop train",
-            teleop_argv("train", str(training), "--out", str(model), "--method", args.method),
-            logs / "train.log",
-            300,
-        )
-
-    print(f"[3/4] starting the router on {endpoint} and the services", flush=True)
-    children: list[Child] = []
-    observer = None
-    try:
-        router = Child("router", teleop_argv("router", "--listen", endpoint), logs / "router.log")
-        children.append(router)
-        if not wait_for_port("127.0.0.1", args.port, 15):
-            raise SystemExit(f"error: the router did not come up:\n{router.tail()}")
-        observer = open_session(client_config([endpoint]), 10)
-        keys = KeySpace(rig=args.rig)
-        capture = Capture()
-        sub = observer.declare_subscriber(keys.everything, capture.on_sample)
-        alive: set[str] = set()
-        token_sub = observer.liveliness().declare_subscriber(
-            f"{keys.root}/alive/**",
-            lambda s: (
-                alive.add(str(s.key_expr).split("/")[-2])
-                if s.kind == zenoh.SampleKind.PUT
-                else None
-            ),
-            history=True,
-        )
-        decoder = ["--method", args.method] + (["--model", str(model)] if model else [])
-        extra = {"decoder": decoder, "mapper": [], "robot_bridge": []}
-        for name in SERVICES:
-            children.append(
-                Child(name, teleop_argv("run", name, *common, *extra[name]), logs / f"{name}.log")
-            )
-        deadline = time.monotonic() + 60
-        while not alive.issuperset(SERVICES):
-            dead = [c for c in children if not c.alive()]
-            if dead or time.monotonic() > deadline:
-                who = dead[0] if dead else children[-1]
-                raise SystemExit(f"error: {who.name} did not start:\n{who.tail()}")
-            time.sleep(0.1)
-        print(f"[4/4] the operator's {SCENARIO[args.method]} scenario, live", flush=True)
-        capture.start()
-        source = Child(
-            "emg_source",
-            teleop_argv(
-                "run",
-                "emg_source",
-                "--scenario",
-                SCENARIO[args.method],
-                "--seed",
-                str(args.seed + 1),
-                "--operator",
-                str(args.operator),
-                *common,
-            ),
-            logs / "emg_source.log",
-        )
-        children.append(source)
-        if source.wait(90) != 0:
-            raise SystemExit(f"error: emg_source failed:\n{source.tail()}")
-        time.sleep(1.5)
-        for child in reversed(children[1:]):
-            child.stop()
-        time.sleep(0.3)
-        capture.stop()
-        token_sub.undeclare()
-        sub.undeclare()
-    finally:
-        for child in reversed(children):
-            child.stop()
-        if observer is not None:
-            observer.close()
+    if model is None and card.targets != "none":
+        model = _train(args, card, out, logs)
+    capture = Capture()
+    run_live(args, card, model, logs, capture)
 
     summary = summarise(capture, method=args.method)
     summary["demo_wall_time_s"] = round(time.monotonic() - t_start, 1)

@@ -31,6 +31,10 @@ class Capture:
     def stop(self) -> None:
         self._on.clear()
 
+    @property
+    def running(self) -> bool:
+        return self._on.is_set()
+
     def on_sample(self, s: zenoh.Sample) -> None:
         if self._on.is_set():
             self.raw.append(

@@ -11,7 +11,7 @@ from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
 from common.recording import RecordingError
 from common.recording_files import CSV_NAME, class_map, load_recording, relabel
-from services.decoder.hybrid import HybridParams
+from services.decoder.learning import LearnerParams
 from teleop.evaluation import Prepared, concat, evaluate, prepare, render
 
 
@@ -71,7 +71,7 @@ def csv_files(folder: Path, wanted: list[int]) -> dict[int, list[Path]]:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    params = HybridParams()
+    params = LearnerParams()
     try:
         mapping = class_map(args.classes)
         human = human_map(load_hand(args.human), args.calibration)

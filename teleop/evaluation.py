@@ -26,13 +26,14 @@ from sklearn.svm import SVC
 
 from common.recording import Recording
 from common.subspace import SubspaceMap
-from services.decoder.hybrid import (
-    HybridParams,
+from services.decoder.learning import (
+    LearnerParams,
     channel_rotations,
     envelope_features,
     fit_regressor,
     regression_mask,
 )
+from services.decoder.methods.base import nrmse
 
 METHOD1_CLASSES = ("normal", "spread", "contraction")
 METHOD4_CLASSES = ("power", "precision", "pinch")
@@ -48,9 +49,9 @@ class Prepared:
     regression: np.ndarray  # mask of normal-motion samples
 
 
-def prepare(rec: Recording, human: SubspaceMap | None, params: HybridParams) -> Prepared:
+def prepare(rec: Recording, human: SubspaceMap | None, params: LearnerParams) -> Prepared:
     warm = int(params.filter_window_s * rec.rate_hz)
-    x = envelope_features(rec, params)[warm:]
+    x = envelope_features(rec.emg, rec.rate_hz, params)[warm:]
     names = np.array(list(rec.label_names) + ["?"])
     labels = names[np.where(rec.labels >= 0, rec.labels, len(rec.label_names))][warm:]
     glove = psi = None
@@ -58,13 +59,12 @@ def prepare(rec: Recording, human: SubspaceMap | None, params: HybridParams) -> 
         glove = rec.glove_at_emg()[warm:]
         psi = human.to_subspace(glove)
     normal = rec.label_names.index("normal") if "normal" in rec.label_names else -1
-    mask = regression_mask(rec, params, normal)[warm:] if normal >= 0 else labels != "?"
+    mask = (
+        regression_mask(rec.labels, normal, rec.rate_hz, params)[warm:]
+        if normal >= 0
+        else labels != "?"
+    )
     return Prepared(x, labels, psi, glove, mask)
-
-
-def nrmse(pred: np.ndarray, true: np.ndarray) -> np.ndarray:
-    span = np.ptp(true, axis=0)
-    return np.sqrt(np.mean((pred - true) ** 2, axis=0)) / np.where(span > 0, span, 1.0)
 
 
 def nonnegative(x: np.ndarray) -> np.ndarray:
@@ -86,7 +86,7 @@ def _thin(n: int, most: int) -> np.ndarray:
     return np.linspace(0, n - 1, min(n, most)).astype(int)
 
 
-def regressors(params: HybridParams) -> dict[str, Callable]:
+def regressors(params: LearnerParams) -> dict[str, Callable]:
     def krr(x, y):
         idx = _thin(len(x), params.krr_max_samples)
         return fit_regressor(x[idx], y[idx], params).best_estimator_
@@ -107,7 +107,7 @@ def regressors(params: HybridParams) -> dict[str, Callable]:
     return {"KRR": krr, "NMF+LR": nmf, "LS": latent}
 
 
-def classifiers(params: HybridParams) -> dict[str, Callable]:
+def classifiers(params: LearnerParams) -> dict[str, Callable]:
     """Trained as Method 1 trains its classifier: with every rotation of the armband when
     ``params.rotation_augment`` (the default), so a new donning does not defeat them."""
 
@@ -136,7 +136,7 @@ def classifiers(params: HybridParams) -> dict[str, Callable]:
 def evaluate(
     train: list[Prepared],
     tests: list[Prepared],
-    params: HybridParams,
+    params: LearnerParams,
     progress: Callable[[str], None] = lambda _: None,
 ) -> dict:
     """Table II as a dict: regression and classification rows, baselines, fit times, notices."""

@@ -2,8 +2,9 @@
 
 For each operator: a synthetic training session per method and a model trained on it (kept in
 --out/models and reused); then, method by method in an order shuffled per operator, the whole
-pipeline over zenoh on this machine (a router on 127.0.0.1, and emg_source with the novice
-operator, decoder, mapper and robot_bridge on the pick-and-place rig), in lockstep simulated
+pipeline over zenoh on this machine (a launch spec of a router on 127.0.0.1, and per session
+emg_source with the novice operator, decoder, mapper and robot_bridge on the pick-and-place rig,
+each under `teleop launch`'s supervisor), in lockstep simulated
 time: as fast as the machine allows. Every object of --objects is picked and placed (or fails
 after the time limit). Writes into --out: trials.csv (every trial), table.md and table.json
 (Table III, the paper's figures beside), times_per_object.png, logs/ and, with --frames,
@@ -23,16 +24,20 @@ from pathlib import Path
 import zenoh
 
 from common.codec import DecodeError, decode
+from common.keys import KeySpace
 from common.messages import TaskEvent
+from common.method_registry import method_card
 from common.session import client_config, open_session
-from services.emg_source.techniques import TECHNIQUES
+from services.emg_source.techniques import techniques
 from services.robot_bridge.objects import select
 from services.robot_bridge.trial_scoring import TIMEOUT_S
-from teleop.method_training import TRAINING
-from teleop.processes import Child, port_free, teleop_argv, wait_for_port
+from teleop.launch import local_supervisor
+from teleop.launch_spec import ServiceSpec, one_machine
+from teleop.processes import port_free, run_step, teleop_argv, wait_for_port
 from teleop.study_chart import write_chart
 from teleop.study_plan import Session, plan
 from teleop.study_table import ordering, render, small_objects, table, write_csv, write_json
+from teleop.supervisor import Supervisor
 
 
 class _HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
@@ -52,8 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--methods",
         default="hybrid,pca,pose_force",
-        help=f"methods separated by commas, of: {', '.join(TECHNIQUES)} (glove: the dataglove "
-        "reference)",
+        help=f"methods separated by commas, of: {', '.join(techniques())} (glove: the "
+        "dataglove reference)",
     )
     ap.add_argument(
         "--objects", default="all", help="all, the first N, or names separated by commas"
@@ -88,20 +93,12 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _run_step(what: str, argv: list[str], log: Path, timeout_s: float) -> None:
-    child = Child(what, argv, log)
-    code = child.wait(timeout_s)
-    child.stop()
-    if code != 0:
-        raise SystemExit(f"error: {what} failed (exit {code}); log {log}:\n{child.tail()}")
-
-
 def train_models(args, operators: list[int], methods: list[str]) -> dict[tuple[int, str], Path]:
     """A model per operator and trained method, from a synthetic session of its own. One
     after the other: the fits use both cores (two at once took two to five times longer each)."""
     folder = args.out / "models"
     models = {(op, m): folder / f"o{op}_{m}.npz" for op in operators for m in methods}
-    models = {k: v for k, v in models.items() if k[1] in TRAINING}
+    models = {k: v for k, v in models.items() if method_card(k[1]).targets != "none"}
     for op in operators:
         _train_operator(args, op, methods, models)
     return models
@@ -110,25 +107,26 @@ def train_models(args, operators: list[int], methods: list[str]) -> dict[tuple[i
 def _train_operator(args, op: int, methods: list[str], models) -> None:
     folder, logs = args.out / "models", args.out / "logs"
     for m in methods:
-        if m not in TRAINING:
+        if (op, m) not in models:
             continue
+        scenario = method_card(m).training_scenario
         model = models[(op, m)]
         if model.exists():
             print(f"  model {model} exists: reused", flush=True)
             continue
-        rec = folder / f"o{op}_{TRAINING[m]}.mcap"
+        rec = folder / f"o{op}_{scenario}.mcap"
         if not rec.exists():
-            _run_step(
+            run_step(
                 "training session",
-                teleop_argv("run", "emg_source", "--scenario", TRAINING[m], "--offline",
+                teleop_argv("run", "emg_source", "--scenario", scenario, "--offline",
                             "--save", str(rec), "--operator", str(op),
                             "--seed", str(1000 * args.seed + op),
                             "--minutes", str(args.training_minutes)),
-                logs / f"training_o{op}_{TRAINING[m]}.log",
+                logs / f"training_o{op}_{scenario}.log",
                 600,
             )  # fmt: skip
         t = time.monotonic()
-        _run_step(
+        run_step(
             f"training {m} for operator {op}",
             teleop_argv("train", str(rec), "--out", str(model), "--method", m),
             logs / f"train_o{op}_{m}.log",
@@ -176,13 +174,13 @@ class Progress:
             print(f"{line} | {status}", flush=True)
 
 
-def start_session(args, s: Session, endpoint: str, model: Path | None, objects: str) -> list:
-    """The four services of one session, each its own process, on rig ``s.name``."""
+def start_session(args, s: Session, endpoint: str, model: Path | None, objects: str) -> Supervisor:
+    """The four services of one session on rig ``s.name``, a launch spec under a supervisor."""
     logs = args.out / "logs" / s.name
-    common = ["--connect", endpoint, "--rig", s.name.replace("_", "-"), "--congestion", "block"]
     results = args.out / "trials" / f"{s.name}.jsonl"
     results.parent.mkdir(parents=True, exist_ok=True)
     results.unlink(missing_ok=True)
+    block = ["--congestion", "block"]
     bridge = ["--scene", "pick_place", "--objects", objects, "--clock", "sim",
               "--results", str(results), "--trial-timeout", str(args.trial_timeout)]  # fmt: skip
     if args.gui:
@@ -193,17 +191,19 @@ def start_session(args, s: Session, endpoint: str, model: Path | None, objects: 
     seed = str(1000 * args.seed + 500 + s.operator)
     source = ["--scenario", "pick_place", "--technique", s.method, "--clock", "sim",
               "--operator", str(s.operator), "--seed", seed]  # fmt: skip
-    children = []
-    for name, extra in (
-        ("robot_bridge", bridge),
-        ("mapper", []),
-        ("decoder", decoder),
-        ("emg_source", source),
-    ):
-        children.append(
-            Child(name, teleop_argv("run", name, *common, *extra), logs / f"{name}.log")
+    services = [
+        ServiceSpec(service=name, args=[*block, *extra], restart="never")
+        for name, extra in (
+            ("robot_bridge", bridge),
+            ("mapper", []),
+            ("decoder", decoder),
+            ("emg_source", source),
         )
-    return children
+    ]
+    spec = one_machine(endpoint, services, rig=s.name.replace("_", "-"), router=False)
+    supervisor = local_supervisor(spec, logs)
+    supervisor.start()
+    return supervisor
 
 
 def read_trials(args, s: Session) -> list[dict]:
@@ -223,6 +223,9 @@ def read_trials(args, s: Session) -> list[dict]:
     return rows
 
 
+SESSION_SERVICES = ("robot_bridge", "mapper", "decoder", "emg_source")
+
+
 def run_sessions(args, sessions, models, endpoint, objects, n_objects) -> list[dict]:
     """Runs --jobs sessions at a time; returns every trial."""
     pending, running, trials = list(sessions), [], []
@@ -230,9 +233,8 @@ def run_sessions(args, sessions, models, endpoint, objects, n_objects) -> list[d
     try:
         _run_all(args, pending, running, trials, models, endpoint, objects, n_objects, limit_s)
     finally:
-        for _, children, _ in running:
-            for c in reversed(children):
-                c.stop()
+        for _, supervisor, _ in running:
+            supervisor.shutdown()
     return trials
 
 
@@ -240,24 +242,26 @@ def _run_all(args, pending, running, trials, models, endpoint, objects, n_object
     while pending or running:
         while pending and len(running) < args.jobs:
             s = pending.pop(0)
-            children = start_session(args, s, endpoint, models.get((s.operator, s.method)), objects)
-            running.append((s, children, time.monotonic()))
+            supervisor = start_session(
+                args, s, endpoint, models.get((s.operator, s.method)), objects
+            )
+            running.append((s, supervisor, time.monotonic()))
         time.sleep(0.2)
         for item in list(running):
-            s, children, started = item
-            bridge = children[0]
-            crashed = [c for c in children[1:] if not c.alive()]
-            if bridge.alive() and not crashed and time.monotonic() - started < limit_s:
+            s, supervisor, started = item
+            supervisor.poll()
+            crashed = [n for n in SESSION_SERVICES[1:] if supervisor.done(n)]
+            bridge_done = supervisor.done("robot_bridge")
+            if not bridge_done and not crashed and time.monotonic() - started < limit_s:
                 continue
             running.remove(item)
-            code = bridge.wait(0) if not bridge.alive() else None
-            for c in reversed(children):
-                c.stop()
+            code = supervisor.returncode("robot_bridge") if bridge_done else None
+            supervisor.shutdown()
             got = read_trials(args, s)
             trials += got
             if code != 0 or len(got) < n_objects:
-                why = crashed[0].name if crashed else "robot_bridge"
-                log = (crashed[0] if crashed else bridge).log
+                why = crashed[0] if crashed else "robot_bridge"
+                log = args.out / "logs" / s.name / f"{why}.log"
                 print(f"\nerror: session {s.name} ended early ({why}); log {log}", flush=True)
                 raise SystemExit(1)
 
@@ -265,9 +269,12 @@ def _run_all(args, pending, running, trials, models, endpoint, objects, n_object
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
-    unknown = [m for m in methods if m not in TECHNIQUES]
+    known = techniques()
+    unknown = [m for m in methods if m not in known]
     if unknown or not methods or len(set(methods)) != len(methods):
-        raise SystemExit(f"error: --methods {args.methods}: use distinct ones of {TECHNIQUES}")
+        raise SystemExit(
+            f"error: --methods {args.methods}: use distinct ones of {', '.join(known)}"
+        )
     if args.operators < 1 or args.jobs < 1 or args.trial_timeout <= 0:
         raise SystemExit("error: --operators, --jobs and --trial-timeout must be positive")
     try:
@@ -290,22 +297,22 @@ def main(argv: list[str] | None = None) -> int:
         f"[2/3] {len(sessions)} sessions x {len(objects)} objects on a router at {endpoint}",
         flush=True,
     )
-    router = Child(
-        "router", teleop_argv("router", "--listen", endpoint), args.out / "logs" / "router.log"
-    )
+    router = local_supervisor(one_machine(endpoint, []), args.out / "logs")
     observer = None
     try:
+        router.start()
         if not wait_for_port("127.0.0.1", args.port, 15):
-            raise SystemExit(f"error: the router did not come up:\n{router.tail()}")
+            log = (args.out / "logs" / "router.log").read_text(errors="replace")
+            raise SystemExit(f"error: the router did not come up:\n{log[-2000:]}")
         observer = open_session(client_config([endpoint]), 10)
         progress = Progress(len(sessions) * len(objects))
-        sub = observer.declare_subscriber("teleop/*/task", progress.on_sample)
+        sub = observer.declare_subscriber(KeySpace().of_every_rig("task"), progress.on_sample)
         trials = run_sessions(args, sessions, models, endpoint, names, len(objects))
         sub.undeclare()
     finally:
         if observer is not None:
             observer.close()
-        router.stop()
+        router.shutdown()
     print(f"\n[3/3] writing the results into {args.out}", flush=True)
     write_csv(trials, args.out / "trials.csv")
     rows = table(trials)

@@ -15,7 +15,7 @@ import sys
 import threading
 from pathlib import Path
 
-from teleop.launch_spec import LaunchSpecError, load_spec, plan
+from teleop.launch_spec import LaunchSpec, LaunchSpecError, ServiceSpec, load_spec, plan
 from teleop.processes import teleop_argv
 from teleop.supervisor import Program, Supervisor
 
@@ -37,6 +37,26 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def programs_of(
+    items: list[tuple[str, ServiceSpec, list[str]]], log_dir: Path | None, prefix_host: bool = True
+) -> list[Program]:
+    """A supervised program per planned service (launch_spec.plan); logs in
+    ``log_dir/host/label.log`` (or ``log_dir/label.log`` without ``prefix_host``)."""
+    out = []
+    for host, s, teleop_args in items:
+        label = f"{host}/{s.label}" if prefix_host else s.label
+        log = None if log_dir is None else log_dir / (f"{label}.log")
+        out.append(Program(label, teleop_argv(*teleop_args), s.restart, log))
+    return out
+
+
+def local_supervisor(spec: LaunchSpec, log_dir: Path) -> Supervisor:
+    """A quiet supervisor of every service of ``spec`` (logs in ``log_dir/<label>.log``, no
+    restarts): how `teleop demo` and `teleop experiment` run their pipelines."""
+    programs = programs_of(plan(spec), log_dir, prefix_host=False)
+    return Supervisor(programs, spec.max_restarts, spec.restart_delay_s, out=lambda _: None)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
@@ -46,15 +66,7 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit(f"error: {exc}") from exc
     if not items:
         raise SystemExit(f"error: host {args.host!r} runs no services in {args.spec}")
-    programs = [
-        Program(
-            f"{host}/{s.label}",
-            teleop_argv(*teleop_args),
-            s.restart,
-            args.log_dir / host / f"{s.label}.log" if args.log_dir else None,
-        )
-        for host, s, teleop_args in items
-    ]
+    programs = programs_of(items, args.log_dir)
     if args.dry_run:
         for p in programs:
             print(f"{p.label}: teleop {shlex.join(p.argv[3:])}")

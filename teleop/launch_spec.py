@@ -83,6 +83,26 @@ class LaunchSpec(_Strict):
         return hosts
 
 
+def one_machine(
+    endpoint: str,
+    services: list[ServiceSpec],
+    rig: str = "rig0",
+    prefix: str = "teleop",
+    router: bool = True,
+) -> LaunchSpec:
+    """A spec of ``services`` on this machine, all connecting to ``endpoint`` (a router on it
+    first when ``router``): what `teleop demo` and `teleop experiment` run."""
+    first = [ServiceSpec(service="router", listen=[endpoint], restart="never")] if router else []
+    return LaunchSpec(
+        description="generated for this machine",
+        rig=rig,
+        prefix=prefix,
+        connect=[endpoint],
+        max_restarts=0,
+        hosts={"local": HostSpec(services=first + services)},
+    )
+
+
 def load_spec(path: str | Path) -> LaunchSpec:
     path = Path(path)
     if not path.is_file():

@@ -51,6 +51,16 @@ class Child:
         return "\n".join(text[-lines:])
 
 
+def run_step(what: str, argv: list[str], log: Path, timeout_s: float) -> None:
+    """Run a one-shot command (a training session, a fit) to its end, its output in ``log``;
+    SystemExit saying what failed, with the log's tail, when it fails or overruns."""
+    child = Child(what, argv, log)
+    code = child.wait(timeout_s)
+    child.stop()
+    if code != 0:
+        raise SystemExit(f"error: {what} failed (exit {code}); log {log}:\n{child.tail()}")
+
+
 def port_free(host: str, port: int) -> bool:
     with socket.socket() as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)

@@ -136,6 +136,23 @@ class Supervisor:
                     f"in {self.restart_delay_s:g} s",
                 )
 
+    def returncode(self, label: str) -> int | None:
+        """Exit code of program ``label``'s last run; None while it runs or waits to restart."""
+        child = self._child(label)
+        if child.proc is None or child.due is not None:
+            return None
+        return child.proc.poll()
+
+    def done(self, label: str) -> bool:
+        """Whether program ``label`` exited for good (no restart due)."""
+        return self._child(label).done
+
+    def _child(self, label: str) -> _Running:
+        for child in self.children:
+            if child.program.label == label:
+                return child
+        raise KeyError(f"no program {label!r}")
+
     @property
     def finished(self) -> bool:
         return all(c.done for c in self.children)

@@ -19,13 +19,13 @@ from common.recording import RecordingError
 from common.recording_files import class_map, load_recording, relabel
 from services.decoder.artifact import ArtifactError
 from services.decoder.filters import EnvelopeFilter
-from services.decoder.matrone import (
+from services.decoder.methods.matrone import (
     FOLLOWS_OVER_OTHER,
     FOLLOWS_OVER_REST,
     MOTIONS,
+    MatroneMethod,
     variance_check,
 )
-from services.decoder.methods import load_method, method_class
 
 # the paper's measurement (Section IV-C): variance along C1 and C2 per condition
 PAPER = {
@@ -61,29 +61,30 @@ def build_parser() -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> dict:
     rec = relabel(load_recording(args.recording), class_map(args.classes))
     if args.model is not None:
-        method = load_method(args.model, "matrone")
+        method = MatroneMethod.load(args.model)
         source = str(args.model)
     else:
-        method = method_class("matrone")().fit(
+        method = MatroneMethod().fit(
             rec.emg, labels=rec.labels, label_names=rec.label_names, rate_hz=rec.rate_hz
         )
         source = "calibrated on this recording's MVC holds"
-    model = method.model_
-    if model.channels != rec.emg.shape[1]:
+    if method.channels_ != rec.emg.shape[1]:
         raise ValueError(
-            f"the model expects {model.channels} channels, the recording has {rec.emg.shape[1]}"
+            f"the model expects {method.channels_} channels, the recording has {rec.emg.shape[1]}"
         )
-    env = EnvelopeFilter(rec.rate_hz, model.channels, model.filter_window_s, model.filter_cutoff_hz)
-    c = model.project(env(rec.emg))
+    env = EnvelopeFilter(
+        rec.rate_hz, method.channels_, method.filter_window_s, method.filter_cutoff_hz
+    )
+    c = method.project(env(rec.emg))
     names = np.asarray(list(rec.label_names) + ["?"])[
         np.where(rec.labels >= 0, rec.labels, len(rec.label_names))
     ]
     names = np.where(names == "normal", "rest", names)
-    result = variance_check(c, names, settle=round(model.filter_window_s * rec.rate_hz))
+    result = variance_check(c, names, settle=round(method.filter_window_s * rec.rate_hz))
     result.update(
         recording=str(args.recording),
         model=source,
-        electrodes=dict(zip(MOTIONS, map(int, model.channels_used), strict=True)),
+        electrodes=dict(zip(MOTIONS, map(int, method.channels_used_), strict=True)),
     )
     return result
 

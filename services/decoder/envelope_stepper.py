@@ -1,22 +1,19 @@
-"""What the streaming EMG decoders of Methods 2-4 share: check each frame, filter it into the
-envelope, and size their running medians in frames once the frame length is known."""
+"""What the streaming EMG decoders share: filter each frame into the envelope and size their
+running medians in frames once the frame length is known. Frames are checked against the
+method's stream at the decoder service's boundary; a stepper trusts its input."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from services.decoder.filters import EnvelopeFilter, RunningMedian
-from services.decoder.online import Decoded
+from services.decoder.methods.base import Decoded
 
-
-def stream_of(model: object) -> tuple[float, int, float, float]:
-    """(rate_hz, channels, filter_window_s, filter_cutoff_hz) of a fitted model."""
-    m = model
-    return (m.rate_hz, m.channels, m.filter_window_s, m.filter_cutoff_hz)  # type: ignore[attr-defined]
+MEDIAN_WINDOW_S = 0.2  # the paper's median filter over the regressor's output
 
 
 class EnvelopeStepper:
-    """``step(samples (k, C))`` -> :meth:`decode` of the last envelope sample (1, C)."""
+    """``step(samples (k, C), stalled)`` -> :meth:`decode` of the last envelope sample (1, C)."""
 
     def __init__(
         self,
@@ -24,7 +21,7 @@ class EnvelopeStepper:
         channels: int,
         window_s: float,
         cutoff_hz: float,
-        median_window_s: float = 0.2,
+        median_window_s: float = MEDIAN_WINDOW_S,
     ) -> None:
         self.rate_hz, self.channels = rate_hz, channels
         self.filter = EnvelopeFilter(rate_hz, channels, window_s, cutoff_hz)
@@ -34,14 +31,11 @@ class EnvelopeStepper:
 
     def step(self, samples: np.ndarray, stalled: bool = False) -> Decoded:
         samples = np.asarray(samples)
-        if samples.ndim != 2 or samples.shape[1] != self.channels:
-            raise ValueError(
-                f"frame has shape {samples.shape}, the model expects (k, {self.channels})"
-            )
         if self.median is None:
             self.frames_per_s = self.rate_hz / len(samples)
             self.median = RunningMedian(round(self.median_window_s * self.frames_per_s))
-        return self.decode(self.filter(samples)[-1:])
+        return self.decode(self.filter(samples)[-1:], len(samples), stalled)
 
-    def decode(self, envelope: np.ndarray) -> Decoded:
+    def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:
+        """The decoded point from the newest envelope sample (1, C) of a frame of ``k``."""
         raise NotImplementedError

@@ -1,9 +1,9 @@
 """decoder service: EMG (or glove) in, one point psi in T out per frame.
 
-Methods: ``hybrid`` (the paper's Method 1: EMG -> classifier + regressor + state machine; it
-listens to the robot's state for finger stalls), ``pca`` (Method 2: EMG -> PCA coordinates of
-the hand -> joint angles -> T) and ``glove`` (dataglove control: glove angles projected into T
-through the operator's calibration).
+Every decoding method (its card, estimator and streaming step: services/decoder/methods/) runs
+here the same way: frames are checked once at this boundary against the stream the method
+declares (channels, rate, glove layout), then handed to its stepper. Method 1 also listens to
+the robot's state for finger stalls.
 """
 
 from __future__ import annotations
@@ -19,9 +19,14 @@ import numpy as np
 from common.calibration import CalibrationError
 from common.hand_model import HandModelError
 from common.messages import EmgFrame, GloveFrame, RobotState, SubspacePoint
+from common.method_registry import ENTRY_POINT_GROUP, method_class, method_names
 from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
 from services.decoder.artifact import ArtifactError
-from services.decoder.methods import BUILTIN, ENTRY_POINT_GROUP, load_method, method_class
+from services.decoder.envelope_stepper import MEDIAN_WINDOW_S
+from services.decoder.methods.base import DecoderMethod, StreamSpec, load_method
+from services.decoder.state_machine import StateMachineConfig
+
+_SM = StateMachineConfig()
 
 log = logging.getLogger("decoder")
 
@@ -30,18 +35,11 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="teleop run decoder",
         description=(
-            "Decode the operator into the teleoperation subspace T. --method hybrid (default) is "
-            "the paper's Method 1 on EMG: a random-forest gesture classifier (normal / spread / "
-            "contraction), RBF kernel ridge for sigma and epsilon, a 200 ms median filter and "
-            "the spread / closing state machine; train a model first with `teleop train`. "
-            "--method pca is Method 2 (regression into a PCA subspace of the hand, back-projected "
-            "into T; `teleop train --method pca`). --method matrone is Method 3 (wrist "
-            "flexion/extension and abduction/adduction EMG -> C1, C2 -> T; check it suits your "
-            "armband with `teleop variance-check`). --method pose_force is Method 4 (power / "
-            "precision / pinch classifier and per-pose MVC force: more contraction opens the "
-            "hand). Train each with `teleop train --method NAME`. --method glove is dataglove "
-            "control: glove "
-            "angles projected into T."
+            "Decode the operator into the teleoperation subspace T with one of the decoding "
+            "methods (list them with `teleop methods`): --method hybrid (default) is the "
+            "paper's Method 1, pca Method 2, matrone Method 3 (check it suits your armband with "
+            "`teleop variance-check`), pose_force Method 4, glove dataglove control. Train a "
+            "model first with `teleop train --method NAME` (glove needs none)."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -49,8 +47,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--method",
         default="hybrid",
         metavar="NAME",
-        help=f"decoding method: {', '.join(BUILTIN)}, an installed plugin's name (entry point "
-        f"group {ENTRY_POINT_GROUP}) or package.module:Class",
+        help=f"decoding method: {', '.join(method_names())} (installed; plugins register in "
+        f"the entry point group {ENTRY_POINT_GROUP}) or package.module:Class",
     )
     ap.add_argument(
         "--trust",
@@ -73,38 +71,49 @@ def build_parser() -> argparse.ArgumentParser:
         help="glove: operator calibration from teleop calibrate (default: the nominal poses)",
     )
     ap.add_argument("--human", default="human_cyberglove22", help="glove: human hand model")
-    g = ap.add_argument_group("hybrid state machine")
+    g = ap.add_argument_group("streaming options (the method uses those it has)")
     g.add_argument(
         "--spread-rate",
         type=float,
-        default=0.5,
+        dest="spread_rate_per_s",
         metavar="PER_S",
-        help="Delta: alpha change per second while spreading (normalised T units)",
+        help="hybrid: Delta, alpha change per second while spreading (normalised T units; "
+        f"default {_SM.spread_rate_per_s})",
     )
     g.add_argument(
         "--close-rate",
         type=float,
-        default=0.3,
+        dest="close_rate_per_s",
         metavar="PER_S",
-        help="gamma: sigma change per second while closing (normalised T units)",
+        help="hybrid: gamma, sigma change per second while closing (normalised T units; "
+        f"default {_SM.close_rate_per_s})",
     )
-    g.add_argument("--median-window", type=float, default=0.2, metavar="S", help="median filter")
     g.add_argument(
         "--min-gesture",
         type=float,
-        default=0.15,
+        dest="min_gesture_s",
         metavar="S",
-        help="a gesture counts after lasting this long",
+        help=f"hybrid: a gesture counts after lasting this long (default {_SM.min_gesture_s})",
+    )
+    g.add_argument(
+        "--median-window",
+        type=float,
+        dest="median_window_s",
+        metavar="S",
+        help=f"median filter over the regressor's output (default {MEDIAN_WINDOW_S})",
     )
     g.add_argument(
         "--stall-fingers",
         type=int,
         default=2,
         metavar="N",
-        help="closing stops when at least N fingers stall",
+        help="hybrid: closing stops when at least N fingers stall",
     )
     add_service_args(ap)
     return ap
+
+
+STEPPER_OPTIONS = ("spread_rate_per_s", "close_rate_per_s", "min_gesture_s", "median_window_s")
 
 
 class Output:
@@ -124,13 +133,14 @@ class Output:
             self.rt.counters["gaps"] += 1
         self.last_input_seq = seq
 
-    def put(self, psi, mode: str, gesture: str, source_seq: int, source_stamp_ns: int) -> None:
+    def put(self, decoded, source_seq: int, source_stamp_ns: int, started_s: float) -> None:
+        self.compute.add_ms((time.perf_counter() - started_s) * 1e3)
         self.pub.put(
             SubspacePoint(
                 seq=self.seq,
-                psi=[float(v) for v in psi],
-                mode=mode,
-                gesture=gesture,
+                psi=[float(v) for v in decoded.psi],
+                mode=decoded.mode,
+                gesture=decoded.gesture,
                 method=self.method,
                 source_seq=source_seq,
                 source_stamp_ns=source_stamp_ns,
@@ -138,15 +148,17 @@ class Output:
             )
         )
         self.seq += 1
-        self.rt.info["mode"] = mode
+        self.rt.info["mode"] = decoded.mode
 
 
 class EmgNode:
-    """Feeds EMG frames (and the robot's stall flags) to a streaming decoder."""
+    """Checks each EMG frame against the method's stream, steps the method's decoder with it
+    (and the robot's stall flags), publishes psi."""
 
-    def __init__(self, rt: ServiceRuntime, decoder, method: str, stall_fingers: int):
-        self.rt, self.decoder, self.stall_fingers = rt, decoder, stall_fingers
-        self.out = Output(rt, method)
+    def __init__(self, rt: ServiceRuntime, method: DecoderMethod, stepper, stall_fingers: int):
+        self.rt, self.stepper, self.stall_fingers = rt, stepper, stall_fingers
+        self.stream: StreamSpec | None = method.stream()
+        self.out = Output(rt, method.name)
         self.stalled = False
         rt.subscribe(rt.keys.emg, EmgFrame, self.on_emg)
         rt.subscribe(rt.keys.state, RobotState, self.on_state)
@@ -156,41 +168,42 @@ class EmgNode:
 
     def on_emg(self, msg: EmgFrame) -> None:
         self.out.received(msg.seq, msg.published_ns)
-        model = getattr(self.decoder, "model", None)  # a method's stepper may name its model
-        channels, rate = getattr(model, "channels", msg.channels), getattr(model, "rate_hz", None)
-        if msg.channels != channels:
-            raise Rejected(f"frame has {msg.channels} channels, the model {channels}")
-        if rate is not None and abs(msg.rate_hz - rate) > 1e-6:
-            raise Rejected(f"frame at {msg.rate_hz} Hz, the model was trained at {rate} Hz")
+        s = self.stream
+        if s is not None and msg.channels != s.channels:
+            raise Rejected(f"frame has {msg.channels} channels, the model {s.channels}")
+        if s is not None and s.rate_hz is not None and abs(msg.rate_hz - s.rate_hz) > 1e-6:
+            raise Rejected(f"frame at {msg.rate_hz} Hz, the model was trained at {s.rate_hz} Hz")
+        samples = np.asarray(msg.samples)
+        if samples.ndim != 2 or samples.shape[1] != msg.channels or len(samples) == 0:
+            raise Rejected(f"frame samples have shape {samples.shape}, not (k, {msg.channels})")
         t = time.perf_counter()
-        try:
-            result = self.decoder.step(np.asarray(msg.samples), self.stalled)
-        except ValueError as exc:
-            raise Rejected(str(exc)) from exc
-        self.out.compute.add_ms((time.perf_counter() - t) * 1e3)
-        self.out.put(result.psi, result.mode, result.gesture, msg.seq, msg.stamp_ns)
+        self.out.put(self.stepper.step(samples, self.stalled), msg.seq, msg.stamp_ns, t)
 
 
 class GloveNode:
-    def __init__(self, rt: ServiceRuntime, stepper, method: str, layout: str):
-        self.rt, self.stepper, self.layout = rt, stepper, layout
-        self.out = Output(rt, method)
+    """Checks each glove frame's layout and size, steps the glove method, publishes psi."""
+
+    def __init__(self, rt: ServiceRuntime, method: DecoderMethod, stepper):
+        self.rt, self.stepper = rt, stepper
+        self.layout: str = method.layout  # type: ignore[attr-defined]
+        self.stream = method.stream()
+        self.out = Output(rt, method.name)
         rt.subscribe(rt.keys.glove, GloveFrame, self.on_glove)
 
     def on_glove(self, msg: GloveFrame) -> None:
         self.out.received(msg.seq, msg.published_ns)
         if msg.layout != self.layout:
             raise Rejected(f"glove layout {msg.layout!r}, this decoder reads {self.layout!r}")
+        if self.stream is not None and len(msg.angles_rad) != self.stream.channels:
+            raise Rejected(
+                f"glove reading has {len(msg.angles_rad)} angles, {self.layout} has "
+                f"{self.stream.channels}"
+            )
         t = time.perf_counter()
-        try:
-            result = self.stepper.step(msg.angles_rad, False)
-        except ValueError as exc:
-            raise Rejected(str(exc)) from exc
-        self.out.compute.add_ms((time.perf_counter() - t) * 1e3)
-        self.out.put(result.psi, result.mode, result.gesture, msg.seq, msg.stamp_ns)
+        self.out.put(self.stepper.step(msg.angles_rad, False), msg.seq, msg.stamp_ns, t)
 
 
-def build_method(args: argparse.Namespace):
+def build_method(args: argparse.Namespace) -> DecoderMethod:
     """The method named by --method, loaded from --model or, for one that learns nothing,
     configured from the flags."""
     cls = method_class(args.method)
@@ -203,17 +216,20 @@ def build_method(args: argparse.Namespace):
     return cls(**{k: v for k, v in given.items() if k in known}).fit()
 
 
+def attach(rt: ServiceRuntime, method: DecoderMethod, stepper, stall_fingers: int = 2):
+    """The node that feeds ``method``'s stream to ``stepper`` on ``rt``."""
+    if method.input == "glove":
+        return GloveNode(rt, method, stepper)
+    return EmgNode(rt, method, stepper, stall_fingers)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     setup_logging(args.log_level, "decoder")
     try:
         method = build_method(args)
-        stepper = method.stepper(
-            spread_rate=args.spread_rate,
-            close_rate=args.close_rate,
-            min_gesture=args.min_gesture,
-            median_window=args.median_window,
-        )
+        options = {k: getattr(args, k) for k in STEPPER_OPTIONS if getattr(args, k) is not None}
+        stepper = method.stepper(**options)
     except (ArtifactError, CalibrationError, HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
     info = {"method": method.name, "mode": "normal", "model": str(args.model or "-")}
@@ -221,10 +237,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.takeover:
         rt.take_over()
     rt.allow_takeover()
-    if method.input == "glove":
-        GloveNode(rt, stepper, method.name, stepper.decoder.layout)
-    else:
-        EmgNode(rt, stepper, method.name, args.stall_fingers)
+    attach(rt, method, stepper, args.stall_fingers)
     rt.run()
     return 0
 

@@ -10,11 +10,15 @@ from pathlib import Path
 
 from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
+from common.method_registry import method_class, method_names
 from common.recording import RecordingError
 from common.recording_files import class_map, load_recording, relabel
 from services.decoder.artifact import ArtifactError
-from services.decoder.hybrid import KRR_SOLVERS
-from services.decoder.methods import BUILTIN, method_class, save_method
+from services.decoder.learning import KRR_SOLVERS, LearnerParams
+from services.decoder.methods.base import fit_recording
+from services.decoder.methods.pca import PcaMethod
+
+_L = LearnerParams()
 
 # flag -> estimator parameter, passed when the method has that parameter
 FLAGS = {
@@ -47,7 +51,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--method",
         default="hybrid",
-        help=f"{', '.join(m for m in BUILTIN if m != 'glove')}, a plugin name or module:Class",
+        help=f"{', '.join(m for m in method_names() if m != 'glove')} (see `teleop methods`), "
+        "a plugin's name or module:Class",
     )
     ap.add_argument("--human", default="human_cyberglove22", help="human hand model of the glove")
     ap.add_argument(
@@ -56,25 +61,43 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE",
         help="operator calibration (teleop calibrate) used to project the glove into T",
     )
-    ap.add_argument("--filter-window", type=float, default=0.5, metavar="S", help="low-pass window")
-    ap.add_argument(
-        "--filter-cutoff", type=float, default=2.0, metavar="HZ", help="low-pass cutoff"
+    g = ap.add_argument_group("method parameters (each method takes those it has)")
+    g.add_argument(
+        "--filter-window",
+        type=float,
+        default=_L.filter_window_s,
+        metavar="S",
+        help="low-pass window",
     )
-    ap.add_argument("--trees", type=int, default=100, help="random forest size (hybrid)")
-    ap.add_argument("--krr-max-samples", type=int, default=2000, help="KRR training samples")
-    ap.add_argument(
+    g.add_argument(
+        "--filter-cutoff",
+        type=float,
+        default=_L.filter_cutoff_hz,
+        metavar="HZ",
+        help="low-pass cutoff",
+    )
+    g.add_argument("--trees", type=int, default=_L.n_trees, help="random forest size")
+    g.add_argument(
+        "--krr-max-samples", type=int, default=_L.krr_max_samples, help="KRR training samples"
+    )
+    g.add_argument(
         "--krr-solver",
         choices=KRR_SOLVERS,
-        default="subsample",
+        default=_L.krr_solver,
         help="subsample: exact KRR on --krr-max-samples; nystroem or exact: refit on all",
     )
-    ap.add_argument("--variance", type=float, default=0.9, help="pca: variance the PCA keeps")
+    g.add_argument(
+        "--variance",
+        type=float,
+        default=PcaMethod().variance,
+        help="pca: variance the PCA keeps",
+    )
+    g.add_argument("--seed", type=int, default=_L.seed, help="random seed")
     ap.add_argument(
         "--no-rotation-augment",
         action="store_true",
         help="hybrid: do not teach the classifier rotated armband placements",
     )
-    ap.add_argument("--seed", type=int, default=0)
     ap.add_argument(
         "--classes",
         default="",
@@ -91,7 +114,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def method_params(args: argparse.Namespace, known: dict) -> dict:
-    params = {p: getattr(args, f) for f, p in FLAGS.items() if p in known}
+    params = {
+        p: getattr(args, f) for f, p in FLAGS.items() if p in known and getattr(args, f) is not None
+    }
     if "rotation_augment" in known:
         params["rotation_augment"] = not args.no_rotation_augment
     if "human" in known:
@@ -123,31 +148,22 @@ def main(argv: list[str] | None = None) -> int:
                 f"the recording's glove layout is {rec.glove_layout!r}, the human model is "
                 f"{human.name!r} (pass --human)"
             )
-        if cls.targets == "labels":
-            y = None
-        elif not rec.has_glove:
+        if cls.targets in ("subspace", "joints") and not rec.has_glove:
             print("  the recording has no glove data: targets left out", flush=True)
-            y = None
-        elif cls.targets == "subspace":
-            y = human_map(human, args.calibration).to_subspace(rec.glove_at_emg())
-        else:
-            y = rec.glove_at_emg()
         t0 = time.perf_counter()
-        method.fit(
-            rec.emg,
-            y,
-            labels=rec.labels,
-            label_names=rec.label_names,
-            rate_hz=rec.rate_hz,
+        fit_recording(
+            method,
+            rec,
+            human_map(human, args.calibration),
             progress=lambda m: print(f"  {m}", flush=True),
         )
         fit_s = time.perf_counter() - t0
-        path = save_method(method, args.out)
+        if isinstance(getattr(method, "summary_", None), dict):
+            method.summary_["recording_meta"] = rec.meta
+        path = method.save(args.out)
     except (RecordingError, HandModelError, CalibrationError, ArtifactError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
-    summary = getattr(method, "summary_", None) or getattr(
-        getattr(method, "model_", None), "summary", {}
-    )
+    summary = getattr(method, "summary_", None) or {}
     print(json.dumps({k: v for k, v in summary.items() if k != "recording_meta"}))
     print(f"saved {cls.name} model to {path} (fitted in {fit_s:.1f} s)")
     return 0

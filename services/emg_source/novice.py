@@ -19,7 +19,7 @@ import numpy as np
 
 from common.messages import RobotState
 from services.emg_source.operator import Segment
-from services.emg_source.techniques import Step, technique
+from services.emg_source.techniques import Action, technique
 
 GRASP_HEIGHT_M = 0.26  # wrist above the surface: fingertips just clear it
 LOW_GRASP_HEIGHT_M = 0.25  # for objects lower than LOW_OBJECT_M: fingertips at the table
@@ -128,7 +128,7 @@ class NoviceOperator:
         self.yaw_rad = 0.0
         self.trial: int | None = None
         self.phase = "idle"
-        self.steps: list[Step] = []
+        self.steps: list[Action] = []
         self.step_until = 0.0
         self.tech = technique(method)
         self.segment: Segment = self.tech.open[0][0]
@@ -155,7 +155,7 @@ class NoviceOperator:
         speed = self.traits.speed_m_s * float(self.rng.uniform(0.8, 1.2))
         self.reach = Reach(start, goal, t_s, speed)
 
-    def _perform(self, t_s: float, steps: list[Step]) -> None:
+    def _perform(self, t_s: float, steps: list[Action]) -> None:
         self.steps = list(steps)
         self.step_until = t_s
         self._next_step(t_s)

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from common.hand_model import HandModelError, load_hand
+from common.method_registry import method_names
 from common.recording import RecordingError
 from common.recording_files import load_recording
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
@@ -24,7 +25,7 @@ from services.emg_source.scenarios import SCENARIOS
 from services.emg_source.session_file import record_synthetic
 from services.emg_source.study_source import StudySource
 from services.emg_source.synthetic_source import SourceSettings, SyntheticSource
-from services.emg_source.techniques import TECHNIQUES
+from services.emg_source.techniques import technique
 
 log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
@@ -68,9 +69,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--save", type=Path, metavar="FILE", help="also save the session (.mcap)")
     g.add_argument(
         "--technique",
-        choices=TECHNIQUES,
         default="hybrid",
-        help="pick_place: the decoding method whose gestures the operator makes",
+        metavar="METHOD",
+        help="pick_place: the decoding method whose instructions (its card) the operator "
+        f"follows: {', '.join(method_names())}",
     )
     g.add_argument(
         "--clock",
@@ -139,6 +141,11 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit("error: --samples-per-frame and --rate-hz must be positive, --speed >= 0")
     if args.lookahead <= 0:
         raise SystemExit("error: --lookahead must be positive (seconds)")
+    if args.scenario == "pick_place":
+        try:
+            technique(args.technique)
+        except ValueError as exc:
+            raise SystemExit(f"error: --technique: {exc}") from exc
     if args.clock == "sim" and args.scenario != "pick_place":
         raise SystemExit("error: --clock sim needs --scenario pick_place (the robot sets the pace)")
     try:

@@ -75,7 +75,7 @@ def test_bad_arguments(tmp_path, libemg_dir):
 
 
 def test_train_a_gesture_only_model_on_the_real_csv_recordings(libemg_dir, tmp_path):
-    from services.decoder.methods import load_method
+    from services.decoder.methods.base import load_method
 
     out = tmp_path / "lib.npz"
     res = subprocess.run(
@@ -94,5 +94,5 @@ def test_train_a_gesture_only_model_on_the_real_csv_recordings(libemg_dir, tmp_p
     assert res.returncode == 0, res.stderr
     assert "gesture-only" in res.stdout and "fitted in" in res.stdout
     method = load_method(out, "hybrid")
-    assert set(method.model_.summary["class_counts"]) >= {"normal", "spread", "contraction"}
-    assert method.model_.summary["gesture_only"] is True
+    assert set(method.summary_["class_counts"]) >= {"normal", "spread", "contraction"}
+    assert method.summary_["gesture_only"] is True

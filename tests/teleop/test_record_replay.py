@@ -8,7 +8,8 @@ import pytest
 from common.mcap_log import read_mcap
 from common.messages import EmgFrame, SubspacePoint
 from common.subspace import SubspaceMap
-from services.decoder.hybrid import HybridParams, fit_hybrid
+from services.decoder.methods.base import fit_recording
+from services.decoder.methods.hybrid import HybridMethod
 from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 
@@ -18,10 +19,10 @@ pytestmark = pytest.mark.realtime
 @pytest.fixture(scope="module")
 def small_model(tmp_path_factory, human):
     rec = record_synthetic(human, training_protocol(minutes=1.0), seed=5)
-    params = HybridParams(
+    method = HybridMethod(
         n_trees=20, krr_max_samples=400, cv_folds=3, krr_alphas=(0.1, 1.0), krr_gammas=(0.03, 0.1)
     )
-    model = fit_hybrid(rec, SubspaceMap.for_hand(human), params)
+    model = fit_recording(method, rec, SubspaceMap.for_hand(human))
     return model.save(tmp_path_factory.mktemp("m") / "model.npz")
 
 

@@ -10,9 +10,9 @@ import pytest
 from common.codec import decode_any
 from common.hand_model import load_hand
 from common.messages import RobotState, SubspacePoint
+from common.method_registry import method_class
 from common.subspace import SubspaceMap
-from services.decoder.methods import method_class, save_method
-from tests.services.decoder.test_methods import PLUGIN
+from tests.services.decoder.methods.test_base import PLUGIN
 
 pytestmark = pytest.mark.realtime
 
@@ -22,7 +22,7 @@ TARGET_PSI = [0.5, 0.3, 0.6]
 @pytest.mark.slow
 def test_the_hand_follows_the_new_decoder_within_a_second(router, session, spawn, tmp_path):
     model = tmp_path / "constant.npz"
-    save_method(method_class(PLUGIN)().fit(np.zeros((4, 8)), np.tile(TARGET_PSI, (4, 1))), model)
+    method_class(PLUGIN)().fit(np.zeros((4, 8)), np.tile(TARGET_PSI, (4, 1))).save(model)
     psis: list[tuple[float, SubspacePoint]] = []
     states: list[tuple[float, RobotState]] = []
     lock = threading.Lock()

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from services.decoder.artifact import ArtifactError, load_artifact, save_artifact
-from services.decoder.hybrid import HybridModel
+from services.decoder.methods.hybrid import HybridMethod
 
 
 def test_round_trip_and_method_check(tmp_path):
@@ -11,7 +11,7 @@ def test_round_trip_and_method_check(tmp_path):
     assert header["method"] == "other" and "numpy" in header["libraries"]
     np.testing.assert_array_equal(arrays["w"], np.arange(3))
     with pytest.raises(ArtifactError, match="model for method 'other', not 'hybrid'"):
-        HybridModel.load(path)
+        HybridMethod.load(path)
 
 
 def test_bad_files_give_clear_errors(tmp_path):

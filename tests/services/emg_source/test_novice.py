@@ -9,7 +9,7 @@ import pytest
 
 from common.messages import RobotState, TaskState
 from services.emg_source.novice import HOME_M, NoviceOperator, Reach, SceneView, Traits
-from services.emg_source.techniques import TECHNIQUES, pose_for, technique
+from services.emg_source.techniques import pose_for, technique, techniques
 
 TABLE = 0.4
 
@@ -149,10 +149,19 @@ def test_the_electrodes_drift_slowly():
     assert 0.0 < change.mean() < 0.2
 
 
-@pytest.mark.parametrize("method", TECHNIQUES)
+@pytest.mark.parametrize("method", ["hybrid", "pca", "matrone", "pose_force", "glove"])
 def test_every_method_has_its_gestures(method):
+    assert method in techniques()
     tech = technique(method, 0.03)
     assert tech.open and tech.close and tech.release and tech.wrong_close
+
+
+def test_the_operator_follows_the_card_and_knows_no_method_without_one():
+    hybrid = technique("hybrid")
+    assert [seg.kind for seg, _ in hybrid.close] == ["spread", "hold", "contraction", "hold"]
+    assert [s for _, s in hybrid.close] == [1.4, 1.0, 1.2, 0.0]
+    with pytest.raises(ValueError, match="no instructions for method"):
+        technique("tests.services.decoder.methods.plugin_example:ConstantMethod")
 
 
 def test_method_4_poses_follow_the_object():

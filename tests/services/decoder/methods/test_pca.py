@@ -5,8 +5,9 @@ import pytest
 
 from common.subspace import SubspaceMap
 from services.decoder.artifact import ArtifactError
-from services.decoder.hybrid import HybridModel, HybridParams
-from services.decoder.pca_method import OnlinePcaDecoder, PcaModel, fit_pca
+from services.decoder.methods.base import fit_recording
+from services.decoder.methods.hybrid import HybridMethod
+from services.decoder.methods.pca import PcaMethod
 from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 
@@ -14,16 +15,17 @@ from services.emg_source.session_file import record_synthetic
 @pytest.mark.slow
 def test_pca_decoder_follows_the_hand_on_another_session(human, tmp_path):
     hm = SubspaceMap.for_hand(human)
-    params = HybridParams(krr_max_samples=1000, cv_folds=3)
-    model = fit_pca(record_synthetic(human, training_protocol(), seed=21), hm, params)
-    assert 1 <= model.components.shape[0] <= 5 and model.summary["explained_variance"] >= 0.9
-    path = model.save(tmp_path / "pca.npz")
-    loaded = PcaModel.load(path)
+    method = PcaMethod(human=human.name, krr_max_samples=1000, cv_folds=3)
+    fit_recording(method, record_synthetic(human, training_protocol(), seed=21), hm)
+    assert 1 <= method.basis_.components.shape[0] <= 5
+    assert method.summary_["explained_variance"] >= 0.9
+    path = method.save(tmp_path / "pca.npz")
+    loaded = PcaMethod.load(path)
     with pytest.raises(ArtifactError, match="method 'pca', not 'hybrid'"):
-        HybridModel.load(path)
+        HybridMethod.load(path)
 
     test = record_synthetic(human, training_protocol(minutes=1), seed=22)
-    decoder = OnlinePcaDecoder(loaded)
+    decoder = loaded.stepper()
     psi = np.array([decoder.step(test.emg[i : i + 2]).psi for i in range(0, len(test.emg), 2)])
     truth = hm.to_subspace(test.glove_at_emg())[::2]
     normal = test.labels[::2] == 0
@@ -32,3 +34,7 @@ def test_pca_decoder_follows_the_hand_on_another_session(human, tmp_path):
     baseline = np.sqrt(np.mean((truth[normal, 1] - truth[normal, 1].mean()) ** 2))
     assert err < 0.5 * baseline  # sigma follows the operator's hand size
     assert np.corrcoef(psi[normal, 1], truth[normal, 1])[0, 1] > 0.85
+    # the back-projection is the human model's projection of the PCA reconstruction
+    coords = np.array([[0.1, -0.2][: loaded.basis_.components.shape[0]]])
+    q = loaded.basis_.mean_rad + coords @ loaded.basis_.components
+    np.testing.assert_allclose(loaded.basis_.to_subspace(coords), hm.to_subspace(q))

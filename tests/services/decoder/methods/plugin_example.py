@@ -1,12 +1,21 @@
 """A user's own decoding method, registered by import path: it always outputs the mean psi of
-its training data, and stores it with pickle (so its files need --trust)."""
+its training data, and stores it with pickle (so its files need --trust). One module: its card,
+its estimator, its streaming step."""
 
 import pickle
 
 import numpy as np
 
-from services.decoder.methods import DecoderMethod
-from services.decoder.online import Decoded
+from common.method_card import MethodCard
+from services.decoder.methods.base import Decoded, DecoderMethod
+
+CARD = MethodCard(
+    name="constant",
+    title="constant psi",
+    summary="the mean psi of the training data, whatever the EMG",
+    input="emg",
+    targets="subspace",
+)
 
 
 class _Constant:
@@ -18,9 +27,7 @@ class _Constant:
 
 
 class ConstantMethod(DecoderMethod):
-    name = "constant"
-    input = "emg"
-    targets = "subspace"
+    card = CARD
     needs_trust = True
 
     def __init__(self, scale=1.0):

@@ -6,8 +6,13 @@ import numpy as np
 import pytest
 
 from services.decoder.artifact import load_artifact
-from services.decoder.matrone import CLOSE_DIRECTION, REST_PSI, variance_check
-from services.decoder.methods import load_method, method_class, save_method
+from services.decoder.methods.base import load_method
+from services.decoder.methods.matrone import (
+    CLOSE_DIRECTION,
+    REST_PSI,
+    MatroneMethod,
+    variance_check,
+)
 from services.emg_source.scenarios import wrist_protocol
 from services.emg_source.session_file import record_synthetic
 from teleop import variance_check as command
@@ -34,14 +39,14 @@ def sessions(human):
 
 def test_wrist_motions_drive_c1_c2_and_the_hand(sessions, tmp_path):
     train, test = sessions
-    method = method_class("matrone")().fit(
+    method = MatroneMethod().fit(
         train.emg, labels=train.labels, label_names=train.label_names, rate_hz=train.rate_hz
     )
-    path = save_method(method, tmp_path / "m.npz")
+    path = method.save(tmp_path / "m.npz")
     header, _ = load_artifact(path, "matrone")
     assert header["training"]["class_counts"]["flexion"] > 0 and "numpy" in header["libraries"]
     loaded = load_method(path, "matrone")
-    np.testing.assert_array_equal(loaded.model_.channels_used, method.model_.channels_used)
+    np.testing.assert_array_equal(loaded.channels_used_, method.channels_used_)
     step = loaded.stepper()
     out = [step.step(test.emg[i : i + 2], False) for i in range(0, len(test.emg), 2)]
     psi = np.array([o.psi for o in out])
@@ -64,17 +69,17 @@ def test_wrist_motions_drive_c1_c2_and_the_hand(sessions, tmp_path):
 
 def test_named_electrodes_and_missing_holds(sessions):
     train, _ = sessions
-    fit = method_class("matrone")(channels=[1, 2, 3, 4]).fit(
+    fit = MatroneMethod(channels=[1, 2, 3, 4]).fit(
         train.emg, labels=train.labels, label_names=train.label_names
     )
-    assert list(fit.model_.channels_used) == [1, 2, 3, 4]
+    assert list(fit.channels_used_) == [1, 2, 3, 4]
     with pytest.raises(ValueError, match="4 electrode indices"):
-        method_class("matrone")(channels=[1, 9, 3, 4]).fit(
+        MatroneMethod(channels=[1, 9, 3, 4]).fit(
             train.emg, labels=train.labels, label_names=train.label_names
         )
     with pytest.raises(ValueError, match="needs holds of .*abduction, adduction"):
         keep = np.isin(names_of(train), ["rest", "flexion", "extension"])
-        method_class("matrone")().fit(
+        MatroneMethod().fit(
             train.emg[keep], labels=train.labels[keep], label_names=train.label_names
         )
 

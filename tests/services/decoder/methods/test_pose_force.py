@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from services.decoder.methods import load_method, method_class, save_method
-from services.decoder.pose_force import POSES, TRAJECTORIES
+from services.decoder.methods.base import load_method
+from services.decoder.methods.pose_force import POSES, TRAJECTORIES, PoseForceMethod
 
 PATTERNS = np.array(
     [  # electrode gains of each pose's muscle pattern
@@ -33,9 +33,9 @@ def session(rng, seconds_per_hold=3.0, rate=200.0):
 def test_pose_force_classifies_and_more_contraction_opens(tmp_path):
     rng = np.random.default_rng(0)
     x, labels, _ = session(rng)
-    method = method_class("pose_force")(n_trees=30)
+    method = PoseForceMethod(n_trees=30)
     method.fit(x, labels=labels, label_names=POSES, rate_hz=200.0)
-    path = save_method(method, tmp_path / "pf.npz")
+    path = method.save(tmp_path / "pf.npz")
     loaded = load_method(path, "pose_force")
 
     x2, labels2, amp2 = session(np.random.default_rng(1))
@@ -59,17 +59,13 @@ def test_pose_force_classifies_and_more_contraction_opens(tmp_path):
 
 def test_pose_force_needs_the_three_poses():
     with pytest.raises(ValueError, match="needs labelled holds"):
-        method_class("pose_force")().fit(
-            np.zeros((100, 8)), labels=np.zeros(100, int), label_names=("power",)
-        )
+        PoseForceMethod().fit(np.zeros((100, 8)), labels=np.zeros(100, int), label_names=("power",))
 
 
 def test_pose_changes_only_while_contracting():
     rng = np.random.default_rng(2)
     x, labels, _ = session(rng)
-    method = method_class("pose_force")(n_trees=30).fit(
-        x, labels=labels, label_names=POSES, rate_hz=200.0
-    )
+    method = PoseForceMethod(n_trees=30).fit(x, labels=labels, label_names=POSES, rate_hz=200.0)
     n = 600  # 3 s at 200 Hz
     relaxed_other = np.clip(np.rint(rng.standard_normal((n, 8)) * PATTERNS[2] * 6), -128, 127)
     strong = np.clip(np.rint(rng.standard_normal((n, 8)) * PATTERNS[0] * 40), -128, 127)

@@ -1,0 +1,215 @@
+"""The contract every decoding method meets, and the one way its models are saved and loaded.
+
+A method is one module holding a :class:`~common.method_card.MethodCard` (``card``: the name,
+the stream it decodes, its training and how an operator uses it) and a scikit-learn estimator:
+``__init__`` only stores parameters (``get_params`` / ``set_params`` / ``clone`` come from
+BaseEstimator), ``fit(X, y, ...)`` learns from arrays and keeps what it learnt in ``*_``
+attributes, ``predict(X)`` decodes a whole array offline into psi (n, 3) exactly as live, and
+``score`` rates it, so cross-validation and grid searches work on a whole method. On top:
+
+* ``card.targets``: what ``fit`` wants in ``y``: "subspace" (psi per sample, from the glove),
+  "joints" (the glove angles per sample), "labels" (nothing but the per-sample labels) or
+  "none" (the method learns nothing);
+* ``stepper(**options)``: the streaming decoder, ``step(samples (k, C), stalled) -> Decoded``;
+  it trusts its input: the decoder service checks each frame against :meth:`stream` first;
+* ``to_arrays()`` / ``from_arrays()``: the fitted state as plain arrays and a JSON header;
+  :meth:`save` writes them without pickle. A method whose artifacts would run code on load sets
+  ``needs_trust``: :meth:`load` then refuses its files unless the user passes --trust.
+
+Methods are found by name through common/method_registry.py.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+from sklearn.base import BaseEstimator
+
+from common.method_card import MethodCard
+from common.method_registry import method_class
+from common.recording import Recording
+from common.subspace import SubspaceMap
+from services.decoder.artifact import ArtifactError, load_artifact, save_artifact
+
+
+@dataclass(frozen=True)
+class Decoded:
+    psi: np.ndarray  # (3,) alpha, sigma, epsilon
+    mode: str
+    gesture: str
+
+
+@dataclass(frozen=True)
+class StreamSpec:
+    """What a fitted method needs of the frames it decodes."""
+
+    channels: int
+    rate_hz: float | None  # None: any rate
+
+
+def nrmse(pred: np.ndarray, true: np.ndarray) -> np.ndarray:
+    """RMSE / (max - min) of the target, per column."""
+    span = np.ptp(true, axis=0)
+    return np.sqrt(np.mean((pred - true) ** 2, axis=0)) / np.where(span > 0, span, 1.0)
+
+
+class DecoderMethod(BaseEstimator):
+    card: ClassVar[MethodCard]
+    needs_trust: ClassVar[bool] = False
+    name: ClassVar[str]
+    input: ClassVar[str]
+    targets: ClassVar[str]
+    scored_axes: ClassVar[tuple[int, ...]] = (0, 1, 2)  # axes of psi that ``score`` compares
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        card = cls.__dict__.get("card")
+        if isinstance(card, MethodCard):
+            cls.name, cls.input, cls.targets = card.name, card.input, card.targets
+
+    def fit(
+        self,
+        X: np.ndarray,
+        y: np.ndarray | None = None,
+        *,
+        labels: np.ndarray | None = None,
+        label_names: tuple[str, ...] = (),
+        rate_hz: float = 200.0,
+        progress: Callable[[str], None] | None = None,
+    ) -> DecoderMethod:
+        """X raw input (n, C); y per ``targets``; labels per sample; progress: a printer."""
+        raise NotImplementedError
+
+    def stepper(self, **options: Any):
+        raise NotImplementedError
+
+    def stream(self) -> StreamSpec | None:
+        """The channels and rate a fitted method decodes (from ``channels_``, ``rate_hz_``);
+        None when it takes any stream."""
+        channels = getattr(self, "channels_", None)
+        if channels is None:
+            return None
+        rate = getattr(self, "rate_hz_", None)
+        return StreamSpec(int(channels), None if rate is None else float(rate))
+
+    def decode(self, X: np.ndarray, samples_per_frame: int = 2) -> tuple[np.ndarray, np.ndarray]:
+        """Decode X (n, C) offline, causally, frame by frame as live: psi (n, 3) and the
+        gesture (or pose) named per sample (n,)."""
+        step = self.stepper()
+        psi = np.empty((len(X), 3))
+        gesture = np.empty(len(X), dtype=object)
+        for i in range(0, len(X), samples_per_frame):
+            out = step.step(X[i : i + samples_per_frame], False)
+            psi[i : i + samples_per_frame] = out.psi
+            gesture[i : i + samples_per_frame] = out.gesture
+        return psi, gesture
+
+    def predict(self, X: np.ndarray, samples_per_frame: int = 2) -> np.ndarray:
+        """Decode X (n, C) offline, causally, frame by frame: psi (n, 3)."""
+        return self.decode(X, samples_per_frame)[0]
+
+    def subspace_truth(self, y: np.ndarray) -> np.ndarray:
+        """psi (n, 3) that targets ``y`` stand for (``score`` compares predictions with it)."""
+        return np.asarray(y, float)
+
+    def score(
+        self,
+        X: np.ndarray,
+        y: np.ndarray | None = None,
+        *,
+        labels: np.ndarray | None = None,
+        label_names: tuple[str, ...] = (),
+    ) -> float:
+        """Higher is better. With targets ``y``: 1 - the mean nRMSE of the decoded psi on
+        ``scored_axes``; with ``labels`` instead: the fraction of labelled samples whose
+        decoded gesture (or pose) is the label, over the labels the method names."""
+        if y is not None:
+            psi = self.predict(X)
+            axes = list(self.scored_axes)
+            return float(1.0 - nrmse(psi[:, axes], self.subspace_truth(y)[:, axes]).mean())
+        if labels is None:
+            raise ValueError(f"scoring method {self.name!r} needs targets y or labels")
+        _, gesture = self.decode(X)
+        names = np.asarray(list(label_names) + ["?"])
+        truth = names[np.where(np.asarray(labels) >= 0, labels, len(label_names))]
+        known = np.isin(truth, np.unique(gesture.astype(str)))
+        if not known.any():
+            raise ValueError("no labelled sample names a gesture this method reports")
+        return float((gesture[known].astype(str) == truth[known]).mean())
+
+    def to_arrays(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        raise NotImplementedError
+
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, np.ndarray], header: dict[str, Any]) -> DecoderMethod:
+        raise NotImplementedError
+
+    def save(self, path: str | Path) -> Path:
+        """Write the fitted method to ``path`` (.npz of plain arrays and a JSON header)."""
+        arrays, header = self.to_arrays()
+        cls = type(self)
+        header = dict(
+            header,
+            estimator_params=_jsonable(self.get_params()),
+            estimator=f"{cls.__module__}:{cls.__qualname__}",
+            needs_trust=cls.needs_trust,
+        )
+        return save_artifact(path, cls.name, arrays, header)
+
+    @classmethod
+    def load(cls, path: str | Path, trust: bool = False) -> DecoderMethod:
+        """A fitted method from a file :meth:`save` wrote; refuse files of other methods, and
+        files of methods that need trust unless ``trust``."""
+        if cls.needs_trust and not trust:
+            raise ArtifactError(
+                f"method {cls.name!r} loads its models by running code from the file; "
+                "load only files you made or trust, and pass --trust"
+            )
+        header, arrays = load_artifact(path, cls.name)
+        return cls.from_arrays(arrays, header)
+
+
+def fit_recording(
+    method: DecoderMethod,
+    rec: Recording,
+    human: SubspaceMap | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> DecoderMethod:
+    """Fit ``method`` on a recording, with y per its ``targets``: the glove projected into T
+    through ``human`` ("subspace"), the glove angles ("joints") or none ("labels", or a
+    recording without glove)."""
+    y = None
+    if rec.has_glove and method.targets == "subspace":
+        if human is None:
+            raise ValueError(f"method {method.name!r} needs the human model to project the glove")
+        y = human.to_subspace(rec.glove_at_emg())
+    elif rec.has_glove and method.targets == "joints":
+        y = rec.glove_at_emg()
+    return method.fit(
+        rec.emg,
+        y,
+        labels=rec.labels,
+        label_names=rec.label_names,
+        rate_hz=rec.rate_hz,
+        progress=progress,
+    )
+
+
+def load_method(path: str | Path, spec: str, trust: bool = False) -> DecoderMethod:
+    """Load a model file for the method ``spec`` names (see :meth:`DecoderMethod.load`)."""
+    return method_class(spec).load(path, trust)
+
+
+def estimator_params(cls: type[DecoderMethod], header: dict[str, Any]) -> dict[str, Any]:
+    """The estimator parameters a model file's header stores that ``cls`` still takes."""
+    known = cls().get_params()
+    stored = {**header.get("params", {}), **header.get("estimator_params", {})}
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in stored.items() if k in known}
+
+
+def _jsonable(params: dict[str, Any]) -> dict[str, Any]:
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in params.items()}

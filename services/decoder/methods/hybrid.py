@@ -1,0 +1,188 @@
+"""Method 1, the paper's method: a random-forest gesture classifier (normal / spread /
+contraction), RBF kernel ridge for sigma and epsilon, a 200 ms median filter and the spread /
+closing state machine (services/decoder/state_machine.py).
+
+Fitting follows the paper: features are the low-passed EMG envelope; targets are the glove
+angles projected into T; the classifier learns from all data, the regressor only from normal
+motion (learning.py). Without glove targets the model is gesture-only: sigma and epsilon stay
+at ``gesture_only_psi`` outside the gestures.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import fields
+from typing import Any
+
+import numpy as np
+
+from common.method_card import Instructions, MethodCard
+from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
+from services.decoder.learning import (
+    LearnerParams,
+    envelope_features,
+    fit_classifier,
+    fit_kernel_ridge,
+    regression_mask,
+    training_summary,
+    warm_up_samples,
+)
+from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
+from services.decoder.packed_models import PackedForest, PackedKernelRidge
+from services.decoder.state_machine import HybridStateMachine, StateMachineConfig
+
+_L = LearnerParams()
+_OPEN = ("hand open", 0.0)
+CARD = MethodCard(
+    name="hybrid",
+    title="Method 1 (hybrid)",
+    summary="gesture classifier + kernel ridge for sigma, epsilon + the spread/closing state "
+    "machine (the paper's method); listens to the robot's finger stalls",
+    input="emg",
+    targets="subspace",
+    training_scenario="training",
+    demo_scenario="grasp",
+    instructions=Instructions(
+        open=(_OPEN,),
+        close=(("spread", 1.4), ("hand open", 1.0), ("contract", 1.2), _OPEN),
+        release=(("contract", 1.2), _OPEN),
+        # a contraction first: it sees the hand close, contracts again to undo it
+        wrong_close=(("contract", 1.2), ("hand open", 1.0), ("contract", 1.2), ("hand open", 1.0)),
+    ),
+)
+
+
+class HybridMethod(DecoderMethod):
+    """Method 1. Fitted: ``forest_``, ``krr_``, ``label_names_``, ``rate_hz_``, ``channels_``,
+    ``summary_``."""
+
+    card = CARD
+    scored_axes = (1, 2)  # sigma, epsilon: the regressor's; alpha moves only by gestures
+
+    def __init__(
+        self,
+        filter_window_s=_L.filter_window_s,
+        filter_cutoff_hz=_L.filter_cutoff_hz,
+        n_trees=_L.n_trees,
+        min_samples_leaf=_L.min_samples_leaf,
+        rotation_augment=_L.rotation_augment,
+        classifier_max_samples=_L.classifier_max_samples,
+        krr_max_samples=_L.krr_max_samples,
+        krr_solver=_L.krr_solver,
+        nystroem_components=_L.nystroem_components,
+        cv_folds=_L.cv_folds,
+        krr_alphas=_L.krr_alphas,
+        krr_gammas=_L.krr_gammas,
+        seed=_L.seed,
+        gesture_only_psi=(0.6, 0.2),
+    ):
+        self.filter_window_s = filter_window_s
+        self.filter_cutoff_hz = filter_cutoff_hz
+        self.n_trees = n_trees
+        self.min_samples_leaf = min_samples_leaf
+        self.rotation_augment = rotation_augment
+        self.classifier_max_samples = classifier_max_samples
+        self.krr_max_samples = krr_max_samples
+        self.krr_solver = krr_solver
+        self.nystroem_components = nystroem_components
+        self.cv_folds = cv_folds
+        self.krr_alphas = krr_alphas
+        self.krr_gammas = krr_gammas
+        self.seed = seed
+        self.gesture_only_psi = gesture_only_psi
+
+    def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
+        """X raw EMG (n, C); y psi targets (n, 3), or None for a gesture-only model (no glove);
+        labels (n,) index ``label_names``, which must hold "normal"."""
+        progress = progress or (lambda _: None)
+        label_names = tuple(label_names)
+        if labels is None:
+            raise ValueError("the hybrid method needs gesture labels")
+        if "normal" not in label_names:
+            raise ValueError(f"recording labels {label_names} have no 'normal' class")
+        t0 = time.perf_counter()
+        params = LearnerParams.of(self.get_params())
+        X, labels = np.asarray(X), np.asarray(labels)
+        x = envelope_features(X, rate_hz, params)
+        labelled = labels >= 0
+        labelled[: warm_up_samples(rate_hz, params)] = False
+        classes = np.unique(labels[labelled])
+        if len(classes) < 2:
+            raise ValueError("the recording has fewer than two gesture classes")
+        progress(f"random forest on {labelled.sum()} samples, {len(classes)} classes")
+        self.forest_ = fit_classifier(x[labelled], labels[labelled], params)
+        summary = training_summary(labels, label_names, len(X), rate_hz, t0)
+        if y is None:
+            psi = self.gesture_only_psi
+            progress(f"no glove data: a gesture-only model, sigma, epsilon = {psi}")
+            self.krr_ = PackedKernelRidge.constant(self.gesture_only_psi, x.shape[1])
+            chosen: dict[str, Any] = {"regression_samples": 0}
+        else:
+            mask = regression_mask(labels, label_names.index("normal"), rate_hz, params)
+            if mask.sum() < 50:
+                raise ValueError("the recording has too little normal motion to fit the regressor")
+            self.krr_, chosen = fit_kernel_ridge(
+                x, np.asarray(y, float)[:, 1:], mask, params, progress
+            )
+        self.label_names_ = label_names
+        self.rate_hz_, self.channels_ = float(rate_hz), int(X.shape[1])
+        self.summary_ = {
+            **summary,
+            **chosen,
+            "gesture_only": y is None,
+            "fit_time_s": round(time.perf_counter() - t0, 3),
+        }
+        return self
+
+    def stepper(self, median_window_s: float = MEDIAN_WINDOW_S, **options: Any) -> HybridStepper:
+        """``options``: StateMachineConfig fields (spread_rate_per_s, close_rate_per_s,
+        min_gesture_s, ...); the envelope's settling time is the filter window."""
+        known = {f.name for f in fields(StateMachineConfig)}
+        given = {k: v for k, v in options.items() if k in known}
+        config = StateMachineConfig(**{"settle_s": self.filter_window_s, **given})
+        return HybridStepper(self, config, median_window_s)
+
+    def to_arrays(self):
+        header = {
+            "label_names": list(self.label_names_),
+            "rate_hz": self.rate_hz_,
+            "channels": self.channels_,
+            "training": self.summary_,
+        }
+        return {**self.forest_.arrays(), **self.krr_.arrays()}, header
+
+    @classmethod
+    def from_arrays(cls, arrays, header):
+        method = cls(**estimator_params(cls, header))
+        method.forest_ = PackedForest(arrays)
+        method.krr_ = PackedKernelRidge(arrays)
+        method.label_names_ = tuple(header["label_names"])
+        method.rate_hz_, method.channels_ = float(header["rate_hz"]), int(header["channels"])
+        method.summary_ = header.get("training", {})
+        return method
+
+
+class HybridStepper(EnvelopeStepper):
+    """One call per EMG frame: envelope -> gesture + (sigma, epsilon) -> median -> state
+    machine -> psi."""
+
+    def __init__(
+        self, method: HybridMethod, config: StateMachineConfig, median_window_s: float
+    ) -> None:
+        super().__init__(
+            method.rate_hz_,
+            method.channels_,
+            method.filter_window_s,
+            method.filter_cutoff_hz,
+            median_window_s,
+        )
+        self.method = method
+        self.machine = HybridStateMachine(config)
+
+    def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:
+        assert self.median is not None
+        m = self.method
+        gesture = m.label_names_[int(m.forest_.predict(envelope)[0])]
+        regression = self.median(m.krr_.predict(envelope)[0])
+        psi = self.machine.step(gesture, regression, stalled, k / self.rate_hz)
+        return Decoded(psi, self.machine.mode, gesture)

@@ -1,0 +1,176 @@
+"""Method 2 (paper, section V): regression into a PCA subspace of the glove angles.
+
+PCA on the training glove angles keeps the components that explain ``variance`` (90 %) of
+their variance; an RBF kernel ridge (the same cross-validated regressor as Method 1) maps the
+EMG envelope to the PCA coordinates; live, the prediction is median-filtered, projected back
+to the human joint angles and into T through the human model (common/subspace.py PcaBasis), so
+it publishes psi like any other decoder. The basis changes with the training data, so no
+classifier can be combined with it.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+from sklearn.decomposition import PCA
+
+from common.calibration import human_map
+from common.hand_model import load_hand
+from common.method_card import Instructions, MethodCard
+from common.subspace import PcaBasis, SubspaceMap
+from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
+from services.decoder.learning import (
+    LearnerParams,
+    envelope_features,
+    fit_kernel_ridge,
+    regression_mask,
+    training_summary,
+    warm_up_samples,
+)
+from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
+from services.decoder.packed_models import PackedKernelRidge
+
+_L = LearnerParams()
+# the robot hand follows the operator's: open it; close it with care, then firmly
+NATURAL_HAND = Instructions(
+    open=(("hand open", 0.0),),
+    close=(("hand half closed", 0.8), ("hand firm grip", 0.0)),
+    release=(("hand open", 0.0),),
+    wrong_close=(("hand half closed", 1.5),),
+)
+CARD = MethodCard(
+    name="pca",
+    title="Method 2 (pca)",
+    summary="kernel ridge from EMG into a PCA subspace of the glove angles, back-projected into T",
+    input="emg",
+    targets="joints",
+    training_scenario="training",
+    demo_scenario="natural_grasp",
+    instructions=NATURAL_HAND,
+)
+
+
+class PcaMethod(DecoderMethod):
+    """Method 2. Fitted: ``basis_`` (PcaBasis), ``krr_``, ``rate_hz_``, ``channels_``,
+    ``summary_``."""
+
+    card = CARD
+
+    def __init__(
+        self,
+        variance=0.9,
+        human="human_cyberglove22",
+        calibration=None,
+        filter_window_s=_L.filter_window_s,
+        filter_cutoff_hz=_L.filter_cutoff_hz,
+        krr_max_samples=_L.krr_max_samples,
+        krr_solver=_L.krr_solver,
+        nystroem_components=_L.nystroem_components,
+        cv_folds=_L.cv_folds,
+        krr_alphas=_L.krr_alphas,
+        krr_gammas=_L.krr_gammas,
+        seed=_L.seed,
+    ):
+        self.variance = variance
+        self.human = human
+        self.calibration = calibration
+        self.filter_window_s = filter_window_s
+        self.filter_cutoff_hz = filter_cutoff_hz
+        self.krr_max_samples = krr_max_samples
+        self.krr_solver = krr_solver
+        self.nystroem_components = nystroem_components
+        self.cv_folds = cv_folds
+        self.krr_alphas = krr_alphas
+        self.krr_gammas = krr_gammas
+        self.seed = seed
+
+    def _human(self) -> SubspaceMap:
+        return human_map(load_hand(self.human), self.calibration)
+
+    def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
+        """X raw EMG (n, C); y glove angles (n, J) rad of the ``human`` model; labels, when
+        given, keep the regression to normal motion."""
+        if y is None:
+            raise ValueError("the pca method needs glove angles (y)")
+        progress = progress or (lambda _: None)
+        t0 = time.perf_counter()
+        params = LearnerParams.of(self.get_params())
+        human = self._human()
+        X, glove = np.asarray(X), np.asarray(y, float)
+        x = envelope_features(X, rate_hz, params)
+        label_names = tuple(label_names)
+        if labels is not None and "normal" in label_names:
+            mask = regression_mask(labels, label_names.index("normal"), rate_hz, params)
+        else:
+            mask = np.ones(len(x), bool)
+        mask[: warm_up_samples(rate_hz, params)] = False
+        pca = PCA(n_components=self.variance, svd_solver="full").fit(glove[mask])
+        progress(
+            f"PCA keeps {pca.n_components_} components ({pca.explained_variance_ratio_.sum():.1%})"
+        )
+        self.krr_, chosen = fit_kernel_ridge(x, pca.transform(glove), mask, params, progress)
+        self.basis_ = PcaBasis.of(pca.mean_, pca.components_, human)
+        self.rate_hz_, self.channels_ = float(rate_hz), int(X.shape[1])
+        self.summary_ = {
+            **training_summary(labels, label_names, len(X), rate_hz, t0),
+            "components": int(pca.n_components_),
+            "explained_variance": float(pca.explained_variance_ratio_.sum()),
+            **chosen,
+            "human_model": human.model.name,
+        }
+        return self
+
+    def subspace_truth(self, y: np.ndarray) -> np.ndarray:
+        return self._human().to_subspace(np.asarray(y, float))
+
+    def stepper(self, median_window_s: float = MEDIAN_WINDOW_S, **_: Any) -> PcaStepper:
+        return PcaStepper(self, median_window_s)
+
+    def to_arrays(self):
+        b = self.basis_
+        arrays = {
+            "pca_mean": b.mean_rad,
+            "pca_components": b.components,
+            "human_origin": b.origin_rad,
+            "human_a": b.a,
+            "human_ranges": b.ranges_rad,
+            **self.krr_.arrays(),
+        }
+        header = {"rate_hz": self.rate_hz_, "channels": self.channels_, "training": self.summary_}
+        return arrays, header
+
+    @classmethod
+    def from_arrays(cls, arrays, header):
+        method = cls(**estimator_params(cls, header))
+        method.basis_ = PcaBasis(
+            arrays["pca_mean"],
+            arrays["pca_components"],
+            arrays["human_origin"],
+            arrays["human_a"],
+            arrays["human_ranges"],
+        )
+        method.krr_ = PackedKernelRidge(arrays)
+        method.rate_hz_, method.channels_ = float(header["rate_hz"]), int(header["channels"])
+        method.summary_ = header.get("training", {})
+        return method
+
+
+class PcaStepper(EnvelopeStepper):
+    """One call per EMG frame: envelope -> KRR -> median -> back-projection -> psi."""
+
+    def __init__(self, method: PcaMethod, median_window_s: float) -> None:
+        super().__init__(
+            method.rate_hz_,
+            method.channels_,
+            method.filter_window_s,
+            method.filter_cutoff_hz,
+            median_window_s,
+        )
+        self.method = method
+
+    def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:
+        assert self.median is not None
+        coords = self.median(self.method.krr_.predict(envelope)[0])
+        return Decoded(self.method.basis_.to_subspace(coords), "normal", "none")
