@@ -2,8 +2,9 @@
 
 A file names the joints with their limits, the origin ``o``, and for each axis of T (spread,
 size, curl) the joints that drive it with sign +1 or -1. The matrix A is built from that by the
-rule of DESIGN.md section 2. A human model may carry the five calibration poses instead of an
-origin; its origin is then the ``distal_extended`` pose.
+rule in docs/architecture.md (the subspace). A human model may carry the five calibration poses
+instead of an origin; its origin is then the ``distal_extended`` pose. A robot model may name
+the joints of each finger (the bridge's stall flags).
 """
 
 from __future__ import annotations
@@ -53,12 +54,20 @@ class HandFile(BaseModel):
     origin: list[float] | None = None
     axes: dict[Literal["spread", "size", "curl"], dict[str, Literal[-1, 1]]]
     calibration: CalibrationSpec | None = None
+    fingers: dict[str, list[str]] = Field(
+        default_factory=dict,
+        description="robot: the joints of each finger, proximal first (for stall flags)",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> HandFile:
         names = [j.name for j in self.joints]
         if len(set(names)) != len(names):
             raise ValueError("joint names are not unique")
+        for finger, members in self.fingers.items():
+            unknown = set(members) - set(names)
+            if unknown or not members:
+                raise ValueError(f"finger {finger} names unknown joints {sorted(unknown)}")
         n = len(names)
         for axis, members in self.axes.items():
             unknown = set(members) - set(names)
@@ -95,6 +104,7 @@ class HandModel:
     A: np.ndarray
     description: str = ""
     calibration_rad: dict[str, np.ndarray] = field(default_factory=dict)
+    fingers: dict[str, tuple[str, ...]] = field(default_factory=dict)  # finger -> its joints
 
     @property
     def dof(self) -> int:
@@ -169,4 +179,5 @@ def model_from_spec(spec: HandFile) -> HandModel:
         A=build_a(names, spec.axes),
         description=spec.description,
         calibration_rad=poses,
+        fingers={f: tuple(js) for f, js in spec.fingers.items()},
     )

@@ -162,6 +162,7 @@ class ServiceRuntime:
         self._token = bus.declare_token(self.keys.alive(name, self.instance))
         self.block = block
         self.after = tuple(after)
+        self.exit_code = 0
         self._status = self.publisher(self.keys.status(name), Status, express=False, block=False)
         log.info("%s started as %s on %s", name, self.instance, self.keys.root)
 
@@ -266,6 +267,14 @@ class ServiceRuntime:
         return self.latency.setdefault(name, LatencyRecorder())
 
     # -- loop -----------------------------------------------------------------------------
+    def fail(self, why: str) -> None:
+        """Stop because this service cannot work as configured: logged, and :attr:`exit_code`
+        becomes 1 (the service's process exits with it)."""
+        log.error("%s", why)
+        self.info["failed"] = why
+        self.exit_code = 1
+        self.stop()
+
     def stop(self, *_: object) -> None:
         self._stop.set()
         self._queue.put(None)
@@ -279,9 +288,9 @@ class ServiceRuntime:
             if self.after:
                 self.wait_for(self.after)
             while not self._stop.is_set():
-                deadline = min([self._next_hb] + [p[1] for p in self._periodic])
+                wait_s = max(0.0, self.next_due_s() - self.clock.monotonic())
                 try:
-                    item = self._queue.get(timeout=max(0.0, deadline - self.clock.monotonic()))
+                    item = self._queue.get(timeout=wait_s)
                 except queue.Empty:
                     item = None
                 if item is not None:
@@ -318,6 +327,10 @@ class ServiceRuntime:
             if self._next_hb < now:
                 self._next_hb = now + HEARTBEAT_PERIOD_S
             self.publish_status()
+
+    def next_due_s(self) -> float:
+        """When (``clock.monotonic()``, s) the next periodic task or heartbeat is due."""
+        return min([self._next_hb] + [p[1] for p in self._periodic])
 
     def _guard(self, fn: Callable[..., None], *a: object) -> None:
         try:

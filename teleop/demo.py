@@ -12,6 +12,9 @@
    flexes it to close; pose_force holds the power pose, contracting to keep the hand open and
    relaxing to close it;
 4. writes summary.json and timeline.png into --out and exits 0 only if the object was lifted.
+
+With --in-process, step 2 and 3 run in this one process instead: the same services' nodes on an
+in-memory bus in simulated time (no router, no network), deterministic and faster than real time.
 """
 
 from __future__ import annotations
@@ -26,12 +29,16 @@ from pathlib import Path
 import zenoh
 
 from common.codec import DecodeError, decode
+from common.hand_model import load_hand
 from common.keys import KeySpace
 from common.messages import EmgFrame, RobotState
 from common.method_card import MethodCard
-from common.method_registry import method_card, method_names
+from common.method_registry import method_card, method_class, method_names
 from common.session import client_config, open_session
+from services.decoder.methods.base import load_method
+from services.emg_source.scenarios import SCENARIOS
 from teleop.demo_report import Capture, summarise, write_timeline
+from teleop.in_process import InProcessPipeline
 from teleop.launch import local_supervisor
 from teleop.launch_spec import ServiceSpec, one_machine
 from teleop.processes import port_free, run_step, teleop_argv, wait_for_port
@@ -57,6 +64,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="decoder method; the operator grasps the way its card says to use it",
     )
     ap.add_argument("--rig", default="rig0")
+    ap.add_argument(
+        "--in-process",
+        action="store_true",
+        help="run the services' nodes in this process on an in-memory bus, in simulated time",
+    )
     return ap
 
 
@@ -184,12 +196,38 @@ def wait_until(predicate, timeout_s: float, poll_s: float = 0.05) -> bool:
     return True
 
 
+def run_in_process(args, card: MethodCard, model: Path | None, capture: Capture) -> None:
+    """The services' nodes in this process (teleop/in_process.py) until the scenario ends."""
+    if model is not None:
+        method = load_method(model, args.method)
+    else:
+        method = method_class(args.method)().fit()
+    segments = SCENARIOS[card.demo_scenario][0](2.0)
+    print("[3/4] the nodes in this process, on an in-memory bus, in simulated time", flush=True)
+    pipe = InProcessPipeline(
+        method,
+        segments,
+        load_hand("human"),
+        operator=args.operator,
+        seed=args.seed + 1,
+        keys=KeySpace(rig=args.rig),
+    )
+    try:
+        pipe.tap(pipe.keys.everything, capture.on_payload)
+        print(f"[4/4] the operator's {card.demo_scenario} scenario, simulated", flush=True)
+        capture.start()
+        pipe.run()
+        capture.stop()
+    finally:
+        pipe.close()
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     out: Path = args.out
     logs = out / "logs"
     logs.mkdir(parents=True, exist_ok=True)
-    if not port_free("127.0.0.1", args.port):
+    if not args.in_process and not port_free("127.0.0.1", args.port):
         raise SystemExit(
             f"error: port {args.port} on 127.0.0.1 is in use (another router or demo?); "
             "stop it or pass --port"
@@ -200,7 +238,10 @@ def main(argv: list[str] | None = None) -> int:
     if model is None and card.targets != "none":
         model = _train(args, card, out, logs)
     capture = Capture()
-    run_live(args, card, model, logs, capture)
+    if args.in_process:
+        run_in_process(args, card, model, capture)
+    else:
+        run_live(args, card, model, logs, capture)
 
     summary = summarise(capture, method=args.method)
     summary["demo_wall_time_s"] = round(time.monotonic() - t_start, 1)

@@ -36,10 +36,13 @@ class Capture:
         return self._on.is_set()
 
     def on_sample(self, s: zenoh.Sample) -> None:
+        """A zenoh subscriber callback."""
+        self.on_payload(str(s.key_expr), s.payload.to_bytes(), str(s.encoding))
+
+    def on_payload(self, key: str, payload: bytes, encoding: str) -> None:
+        """A :class:`~common.bus.Bus` subscriber callback."""
         if self._on.is_set():
-            self.raw.append(
-                (time.time_ns(), str(s.key_expr), str(s.encoding), s.payload.to_bytes())
-            )
+            self.raw.append((time.time_ns(), key, encoding, payload))
 
     def by_type(self) -> dict[type, list[Any]]:
         out: dict[type, list[Any]] = defaultdict(list)

@@ -6,9 +6,9 @@ import argparse
 import sys
 
 from common.hand_model import HandModelError, available_hands, load_hand
-from common.messages import HandCommand, SubspacePoint, TrackerPose
-from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
-from services.mapper.core import HandMapper, PsiOutOfRange
+from common.runtime import ServiceRuntime, add_service_args, setup_logging
+from services.mapper.core import HandMapper
+from services.mapper.node import MapperNode
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -17,7 +17,8 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Map each point psi of the teleoperation subspace onto the joints of a robot hand "
             "(q = (psi * R) A^T + o, clipped to the joint limits) and pass the latest wrist "
-            "pose on as the arm target. One command per psi."
+            "pose on as the arm target. One command per psi. It refuses to run (exit 1) when "
+            "the robot bridge of the rig drives other joints than the hand model's."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -29,42 +30,6 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_service_args(ap)
     return ap
-
-
-class MapperNode:
-    def __init__(self, rt: ServiceRuntime, mapper: HandMapper, hand_name: str):
-        self.rt, self.mapper, self.hand = rt, mapper, hand_name
-        self.out = rt.publisher(rt.keys.command, HandCommand)
-        self.pose: TrackerPose | None = None
-        self.seq = 0
-        self.hop = rt.recorder("decoder_to_mapper")
-        rt.subscribe(rt.keys.subspace, SubspacePoint, self.on_psi)
-        rt.subscribe(rt.keys.tracker, TrackerPose, self.on_pose)
-
-    def on_pose(self, msg: TrackerPose) -> None:
-        self.pose = msg
-
-    def on_psi(self, msg: SubspacePoint) -> None:
-        self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
-        try:
-            q = self.mapper.joints_for(msg.psi)
-        except PsiOutOfRange as exc:
-            raise Rejected(str(exc)) from exc
-        self.out.put(
-            HandCommand(
-                seq=self.seq,
-                hand=self.hand,
-                joint_names=list(self.mapper.joint_names),
-                positions_rad=[float(v) for v in q],
-                arm_position_m=self.pose.position_m if self.pose else None,
-                arm_orientation_xyzw=self.pose.orientation_xyzw if self.pose else None,
-                source_seq=msg.source_seq,
-                source_stamp_ns=msg.source_stamp_ns,
-                subspace_published_ns=msg.published_ns,
-                published_ns=self.rt.clock.time_ns(),
-            )
-        )
-        self.seq += 1
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -80,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     rt = ServiceRuntime.from_args("mapper", args, {"hand": hand.name})
     MapperNode(rt, mapper, hand.name)
     rt.run()
-    return 0
+    return rt.exit_code
 
 
 if __name__ == "__main__":

@@ -1,19 +1,19 @@
 """The SDH's joints inside a pybullet body, wherever the hand is mounted (gantry or arm):
 position targets within the joint limits, the gear that mirrors the second knuckle, per-finger
-stall flags (DESIGN.md section 3b) and which fingers touch a body."""
+stall flags (docs/architecture.md, pybullet) and which fingers touch a body. The joints and
+fingers are the SDH's hand model (common/hands/schunk_sdh.json); the URDF names its joints
+the same."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from common.hand_model import load_hand
 from services.robot_bridge.stall import StallDetector, StallRule
 
-HAND_JOINTS = ("knuckle", "f1_prox", "f1_dist", "thumb_prox", "thumb_dist", "f2_prox", "f2_dist")
-FINGERS = {
-    "f1": ["f1_prox", "f1_dist"],
-    "thumb": ["thumb_prox", "thumb_dist"],
-    "f2": ["f2_prox", "f2_dist"],
-}
+SDH = load_hand("schunk_sdh")
+HAND_JOINTS = SDH.joint_names
+FINGERS = SDH.fingers
 
 
 def closure(positions_rad: dict[str, float]) -> float:

@@ -1,0 +1,62 @@
+"""The mapper's node logic on a :class:`~common.runtime.ServiceRuntime` (zenoh or in-memory)."""
+
+from __future__ import annotations
+
+from common.messages import HandCommand, RobotState, SubspacePoint, TrackerPose
+from common.runtime import Rejected, ServiceRuntime
+from services.mapper.core import HandMapper, PsiOutOfRange
+
+
+class MapperNode:
+    """psi in, a command for the hand model's joints out; the latest wrist pose rides along.
+    Checks the robot's joints in its first state message against the hand model's."""
+
+    def __init__(self, rt: ServiceRuntime, mapper: HandMapper, hand_name: str):
+        self.rt, self.mapper, self.hand = rt, mapper, hand_name
+        self.out = rt.publisher(rt.keys.command, HandCommand)
+        self.pose: TrackerPose | None = None
+        self.robot_checked = False
+        self.seq = 0
+        self.hop = rt.recorder("decoder_to_mapper")
+        rt.subscribe(rt.keys.subspace, SubspacePoint, self.on_psi)
+        rt.subscribe(rt.keys.tracker, TrackerPose, self.on_pose)
+        rt.subscribe(rt.keys.state, RobotState, self.on_state)
+
+    def on_state(self, msg: RobotState) -> None:
+        if self.robot_checked:
+            return
+        ours, theirs = list(self.mapper.joint_names), list(msg.joint_names)
+        if set(ours) != set(theirs):
+            self.rt.fail(
+                f"hand model {self.hand!r} has joints {ours}, but the robot bridge of rig "
+                f"{self.rt.keys.rig!r} drives {theirs}: start the mapper with the robot's hand "
+                "model (--hand; see `teleop hands`)"
+            )
+            return
+        self.robot_checked = True
+        self.rt.info["robot"] = "joints match"
+
+    def on_pose(self, msg: TrackerPose) -> None:
+        self.pose = msg
+
+    def on_psi(self, msg: SubspacePoint) -> None:
+        self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
+        try:
+            q = self.mapper.joints_for(msg.psi)
+        except PsiOutOfRange as exc:
+            raise Rejected(str(exc)) from exc
+        self.out.put(
+            HandCommand(
+                seq=self.seq,
+                hand=self.hand,
+                joint_names=list(self.mapper.joint_names),
+                positions_rad=[float(v) for v in q],
+                arm_position_m=self.pose.position_m if self.pose else None,
+                arm_orientation_xyzw=self.pose.orientation_xyzw if self.pose else None,
+                source_seq=msg.source_seq,
+                source_stamp_ns=msg.source_stamp_ns,
+                subspace_published_ns=msg.published_ns,
+                published_ns=self.rt.clock.time_ns(),
+            )
+        )
+        self.seq += 1

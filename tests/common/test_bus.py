@@ -1,0 +1,91 @@
+"""The runtime's bus: key expressions, the in-memory bus, and a runtime driven by hand."""
+
+import pytest
+
+from common.bus import key_matches
+from common.codec import encode
+from common.messages import Status, SubspacePoint
+from common.runtime import Rejected
+from tests.memory import KEYS, Rig
+
+
+def psi(seq: int, value=(0.1, 0.2, 0.3)) -> SubspacePoint:
+    return SubspacePoint(
+        seq=seq, psi=list(value), mode="normal", gesture="normal", method="t",
+        source_seq=seq, source_stamp_ns=0, published_ns=0,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "pattern, key, hit",
+    [
+        ("teleop/rig0/emg", "teleop/rig0/emg", True),
+        ("teleop/*/task", "teleop/rig-1/task", True),
+        ("teleop/*/task", "teleop/rig0/state", False),
+        ("teleop/rig0/**", "teleop/rig0/status/decoder", True),
+        ("teleop/rig0/**", "teleop/rig0", True),
+        ("teleop/**/decoder", "teleop/rig0/status/decoder", True),
+        ("teleop/rig0/alive/decoder/*", "teleop/rig0/alive/decoder/a/b", False),
+    ],
+)
+def test_key_expressions(pattern, key, hit):
+    assert key_matches(pattern, key) is hit
+
+
+def test_handlers_run_one_at_a_time_bad_input_is_counted():
+    rig = Rig()
+    rt = rig.runtime("mapper")
+    seen = []
+
+    def handler(msg):
+        if msg.seq == 3:
+            raise Rejected("seq 3 is not wanted")
+        if msg.seq == 4:
+            raise RuntimeError("a bug")
+        seen.append(msg.seq)
+
+    rt.subscribe(KEYS.subspace, SubspacePoint, handler)
+    rig.put(KEYS.subspace, psi(1))
+    rig.put(KEYS.subspace, b"\xc1 not msgpack", "application/msgpack;SubspacePoint/1")
+    rig.put(KEYS.subspace, encode(psi(2)), "application/msgpack;SubspacePoint/9")
+    for seq in (3, 4, 5):
+        rig.put(KEYS.subspace, psi(seq))
+    assert seen == []  # callbacks only queue
+    assert rt.process() == 6
+    assert seen == [1, 5]
+    assert rt.counters["received"] == 6 and rt.counters["rejected"] == 3
+    assert rt.counters["errors"] == 1
+
+
+def test_heartbeat_and_periodic_tasks_follow_the_clock():
+    rig = Rig()
+    rt = rig.runtime("decoder")
+    status = rig.tap(KEYS.status("decoder"))
+    ticks = []
+    rt.every(0.1, lambda: ticks.append(rig.clock.now_s))
+    rig.advance(0.35)
+    assert len(ticks) == 3 and not status.messages
+    rig.advance(0.7)
+    assert len(ticks) == 10
+    (beat,) = status.of(Status)
+    assert beat.service == "decoder" and beat.instance == "decoder-0"
+    rig.advance(5.0, step_s=5.0)  # a long stall: overdue tasks run once, and are counted
+    assert len(ticks) == 11 and rt.counters["overruns"] == 1
+
+
+def test_liveliness_takeover_and_waiting_for_upstream():
+    rig = Rig()
+    old = rig.runtime("decoder")
+    old.allow_takeover()
+    assert rig.bus.alive(KEYS.alive_of("decoder")) == [KEYS.alive("decoder", "decoder-0")]
+    new = rig.runtime("decoder", instance="decoder-1")
+    assert new.take_over(timeout_s=0.2) == ["decoder-0"]  # old has not closed yet: no wait
+    old.process()
+    assert old.stopped and old.info["taken_over_by"] == "decoder-1"
+    source = rig.runtime("emg_source", after=("decoder",))
+    source.stop()
+    assert source.wait_for(("robot_bridge",), poll_s=0.001) is False  # stopped while waiting
+    waiting = rig.runtime("mapper")
+    assert waiting.wait_for(("decoder",), poll_s=0.001)
+    old.close()
+    assert rig.bus.alive(KEYS.alive_of("decoder")) == [KEYS.alive("decoder", "decoder-1")]

@@ -1,0 +1,87 @@
+"""The decoder's node logic on an in-memory bus: frames checked once at the boundary against the
+method's stream, provenance carried through, gaps counted, stall flags passed on."""
+
+import numpy as np
+import pytest
+
+from common.messages import EmgFrame, GloveFrame, RobotState, SubspacePoint
+from common.subspace import SubspaceMap
+from services.decoder.methods.glove import GloveMethod
+from services.decoder.methods.matrone import MatroneMethod
+from services.decoder.service import EmgNode, GloveNode, attach
+from services.emg_source.scenarios import wrist_protocol
+from services.emg_source.session_file import record_synthetic
+from tests.memory import KEYS, Rig
+
+
+@pytest.fixture(scope="module")
+def matrone(human):
+    rec = record_synthetic(human, wrist_protocol(hold_s=1.0, repeats=1, sweep_s=1.0), seed=3)
+    return MatroneMethod().fit(
+        rec.emg, labels=rec.labels, label_names=rec.label_names, rate_hz=rec.rate_hz
+    )
+
+
+def frame(seq, channels=8, rate_hz=200.0, k=2):
+    return EmgFrame(
+        seq=seq, stamp_ns=1000 + seq, rate_hz=rate_hz, channels=channels,
+        samples=[[seq % 5] * channels] * k, published_ns=0,
+    )  # fmt: skip
+
+
+def test_emg_frames_are_checked_against_the_method_stream(matrone):
+    rig = Rig()
+    rt = rig.runtime("decoder")
+    node = attach(rt, matrone, matrone.stepper())
+    assert isinstance(node, EmgNode)
+    out = rig.tap(KEYS.subspace)
+    for msg in (frame(0), frame(1, channels=16), frame(2, rate_hz=1000.0), frame(3), frame(5)):
+        rig.put(KEYS.emg, msg)
+    rig.settle()
+    psi = out.of(SubspacePoint)
+    assert [p.source_seq for p in psi] == [0, 3, 5]
+    assert [p.source_stamp_ns for p in psi] == [1000, 1003, 1005]
+    assert all(p.method == "matrone" and len(p.psi) == 3 for p in psi)
+    assert rt.counters["rejected"] == 2 and rt.counters["gaps"] == 1  # 3 -> 5
+    assert rt.latency["decode_compute"].figures().count == 3
+
+
+def test_stall_flags_reach_the_method_when_enough_fingers_stall(matrone):
+    rig = Rig()
+    node = attach(rig.runtime("decoder"), matrone, matrone.stepper(), stall_fingers=2)
+
+    def state(stalled):
+        return RobotState(
+            seq=0, stamp_ns=0, joint_names=["a"], positions_rad=[0.0], velocities_rad_s=[0.0],
+            efforts_nm=[0.0], finger_names=["f1", "thumb", "f2"], stalled=stalled,
+            commands_applied=0, published_ns=0,
+        )  # fmt: skip
+
+    rig.put(KEYS.state, state([True, False, False]))
+    rig.settle()
+    assert not node.stalled
+    rig.put(KEYS.state, state([True, True, False]))
+    rig.settle()
+    assert node.stalled
+
+
+def test_glove_frames_need_the_method_layout(human):
+    method = GloveMethod(human=human.name).fit()
+    rig = Rig()
+    rt = rig.runtime("decoder")
+    assert isinstance(attach(rt, method, method.stepper()), GloveNode)
+    out = rig.tap(KEYS.subspace)
+    angles = np.linspace(0.0, 0.5, human.dof)
+
+    def glove(seq, layout=human.name, values=angles):
+        return GloveFrame(
+            seq=seq, stamp_ns=seq, layout=layout, angles_rad=list(values), published_ns=0
+        )
+
+    rig.put(KEYS.glove, glove(0))
+    rig.put(KEYS.glove, glove(1, layout="human_cyberglove15"))
+    rig.put(KEYS.glove, glove(2, values=angles[:15]))
+    rig.settle()
+    (psi,) = out.of(SubspacePoint)
+    np.testing.assert_allclose(psi.psi, SubspaceMap.for_hand(human).to_subspace(angles))
+    assert rt.counters["rejected"] == 2

@@ -1,0 +1,68 @@
+"""The mapper's node logic on an in-memory bus: one command per psi, the wrist pose carried,
+out-of-range psi refused, and a robot with other joints refused at once."""
+
+import numpy as np
+
+from common.hand_model import load_hand
+from common.messages import HandCommand, RobotState, SubspacePoint, TrackerPose
+from services.mapper.core import HandMapper
+from services.mapper.node import MapperNode
+from tests.memory import KEYS, Rig
+
+
+def psi(seq, value):
+    return SubspacePoint(
+        seq=seq, psi=list(value), mode="normal", gesture="normal", method="t",
+        source_seq=10 + seq, source_stamp_ns=100 + seq, published_ns=0,
+    )  # fmt: skip
+
+
+def robot_state(hand):
+    n = hand.dof
+    return RobotState(
+        seq=0, stamp_ns=0, joint_names=list(hand.joint_names), positions_rad=[0.0] * n,
+        velocities_rad_s=[0.0] * n, efforts_nm=[0.0] * n, finger_names=[], stalled=[],
+        commands_applied=0, published_ns=0,
+    )  # fmt: skip
+
+
+def mapper(hand_name):
+    rig = Rig()
+    rt = rig.runtime("mapper")
+    hand = load_hand(hand_name)
+    MapperNode(rt, HandMapper(hand), hand.name)
+    return rig, rt, hand
+
+
+def test_one_command_per_psi_with_the_latest_wrist_pose():
+    rig, rt, hand = mapper("schunk_sdh")
+    out = rig.tap(KEYS.command)
+    rig.put(KEYS.subspace, psi(0, (0.5, 0.3, 0.2)))
+    pose = TrackerPose(
+        seq=0, stamp_ns=0, position_m=[0.1, 0.2, 0.3], orientation_xyzw=[0, 0, 0, 1],
+        published_ns=0,
+    )  # fmt: skip
+    rig.put(KEYS.tracker, pose)
+    rig.put(KEYS.subspace, psi(1, (0.0, 9.0, 0.0)))  # out of range: refused
+    rig.put(KEYS.subspace, psi(2, (1.0, 0.0, 1.0)))
+    rig.settle()
+    first, second = out.of(HandCommand)
+    assert first.arm_position_m is None and second.arm_position_m == [0.1, 0.2, 0.3]
+    assert first.joint_names == list(hand.joint_names) and second.source_seq == 12
+    np.testing.assert_allclose(first.positions_rad, HandMapper(hand).joints_for([0.5, 0.3, 0.2]))
+    assert rt.counters["rejected"] == 1 and [c.seq for c in (first, second)] == [0, 1]
+
+
+def test_a_robot_that_drives_other_joints_is_refused_at_once():
+    rig, rt, _ = mapper("barrett_bh8_282")
+    rig.put(KEYS.state, robot_state(load_hand("schunk_sdh")))
+    rig.settle()
+    assert rt.stopped and rt.exit_code == 1
+    assert "barrett_bh8_282" in rt.info["failed"] and "--hand" in rt.info["failed"]
+
+
+def test_the_robot_it_was_made_for_is_accepted():
+    rig, rt, hand = mapper("schunk_sdh")
+    rig.put(KEYS.state, robot_state(hand))
+    rig.settle()
+    assert not rt.stopped and rt.exit_code == 0 and rt.info["robot"] == "joints match"

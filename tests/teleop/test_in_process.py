@@ -1,0 +1,67 @@
+"""Every method's grasp through the four services' nodes in one process (in-memory bus,
+simulated time, real pybullet): the operator uses the method as its card says, the robot lifts
+the object, and no message is lost or refused on the way."""
+
+import json
+import subprocess
+
+import pytest
+
+from common.method_registry import method_card, method_class
+from common.subspace import SubspaceMap
+from services.decoder.methods.base import fit_recording
+from services.emg_source.scenarios import SCENARIOS
+from services.emg_source.session_file import record_synthetic
+from teleop.demo_report import Capture, summarise
+from teleop.in_process import InProcessPipeline
+from tests.conftest import teleop
+
+# smaller fits than the defaults: a quick test, and still a grasp
+SMALL = {
+    "hybrid": {"n_trees": 30, "krr_max_samples": 800, "cv_folds": 3},
+    "pca": {"krr_max_samples": 800, "cv_folds": 3},
+    "pose_force": {"n_trees": 30},
+    "matrone": {},
+    "glove": {},
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(SMALL))
+def test_each_method_grasps_and_lifts_in_process(name, human):
+    card = method_card(name)
+    method = method_class(name)(**SMALL[name])
+    if card.training_scenario is None:
+        method.fit()
+    else:
+        rec = record_synthetic(human, SCENARIOS[card.training_scenario][0](1.0), seed=1)
+        fit_recording(method, rec, SubspaceMap.for_hand(human))
+    pipe = InProcessPipeline(method, SCENARIOS[card.demo_scenario][0](2.0), human, seed=2)
+    capture = Capture()
+    try:
+        pipe.tap(pipe.keys.everything, capture.on_payload)
+        capture.start()
+        pipe.run()
+    finally:
+        pipe.close()
+    summary = summarise(capture, name)
+    assert summary["success"], summary
+    frames = summary["frames"]
+    inputs = frames["published"] if card.input == "emg" else frames["published"] // 2
+    assert frames["decoded"] == frames["commands"] == frames["applied"] == inputs > 0
+    assert set(summary["rejected"].values()) == {0}
+
+
+@pytest.mark.slow
+def test_teleop_demo_in_process(tmp_path):
+    res = subprocess.run(
+        teleop("demo", "--in-process", "--method", "glove", "--out", str(tmp_path)),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "in-memory bus" in res.stdout and "SUCCESS" in res.stdout
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["method"] == "glove" and summary["success"]
+    assert (tmp_path / "timeline.png").stat().st_size > 10_000
