@@ -18,6 +18,11 @@ demo: $(STAMP)
 
 # Two passes: everything else on two workers, then the tests that run services in real time
 # one at a time with the machine to themselves (they check rates and lossless delivery).
+# One BLAS/OpenMP thread per process: two workers already keep both cores busy, and more
+# threads only fight over them (a kernel ridge search: 8 s with one thread, 134 s without).
+test test-fast: export OPENBLAS_NUM_THREADS = 1
+test test-fast: export OMP_NUM_THREADS = 1
+test test-fast: export MKL_NUM_THREADS = 1
 test: $(STAMP)
 	$(BIN)/python -m pytest -n 2 -m "not realtime"; a=$$?; \
 	$(BIN)/python -m pytest -m realtime; b=$$?; \

@@ -1,4 +1,5 @@
-"""Per-operator calibration files: the five poses of DESIGN.md section 2, measured on a glove.
+"""Per-operator calibration files: the five calibration poses (docs/architecture.md, the
+subspace), measured on a glove.
 
 JSON with ``format`` "teleop-calibration", ``version``, the human hand model it belongs to,
 ``units`` ("rad"), the mean glove reading of each pose, its noise, and the resulting origin and

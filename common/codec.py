@@ -26,7 +26,7 @@ BASE_ENCODING = "application/msgpack"
 M = TypeVar("M", bound=Message)
 
 _BY_NAME: dict[str, type[Message]] = {cls.SCHEMA: cls for cls in WIRE_TYPES}
-# the message type of each topic of the key space (common/keys.py, DESIGN.md section 7)
+# the message type of each topic of the key space (common/keys.py, docs/architecture.md)
 TOPIC_SCHEMAS: dict[str, type[Message]] = {
     "emg": EmgFrame,
     "glove": GloveFrame,

@@ -102,10 +102,12 @@ class KeySpace:
             return f"{self.root}/alive/**"
         return f"{self.root}/alive/{_check_segment('service', service)}/*"
 
-    def of_every_rig(self, topic: str) -> str:
-        """Key expression of ``topic`` on every rig under this prefix, e.g. ``teleop/*/task``."""
-        self.topic(topic)  # a known topic
-        return f"{self.prefix}/*/{topic}"
+    def of_every_rig(self, tail: str) -> str:
+        """Key expression of ``tail`` on every rig under this prefix: a topic
+        (``teleop/*/task``), ``status/*`` (every heartbeat) or ``alive/**`` (every token)."""
+        if tail not in ("status/*", "alive/**"):
+            self.topic(tail)  # a known topic
+        return f"{self.prefix}/*/{tail}"
 
     def takeover(self, service: str) -> str:
         """Queryable of every running ``service`` of the rig: a query asks it to stop."""

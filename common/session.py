@@ -1,8 +1,9 @@
 """Zenoh session set-up shared by all services and tools.
 
 Default: client mode, connect to the router on ``tcp/127.0.0.1:7447``, multicast scouting off
-(DESIGN.md section 5). A ``--config`` file is a zenoh JSON5 config; flags given on the command
-line override it. Multicast scouting stays off unless the config file turns it on explicitly.
+(docs/architecture.md, zenoh). A ``--config`` file is a zenoh JSON5 config; flags given on the
+command line override it. Multicast scouting stays off unless the config file turns it on
+explicitly.
 """
 
 from __future__ import annotations

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import fields
 from pathlib import Path
 
 from common.calibration import CalibrationError, human_map
@@ -48,7 +49,30 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--human", default="human_cyberglove22")
     ap.add_argument("--calibration", type=Path, metavar="FILE")
     ap.add_argument("--json", type=Path, metavar="OUT", help="also write the table as JSON")
+    ap.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a learner setting, as `teleop train` takes it: "
+        + ", ".join(f"{f.name} ({f.default})" for f in fields(LearnerParams)),
+    )
     return ap
+
+
+def learner_params(items: list[str]) -> LearnerParams:
+    """LearnerParams with the --set NAME=VALUE items (VALUE read as JSON when it parses)."""
+    known = {f.name for f in fields(LearnerParams)}
+    given = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or name not in known:
+            raise ValueError(f"--set {item!r}: use NAME=VALUE with one of {sorted(known)}")
+        try:
+            given[name] = json.loads(value)
+        except json.JSONDecodeError:
+            given[name] = value
+    return LearnerParams.of(given)
 
 
 def reps(spec: str) -> list[int]:
@@ -71,8 +95,8 @@ def csv_files(folder: Path, wanted: list[int]) -> dict[int, list[Path]]:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    params = LearnerParams()
     try:
+        params = learner_params(args.set)
         mapping = class_map(args.classes)
         human = human_map(load_hand(args.human), args.calibration)
 

@@ -17,6 +17,7 @@ import time
 import zenoh
 
 from common.codec import DecodeError, decode_as
+from common.keys import KeySpace
 from common.messages import Status
 from common.session import add_session_args, session_from_args
 
@@ -93,9 +94,10 @@ class Census:
 
     def __init__(self, session: zenoh.Session, prefix: str) -> None:
         self.session, self.prefix = session, prefix
+        self.keys = KeySpace(prefix)
         self.status: dict[tuple[str, str], Status] = {}
         self._lock = threading.Lock()
-        self._sub = session.declare_subscriber(f"{prefix}/*/status/*", self._on_status)
+        self._sub = session.declare_subscriber(self.keys.of_every_rig("status/*"), self._on_status)
 
     def _on_status(self, sample: zenoh.Sample) -> None:
         try:
@@ -107,7 +109,7 @@ class Census:
             self.status[(rig, st.instance)] = st
 
     def snapshot(self) -> list[dict]:
-        replies = self.session.liveliness().get(f"{self.prefix}/*/alive/**", timeout=2.0)
+        replies = self.session.liveliness().get(self.keys.of_every_rig("alive/**"), timeout=2.0)
         tokens = [t for r in replies if r.ok is not None if (t := parse_token(str(r.ok.key_expr)))]
         routers = [
             row

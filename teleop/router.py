@@ -33,6 +33,9 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+CLOSE_TIMEOUT_S = 5.0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if not args.listen and args.config is None:
@@ -55,7 +58,15 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     print(f"zenoh router {session.zid()} listening on {', '.join(args.listen or [])}", flush=True)
     stop.wait()
-    session.close()
+    # closing can hang on a link whose peer vanished mid-handshake (seen with TLS on a busy
+    # machine): give it CLOSE_TIMEOUT_S, then leave anyway, as a stop signal asks
+    closer = threading.Thread(target=session.close, daemon=True)
+    closer.start()
+    closer.join(CLOSE_TIMEOUT_S)
+    if closer.is_alive():
+        print(f"the zenoh session did not close within {CLOSE_TIMEOUT_S:g} s: exiting", flush=True)
+        sys.stdout.flush()
+        os._exit(0)
     return 0
 
 

@@ -25,6 +25,15 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def wait_for(predicate, timeout: float = 30.0, what: str = "") -> None:
+    """Poll ``predicate`` until it is true; fail saying ``what`` after ``timeout`` seconds."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            pytest.fail(f"timed out after {timeout:g} s waiting for {what or predicate}")
+        time.sleep(0.05)
+
+
 def teleop(*args: str) -> list[str]:
     return [sys.executable, "-m", "teleop.cli", *args]
 

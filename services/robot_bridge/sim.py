@@ -1,8 +1,8 @@
 """pybullet simulation of the Schunk SDH on an x-y-z gantry, a table and one object.
 
-Settings from DESIGN.md section 3b: 1/500 s steps, 50 solver iterations, friction anchors,
-lateral friction 1.0 on fingers and object, explicit motor velocity and force limits, a gear
-constraint that mirrors the second knuckle. Runs in DIRECT mode unless ``gui`` is set.
+Settings from docs/architecture.md (pybullet): 1/500 s steps, 50 solver iterations, friction
+anchors, lateral friction 1.0 on fingers and object, explicit motor velocity and force limits, a
+gear constraint that mirrors the second knuckle. Runs in DIRECT mode unless ``gui`` is set.
 """
 
 from __future__ import annotations

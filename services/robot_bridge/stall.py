@@ -1,4 +1,5 @@
-"""Per-finger stall detection (rule measured in DESIGN.md section 3b). Pure: arrays in, flags out.
+"""Per-finger stall detection (the rule measured in docs/architecture.md, pybullet). Pure: arrays
+in, flags out.
 
 A joint is stalled when it barely moves, its motor pushes with at least half its force limit,
 and it is still short of its target. A finger is stalled when one of its joints has been stalled

@@ -12,7 +12,7 @@ from tests.conftest import teleop
 pytestmark = pytest.mark.realtime
 
 
-SHORT = ["--minutes", "0.5", "--interval", "15", "--hold", "2", "--repeats", "1"]
+SHORT = ["--minutes", "0.25", "--interval", "7", "--hold", "2", "--repeats", "1"]  # 15 s
 
 
 def run(argv: list[str]) -> subprocess.CompletedProcess:
@@ -45,7 +45,7 @@ def test_collect_prompts_labels_and_checks_rates(router, spawn, tmp_path):
     )
     assert "SPREAD" in res.stdout and "CONTRACT" in res.stdout and "relax" in res.stdout
     rec = load_recording(out)
-    assert 0.9 * 6000 < len(rec.emg) < 1.05 * 6000 and rec.has_glove
+    assert 0.9 * 3000 < len(rec.emg) < 1.05 * 3000 and rec.has_glove
     for name in ("spread", "contraction"):
         held = (rec.labels == rec.label_names.index(name)).sum() / rec.rate_hz
         assert held == pytest.approx(2.0, abs=0.1)

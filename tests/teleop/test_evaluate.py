@@ -46,7 +46,8 @@ def test_synthetic_sessions_full_table_beats_baselines(human, tmp_path):
             rec = record_synthetic(human, script, seed=seed)
             paths.append(str(rec.save(tmp_path / f"{name}_{seed}.mcap")))
     out = tmp_path / "t.json"
-    res = run("--train", *paths[:2], "--test", *paths[2:], "--json", str(out))
+    small = ["--set", "n_trees=30", "--set", "krr_max_samples=600", "--set", "cv_folds=3"]
+    res = run("--train", *paths[:2], "--test", *paths[2:], "--json", str(out), *small)
     assert res.returncode == 0, res.stderr
     table = json.loads(out.read_text())
     for target in ("method1", "method2"):
@@ -72,6 +73,8 @@ def test_bad_arguments(tmp_path, libemg_dir):
         "--train", str(libemg_dir), "--classes", "rest", "--test-reps", "3", "--train-reps", "0"
     )
     assert res.returncode != 0 and "NAME=NUMBER" in res.stderr
+    res = run("--train", str(libemg_dir), "--test-reps", "3", "--set", "n_tres=3")
+    assert res.returncode != 0 and "--set 'n_tres=3'" in res.stderr and "n_trees" in res.stderr
 
 
 def test_train_a_gesture_only_model_on_the_real_csv_recordings(libemg_dir, tmp_path):

@@ -8,6 +8,7 @@ import pytest
 
 from common.codec import decode_any
 from common.messages import RobotState, SubspacePoint
+from tests.conftest import wait_for
 
 pytestmark = pytest.mark.realtime
 
@@ -47,7 +48,13 @@ def test_the_robot_hand_closes_when_the_operators_hand_closes(router, session, s
     )
     start = time.monotonic()
     assert source.wait(30) == 0
-    time.sleep(1.0)
+    ended = time.monotonic()
+
+    def after_end() -> int:  # robot states that came after the operator stopped
+        with lock:
+            return sum(t > ended for t, _ in states)
+
+    wait_for(lambda: after_end() >= 25, 30, "half a second of robot states after the end")
     with lock:
         timeline = list(states)
     idx = [timeline[0][1].joint_names.index(j) for j in PROX]

@@ -19,7 +19,7 @@ from tests.conftest import teleop
 # smaller fits than the defaults: a quick test, and still a grasp
 SMALL = {
     "hybrid": {"n_trees": 30, "krr_max_samples": 800, "cv_folds": 3},
-    "pca": {"krr_max_samples": 800, "cv_folds": 3},
+    "pca": {},  # its regression holds the object only when fitted as the demo fits it
     "pose_force": {"n_trees": 30},
     "matrone": {},
     "glove": {},

@@ -96,11 +96,19 @@ def test_launch_ps_spy_zenoh_cli_and_takeover(tmp_path):
             stderr=subprocess.PIPE,
             text=True,
         )
-        time.sleep(3)
+        cli_lines: list[str] = []
+        cli_reader = threading.Thread(target=lambda: cli_lines.extend(cli.stdout), daemon=True)
+        cli_reader.start()
+        wait_for(
+            lambda: sum(line.startswith("{") for line in cli_lines) > 50,
+            30,
+            "50 EMG frames decoded by zenoh-cli",
+        )
         cli.send_signal(signal.SIGINT)
-        out, err = cli.communicate(timeout=15)
-        frames = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
-        assert len(frames) > 50, err
+        cli.wait(15)
+        cli_reader.join(5)
+        frames = [json.loads(line) for line in cli_lines if line.startswith("{")]
+        assert len(frames) > 50
         assert all(f["schema"] == "EmgFrame" and len(f["samples"]) == 2 for f in frames)
 
         old_pid = rows["decoder"]["pid"]

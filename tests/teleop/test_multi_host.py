@@ -63,10 +63,12 @@ def in_compute(lab: NetnsLab, *args: str, timeout: float = 60) -> subprocess.Com
 @pytest.mark.skipif(not netns_available(), reason="needs root, ip and unshare")
 def test_grasp_across_three_hosts(tmp_path):
     training = tmp_path / "training.mcap"
+    small = ["--trees", "30", "--krr-max-samples", "800", "--set", "cv_folds=3"]
     for step in (
-        ["run", "emg_source", "--scenario", "training", "--offline", "--save", str(training)],
-        ["train", str(training), "--out", str(tmp_path / "model.npz")],
-    ):
+        ["run", "emg_source", "--scenario", "training", "--minutes", "1", "--offline",
+         "--save", str(training)],
+        ["train", str(training), "--out", str(tmp_path / "model.npz"), *small],
+    ):  # fmt: skip
         res = subprocess.run(teleop(*step), capture_output=True, text=True, timeout=300)
         assert res.returncode == 0, res.stdout + res.stderr
 
@@ -77,52 +79,38 @@ def test_grasp_across_three_hosts(tmp_path):
                 lab.add(host)
             lab.link("wearable", "10.77.1.1/24", "compute", "10.77.1.2/24")
             lab.link("compute", "10.77.2.2/24", "robot", "10.77.2.1/24")
-            for host in ("compute", "robot"):
-                launched.append(launch(lab, host, tmp_path))
-
-            def ready() -> list[dict]:
-                res = in_compute(lab, "ps", "--json")
-                table = json.loads(res.stdout) if res.returncode == 0 else []
-                return (
-                    table
-                    if {r["service"] for r in table if r["pid"]}
-                    >= {
-                        "decoder",
-                        "mapper",
-                        "robot_bridge",
-                    }
-                    else []
-                )
-
-            deadline = time.monotonic() + 90
-            while not ready():
-                assert time.monotonic() < deadline, "\n".join(
-                    line for x in launched for line in x.lines[-15:]
-                )
-                time.sleep(1)
-
             spy = Running(
                 lab.argv(
                     "compute",
-                    teleop("spy", "teleop/rig0/state", "--duration", "60", "--connect", ROUTER),
+                    teleop("spy", "teleop/rig0/state", "--duration", "90", "--connect", ROUTER),
                 )
             )
             launched.append(spy)
-            time.sleep(1.0)
-            wearable = launch(lab, "wearable", tmp_path)
-            launched.append(wearable)
-            time.sleep(6)
-            table = json.loads(in_compute(lab, "ps", "--json").stdout)
-            hosts = {r["service"]: r["host"] for r in table}
-            assert hosts == {
+            # the wearable first: its source waits for the other hosts' services (--after)
+            for host in ("wearable", "compute", "robot"):
+                launched.append(launch(lab, host, tmp_path))
+            wearable = launched[1]
+
+            def hosts() -> dict[str, str]:
+                res = in_compute(lab, "ps", "--json")
+                table = json.loads(res.stdout) if res.returncode == 0 else []
+                return {r["service"]: r["host"] for r in table if r["pid"]}
+
+            deadline = time.monotonic() + 90
+            while len(seen := hosts()) < 5:
+                assert time.monotonic() < deadline and wearable.proc.poll() is None, (
+                    seen,
+                    "\n".join(line for x in launched for line in x.lines[-15:]),
+                )
+            assert seen == {
                 "router": "compute",
                 "emg_source": "wearable",
                 "decoder": "compute",
                 "mapper": "compute",
                 "robot_bridge": "robot",
-            }, table
+            }
             # the grasp scenario lasts 17.5 s; the wearable's launch ends with it
-            assert wearable.proc.wait(60) == 0, "\n".join(wearable.lines)
+            assert wearable.proc.wait(90) == 0, "\n".join(wearable.lines)
             spy.stop()
             states = [json.loads(line) for line in spy.lines if line.startswith("{")]
             heights = [s["task"]["object_height_m"] for s in states if s.get("task")]
@@ -133,5 +121,5 @@ def test_grasp_across_three_hosts(tmp_path):
                 assert not zenoh_multicast_in_use(lambda p, h=host: lab.read(h, p)), host
         finally:
             codes = [x.stop() for x in launched]
-    assert codes[:2] == [0, 0], [x.lines[-10:] for x in launched]  # compute, robot: clean
+    assert codes[2:] == [0, 0], [x.lines[-10:] for x in launched]  # compute, robot: clean
     assert not Path("/run/netns", f"t{lab.tag}-compute").exists()

@@ -2,9 +2,11 @@
 
 import signal
 import time
+from collections import Counter
 
 import pytest
 
+from common.keys import KeySpace
 from common.mcap_log import read_mcap
 from common.messages import EmgFrame, SubspacePoint
 from common.subspace import SubspaceMap
@@ -13,7 +15,9 @@ from services.decoder.methods.hybrid import HybridMethod
 from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
 
-pytestmark = pytest.mark.realtime
+# every hop blocks instead of dropping, and the comparison does not depend on timing: this runs
+# beside the other tests, not in the real-time pass
+KEYS = KeySpace()
 
 
 @pytest.fixture(scope="module")
@@ -27,14 +31,18 @@ def small_model(tmp_path_factory, human):
 
 
 def wait_alive(session, names, timeout=60):
-    alive = set()
-    session.liveliness().declare_subscriber(
-        "teleop/rig0/alive/**", lambda s: alive.add(str(s.key_expr).split("/")[-2]), history=True
-    )
+    def alive() -> set[str]:
+        return {str(r.ok.key_expr).split("/")[-2] for r in session.liveliness().get(
+            KEYS.alive_of()) if r.ok}  # fmt: skip
+
+    wait_for(lambda: set(names) <= alive(), f"{names} never came up", timeout)
+
+
+def wait_for(predicate, what, timeout=60):
     deadline = time.monotonic() + timeout
-    while not set(names) <= alive:
-        assert time.monotonic() < deadline, alive
-        time.sleep(0.1)
+    while not predicate():
+        assert time.monotonic() < deadline, what
+        time.sleep(0.05)
 
 
 def stop(proc):
@@ -55,28 +63,31 @@ def test_replayed_session_gives_the_live_decoder_output(
     router, session, spawn, small_model, tmp_path
 ):
     live, again = tmp_path / "live.mcap", tmp_path / "again.mcap"
+    seen = Counter()
+    for key in (KEYS.emg, KEYS.subspace):
+        session.declare_subscriber(key, lambda s, k=key: seen.update([k]))
+    probe = session.declare_publisher(KEYS.subspace)  # matches once the recorder subscribes
     # a session recorded to compare with: block instead of dropping, so no frame is lost
     lossless = ["--connect", router, "--congestion", "block"]
     decoder = spawn("run", "decoder", "--model", str(small_model), *lossless)
-    recorder = spawn(
-        "record", str(live), "teleop/rig0/emg", "teleop/rig0/subspace", "--connect", router
-    )
+    recorder = spawn("record", str(live), KEYS.emg, KEYS.subspace, "--connect", router)
     wait_alive(session, ["decoder"])
-    time.sleep(1.0)
+    wait_for(lambda: probe.matching_status.matching, "the recorder never subscribed")
     source = spawn("run", "emg_source", "--scenario", "grasp", "--seed", "3", *lossless)
     assert source.wait(60) == 0
-    time.sleep(1.0)
+    wait_for(lambda: seen[KEYS.subspace] == seen[KEYS.emg] > 0, "the decoder fell behind")
     stop(recorder)
     stop(decoder)
 
-    fresh = spawn(
-        "run", "decoder", "--model", str(small_model), "--connect", router, "--instance", "fresh"
-    )
-    recorder = spawn("record", str(again), "teleop/rig0/subspace", "--connect", router)
-    time.sleep(3.0)
-    replay = spawn("replay", str(live), "--only", "teleop/rig0/emg", "--connect", router)
+    fresh = spawn("run", "decoder", "--model", str(small_model), *lossless, "--instance", "fresh")
+    recorder = spawn("record", str(again), KEYS.subspace, "--connect", router)
+    wait_alive(session, ["decoder"])
+    wait_for(lambda: probe.matching_status.matching, "the second recorder never subscribed")
+    before = seen[KEYS.subspace]
+    # as fast as the decoder takes it: the output must not depend on the pace
+    replay = spawn("replay", str(live), "--only", KEYS.emg, "--speed", "0", "--connect", router)
     assert replay.wait(60) == 0
-    time.sleep(1.0)
+    wait_for(lambda: seen[KEYS.subspace] - before == seen[KEYS.emg] // 2, "replay not decoded")
     stop(recorder)
     stop(fresh)
 

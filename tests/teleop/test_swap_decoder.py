@@ -12,6 +12,7 @@ from common.hand_model import load_hand
 from common.messages import RobotState, SubspacePoint
 from common.method_registry import method_class
 from common.subspace import SubspaceMap
+from tests.conftest import wait_for
 from tests.services.decoder.methods.test_base import PLUGIN
 
 pytestmark = pytest.mark.realtime
@@ -40,11 +41,13 @@ def test_the_hand_follows_the_new_decoder_within_a_second(router, session, spawn
     mapper = spawn("run", "mapper", "--connect", router)
     old = spawn("run", "decoder", "--method", "glove", "--connect", router, "--instance", "old")
     spawn("run", "emg_source", "--connect", router)  # free motion: EMG and glove
-    deadline = time.monotonic() + 60
-    while not any(p.method == "glove" for _, p in psis):
-        assert time.monotonic() < deadline
-        time.sleep(0.1)
-    time.sleep(2.0)
+
+    def applied(method: str) -> bool:
+        with lock:
+            stamps = {p.source_stamp_ns for _, p in psis if p.method == method}
+            return any(s.last_command_source_stamp_ns in stamps for _, s in states)
+
+    wait_for(lambda: applied("glove"), 60, "the robot following the glove decoder")
     old.send_signal(signal.SIGINT)
     assert old.wait(15) == 0
     spawn(
@@ -60,10 +63,16 @@ def test_the_hand_follows_the_new_decoder_within_a_second(router, session, spawn
         "--instance",
         "new",
     )
-    while not any(p.method == "constant" for _, p in psis):
-        assert time.monotonic() < deadline + 30
-        time.sleep(0.1)
-    time.sleep(3.0)
+    sdh = SubspaceMap.for_hand(load_hand("schunk_sdh"))
+    target = sdh.from_subspace(np.array(TARGET_PSI))
+
+    def settled() -> bool:
+        if not applied("constant"):
+            return False
+        with lock:
+            return np.allclose(states[-1][1].positions_rad, target, atol=0.05)
+
+    wait_for(settled, 60, "the hand to reach the new decoder's pose")
     assert bridge.poll() is None and mapper.poll() is None  # nothing else restarted
 
     with lock:
@@ -72,6 +81,4 @@ def test_the_hand_follows_the_new_decoder_within_a_second(router, session, spawn
         followed = next(t for t, s in states if s.last_command_source_stamp_ns in new_stamps)
         final = states[-1][1]
     assert followed - first_new < 1.0
-    sdh = SubspaceMap.for_hand(load_hand("schunk_sdh"))
-    target = sdh.from_subspace(np.array(TARGET_PSI))
     np.testing.assert_allclose(final.positions_rad, target, atol=0.05)

@@ -1,4 +1,4 @@
-"""Myo GATT protocol facts (DESIGN.md section 4). Pure."""
+"""Myo GATT protocol facts (docs/architecture.md, EMG). Pure."""
 
 from __future__ import annotations
 

@@ -12,6 +12,7 @@ from common.runtime import ServiceRuntime
 from services.emg_source.myo import protocol
 from services.emg_source.myo_source import MyoSource
 from services.emg_source.service import build_parser
+from tests.conftest import wait_for
 from tests.services.emg_source.fake_myo import FakeBand, fake_factory
 
 pytestmark = pytest.mark.realtime
@@ -43,10 +44,15 @@ def test_decodes_reconnects_and_reports_gaps(router, session, libemg_dir):
     loop = threading.Thread(target=rt.run)
     loop.start()
     src.start()
-    deadline = time.monotonic() + 30
-    while band.sent < band.total and time.monotonic() < deadline:
-        time.sleep(0.1)
-    time.sleep(1.5)
+    wait_for(lambda: band.sent >= band.total, 30, "the band's notifications")
+    sent_ns = time.time_ns()
+
+    def settled() -> bool:  # two heartbeats after the band finished agree with what arrived
+        late = [s for s in status if s.published_ns > sent_ns]
+        counts = [s.counters["published"] for s in late[-2:]]
+        return len(counts) == 2 and counts[0] == counts[1] == len(frames)
+
+    wait_for(settled, 30, "the source to publish everything the band sent")
     src.stop()
     rt.stop()
     loop.join(10)

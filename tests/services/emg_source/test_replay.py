@@ -11,7 +11,7 @@ from common.codec import decode_any
 from common.messages import EmgFrame, GloveFrame
 from common.recording import RecordingError
 from common.recording_files import load_recording
-from tests.conftest import teleop
+from tests.conftest import teleop, wait_for
 
 pytestmark = pytest.mark.realtime
 
@@ -32,8 +32,7 @@ def test_libemg_folder_replays_every_sample_in_order_at_its_rate(
     """At --speed 4 (to keep the suite fast) frames arrive and are stamped at 4 x 200 Hz."""
     rec = load_recording(libemg_dir)
     got: list[tuple[float, EmgFrame]] = []
-    collect(session, "teleop/rig0/emg", got)
-    time.sleep(0.5)
+    collect(session, "teleop/rig0/emg", got)  # the replay waits for a subscriber
     src = spawn(
         "run",
         "emg_source",
@@ -47,7 +46,7 @@ def test_libemg_folder_replays_every_sample_in_order_at_its_rate(
         router,
     )
     assert src.wait(120) == 0
-    time.sleep(0.5)
+    wait_for(lambda: sum(len(f.samples) for _, f in got) >= len(rec.emg))
     samples = np.array([row for _, f in got for row in f.samples], np.int8)
     np.testing.assert_array_equal(samples, rec.emg)  # every sample, in order
     assert [f.seq for _, f in got] == list(range(len(got)))
@@ -77,7 +76,6 @@ def test_ninapro_file_with_glove_and_labels(router, session, spawn, tmp_path):
     emg, glove = [], []
     collect(session, "teleop/rig0/emg", emg)
     collect(session, "teleop/rig0/glove", glove)
-    time.sleep(0.5)
     src = spawn(
         "run",
         "emg_source",
@@ -91,7 +89,7 @@ def test_ninapro_file_with_glove_and_labels(router, session, spawn, tmp_path):
         router,
     )
     assert src.wait(60) == 0
-    time.sleep(0.5)
+    wait_for(lambda: sum(len(f.samples) for _, f in emg) >= n and len(glove) >= n)
     assert sum(len(f.samples) for _, f in emg) == n and emg[0][1].channels == 16
     assert len(glove) == n and isinstance(glove[0][1], GloveFrame)
 

@@ -2,7 +2,6 @@
 safe artifacts and plugins by import path."""
 
 import subprocess
-import time
 
 import numpy as np
 import pytest
@@ -17,7 +16,7 @@ from services.decoder.artifact import ArtifactError
 from services.decoder.methods.base import load_method
 from services.emg_source.scenarios import SCENARIOS, training_protocol
 from services.emg_source.session_file import record_synthetic
-from tests.conftest import teleop
+from tests.conftest import teleop, wait_for
 
 PLUGIN = "tests.services.decoder.methods.plugin_example:ConstantMethod"
 
@@ -150,10 +149,6 @@ def test_the_decoder_service_runs_a_plugin_with_trust(human, router, session, sp
     spawn(
         "run", "decoder", "--method", PLUGIN, "--model", str(model), "--trust", "--connect", router
     )
-    time.sleep(3)
-    spawn("run", "emg_source", "--connect", router)
-    deadline = time.monotonic() + 20
-    while len(got) < 20 and time.monotonic() < deadline:
-        time.sleep(0.1)
-    assert len(got) >= 20
+    spawn("run", "emg_source", "--connect", router, "--after", "decoder")
+    wait_for(lambda: len(got) >= 20, 30, "20 points from the plugin")
     assert got[-1].method == "constant" and got[-1].psi == pytest.approx([0.2, 0.4, 0.6])
