@@ -13,7 +13,12 @@ from dataclasses import dataclass
 from typing import Literal
 
 INPUTS = ("emg", "glove")
-TARGETS = ("subspace", "joints", "labels", "none")
+TARGETS = {
+    "subspace": "psi per sample (the glove projected into T) and gesture labels",
+    "joints": "glove angles per sample",
+    "labels": "labelled holds",
+    "none": "nothing (no model to train)",
+}
 GESTURES = {
     "hand open": "the hand relaxed and open",
     "hand half closed": "fingers half closed, carefully",
@@ -71,4 +76,6 @@ class MethodCard:
         if self.input not in INPUTS:
             raise ValueError(f"method {self.name}: input {self.input!r} is not one of {INPUTS}")
         if self.targets not in TARGETS:
-            raise ValueError(f"method {self.name}: targets {self.targets!r} not in {TARGETS}")
+            raise ValueError(
+                f"method {self.name}: targets {self.targets!r} not in {', '.join(TARGETS)}"
+            )

@@ -41,7 +41,7 @@ from teleop.demo_report import Capture, summarise, write_timeline
 from teleop.in_process import InProcessPipeline
 from teleop.launch import local_supervisor
 from teleop.launch_spec import ServiceSpec, one_machine
-from teleop.processes import port_free, run_step, teleop_argv, wait_for_port
+from teleop.processes import exit_on_sigterm, port_free, run_step, teleop_argv, wait_for_port
 
 SERVICES = ("robot_bridge", "mapper", "decoder")
 
@@ -224,6 +224,7 @@ def run_in_process(args, card: MethodCard, model: Path | None, capture: Capture)
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    exit_on_sigterm()
     out: Path = args.out
     logs = out / "logs"
     logs.mkdir(parents=True, exist_ok=True)

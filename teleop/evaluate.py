@@ -13,6 +13,7 @@ from common.hand_model import HandModelError, load_hand
 from common.recording import RecordingError
 from common.recording_files import CSV_NAME, class_map, load_recording, relabel
 from services.decoder.learning import LearnerParams
+from services.decoder.train import assignments
 from teleop.evaluation import Prepared, concat, evaluate, prepare, render
 
 
@@ -61,18 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def learner_params(items: list[str]) -> LearnerParams:
-    """LearnerParams with the --set NAME=VALUE items (VALUE read as JSON when it parses)."""
-    known = {f.name for f in fields(LearnerParams)}
-    given = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep or name not in known:
-            raise ValueError(f"--set {item!r}: use NAME=VALUE with one of {sorted(known)}")
-        try:
-            given[name] = json.loads(value)
-        except json.JSONDecodeError:
-            given[name] = value
-    return LearnerParams.of(given)
+    """LearnerParams with the --set NAME=VALUE items."""
+    return LearnerParams.of(assignments(items, {f.name for f in fields(LearnerParams)}))
 
 
 def reps(spec: str) -> list[int]:

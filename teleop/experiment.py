@@ -33,7 +33,7 @@ from services.robot_bridge.objects import select
 from services.robot_bridge.trial_scoring import TIMEOUT_S
 from teleop.launch import local_supervisor
 from teleop.launch_spec import ServiceSpec, one_machine
-from teleop.processes import port_free, run_step, teleop_argv, wait_for_port
+from teleop.processes import exit_on_sigterm, port_free, run_step, teleop_argv, wait_for_port
 from teleop.study_chart import write_chart
 from teleop.study_plan import Session, plan
 from teleop.study_table import ordering, render, small_objects, table, write_csv, write_json
@@ -268,6 +268,7 @@ def _run_all(args, pending, running, trials, models, endpoint, objects, n_object
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    exit_on_sigterm()
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     known = techniques()
     unknown = [m for m in methods if m not in known]

@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 
+from common.method_card import TARGETS
 from common.method_registry import ENTRY_POINT_GROUP, method_card, method_names
 
 
@@ -32,9 +33,10 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps([_as_dict(c) for c in cards], indent=2))
         return 0
     for c in cards:
-        training = c.training_scenario or "-"
         print(f"{c.name:<11} {c.title}: {c.summary}")
-        print(f"{'':<11} input {c.input}, trains on {c.targets}, synthetic training {training}")
+        print(f"{'':<11} decodes {c.input}; training needs {TARGETS[c.targets]}")
+        if c.training_scenario:
+            print(f"{'':<11} synthetic training: emg_source --scenario {c.training_scenario}")
         if c.instructions is not None:
             close = ", then ".join(g for g, _ in c.instructions.close)
             print(f"{'':<11} to close the robot hand on an object: {close}")

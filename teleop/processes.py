@@ -51,12 +51,24 @@ class Child:
         return "\n".join(text[-lines:])
 
 
+def exit_on_sigterm() -> None:
+    """Turn SIGTERM into SystemExit in the main thread, so ``finally`` blocks stop the
+    children of a command that is terminated, as they do on Ctrl-C."""
+
+    def terminate(*_: object) -> None:
+        raise SystemExit(128 + signal.SIGTERM)
+
+    signal.signal(signal.SIGTERM, terminate)
+
+
 def run_step(what: str, argv: list[str], log: Path, timeout_s: float) -> None:
     """Run a one-shot command (a training session, a fit) to its end, its output in ``log``;
     SystemExit saying what failed, with the log's tail, when it fails or overruns."""
     child = Child(what, argv, log)
-    code = child.wait(timeout_s)
-    child.stop()
+    try:
+        code = child.wait(timeout_s)
+    finally:
+        child.stop()
     if code != 0:
         raise SystemExit(f"error: {what} failed (exit {code}); log {log}:\n{child.tail()}")
 

@@ -13,18 +13,16 @@ MEDIAN_WINDOW_S = 0.2  # the paper's median filter over the regressor's output
 
 
 class EnvelopeStepper:
-    """``step(samples (k, C), stalled)`` -> :meth:`decode` of the last envelope sample (1, C)."""
+    """``step(samples (k, C), stalled)`` -> :meth:`decode` of the last envelope sample (1, C),
+    filtered as the fitted ``method`` was (its ``rate_hz_``, ``channels_``, ``filter_window_s``,
+    ``filter_cutoff_hz``)."""
 
-    def __init__(
-        self,
-        rate_hz: float,
-        channels: int,
-        window_s: float,
-        cutoff_hz: float,
-        median_window_s: float = MEDIAN_WINDOW_S,
-    ) -> None:
-        self.rate_hz, self.channels = rate_hz, channels
-        self.filter = EnvelopeFilter(rate_hz, channels, window_s, cutoff_hz)
+    def __init__(self, method, median_window_s: float = MEDIAN_WINDOW_S) -> None:
+        self.method = method
+        self.rate_hz, self.channels = method.rate_hz_, method.channels_
+        self.filter = EnvelopeFilter(
+            self.rate_hz, self.channels, method.filter_window_s, method.filter_cutoff_hz
+        )
         self.median_window_s = median_window_s
         self.median: RunningMedian | None = None
         self.frames_per_s = 0.0

@@ -123,15 +123,23 @@ def method_params(args: argparse.Namespace, known: dict) -> dict:
         params["human"] = args.human
     if "calibration" in known and args.calibration is not None:
         params["calibration"] = str(args.calibration)
-    for item in args.set:
+    params.update(assignments(args.set, set(known)))
+    return params
+
+
+def assignments(items: list[str], known: set[str]) -> dict:
+    """``--set NAME=VALUE`` items as a dict, VALUE read as JSON when it parses; ValueError
+    naming the item when NAME is not in ``known``."""
+    out = {}
+    for item in items:
         name, sep, value = item.partition("=")
         if not sep or name not in known:
             raise ValueError(f"--set {item!r}: use NAME=VALUE with one of {sorted(known)}")
         try:
-            params[name] = json.loads(value)
+            out[name] = json.loads(value)
         except json.JSONDecodeError:
-            params[name] = value
-    return params
+            out[name] = value
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:

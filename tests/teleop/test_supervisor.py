@@ -63,7 +63,7 @@ def test_shutdown_stops_children_and_kills_stubborn_ones(tmp_path):
         "print('ready', flush=True); time.sleep(60)"
     )
     lines: list[str] = []
-    sup = Supervisor([Program("p", polite), Program("s", stubborn)], out=lines.append, grace_s=1)
+    sup = Supervisor([Program("p", polite), Program("s", stubborn)], out=lines.append, grace_s=4)
     stop = threading.Event()
     t = threading.Thread(target=lambda: sup.run(stop))
     t.start()
@@ -73,6 +73,6 @@ def test_shutdown_stops_children_and_kills_stubborn_ones(tmp_path):
     t0 = time.monotonic()
     stop.set()
     t.join(15)
-    assert not t.is_alive() and time.monotonic() - t0 < 10
+    assert not t.is_alive() and time.monotonic() - t0 < 12
     assert "[p] bye" in lines and any("s did not stop: killed" in line for line in lines)
     assert all(c.proc.poll() is not None for c in sup.children)

@@ -96,6 +96,15 @@ class DecoderMethod(BaseEstimator):
         rate = getattr(self, "rate_hz_", None)
         return StreamSpec(int(channels), None if rate is None else float(rate))
 
+    def stream_header(self) -> dict[str, Any]:
+        """The fitted stream (rate Hz, channels) and training summary, for a model's header."""
+        return {"rate_hz": self.rate_hz_, "channels": self.channels_, "training": self.summary_}
+
+    def read_stream_header(self, header: dict[str, Any]) -> None:
+        """Set ``rate_hz_``, ``channels_`` and ``summary_`` back from a model's header."""
+        self.rate_hz_, self.channels_ = float(header["rate_hz"]), int(header["channels"])
+        self.summary_ = header.get("training", {})
+
     def decode(self, X: np.ndarray, samples_per_frame: int = 2) -> tuple[np.ndarray, np.ndarray]:
         """Decode X (n, C) offline, causally, frame by frame as live: psi (n, 3) and the
         gesture (or pose) named per sample (n,)."""

@@ -145,9 +145,7 @@ class HybridMethod(DecoderMethod):
     def to_arrays(self):
         header = {
             "label_names": list(self.label_names_),
-            "rate_hz": self.rate_hz_,
-            "channels": self.channels_,
-            "training": self.summary_,
+            **self.stream_header(),
         }
         return {**self.forest_.arrays(), **self.krr_.arrays()}, header
 
@@ -157,8 +155,7 @@ class HybridMethod(DecoderMethod):
         method.forest_ = PackedForest(arrays)
         method.krr_ = PackedKernelRidge(arrays)
         method.label_names_ = tuple(header["label_names"])
-        method.rate_hz_, method.channels_ = float(header["rate_hz"]), int(header["channels"])
-        method.summary_ = header.get("training", {})
+        method.read_stream_header(header)
         return method
 
 
@@ -169,14 +166,7 @@ class HybridStepper(EnvelopeStepper):
     def __init__(
         self, method: HybridMethod, config: StateMachineConfig, median_window_s: float
     ) -> None:
-        super().__init__(
-            method.rate_hz_,
-            method.channels_,
-            method.filter_window_s,
-            method.filter_cutoff_hz,
-            median_window_s,
-        )
-        self.method = method
+        super().__init__(method, median_window_s)
         self.machine = HybridStateMachine(config)
 
     def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:

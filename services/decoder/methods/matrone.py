@@ -164,11 +164,7 @@ class MatroneMethod(DecoderMethod):
     def to_arrays(self):
         arrays = {"channels_used": self.channels_used_, "rest": self.rest_, "mvc": self.mvc_}
         header = {
-            "rate_hz": self.rate_hz_,
-            "channels": self.channels_,
-            "filter_window_s": self.filter_window_s,
-            "filter_cutoff_hz": self.filter_cutoff_hz,
-            "training": self.summary_,
+            **self.stream_header(),
         }
         return arrays, header
 
@@ -177,8 +173,7 @@ class MatroneMethod(DecoderMethod):
         method = cls(**estimator_params(cls, header))
         method.channels_used_ = arrays["channels_used"].astype(int)
         method.rest_, method.mvc_ = arrays["rest"], arrays["mvc"]
-        method.rate_hz_, method.channels_ = float(header["rate_hz"]), int(header["channels"])
-        method.summary_ = header.get("training", {})
+        method.read_stream_header(header)
         return method
 
 
@@ -187,14 +182,7 @@ class MatroneStepper(EnvelopeStepper):
     is the most active motion above ACTIVE_LEVEL, else "rest"."""
 
     def __init__(self, method: MatroneMethod, median_window_s: float) -> None:
-        super().__init__(
-            method.rate_hz_,
-            method.channels_,
-            method.filter_window_s,
-            method.filter_cutoff_hz,
-            median_window_s,
-        )
-        self.method = method
+        super().__init__(method, median_window_s)
 
     def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:
         assert self.median is not None

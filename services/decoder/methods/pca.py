@@ -138,7 +138,7 @@ class PcaMethod(DecoderMethod):
             "human_ranges": b.ranges_rad,
             **self.krr_.arrays(),
         }
-        header = {"rate_hz": self.rate_hz_, "channels": self.channels_, "training": self.summary_}
+        header = self.stream_header()
         return arrays, header
 
     @classmethod
@@ -152,8 +152,7 @@ class PcaMethod(DecoderMethod):
             arrays["human_ranges"],
         )
         method.krr_ = PackedKernelRidge(arrays)
-        method.rate_hz_, method.channels_ = float(header["rate_hz"]), int(header["channels"])
-        method.summary_ = header.get("training", {})
+        method.read_stream_header(header)
         return method
 
 
@@ -161,14 +160,7 @@ class PcaStepper(EnvelopeStepper):
     """One call per EMG frame: envelope -> KRR -> median -> back-projection -> psi."""
 
     def __init__(self, method: PcaMethod, median_window_s: float) -> None:
-        super().__init__(
-            method.rate_hz_,
-            method.channels_,
-            method.filter_window_s,
-            method.filter_cutoff_hz,
-            median_window_s,
-        )
-        self.method = method
+        super().__init__(method, median_window_s)
 
     def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:
         assert self.median is not None

@@ -152,11 +152,7 @@ class PoseForceMethod(DecoderMethod):
         arrays = {**self.forest_.arrays(), "mvc_low": self.mvc_low_, "mvc_high": self.mvc_high_}
         header = {
             "poses": list(self.poses_),
-            "rate_hz": self.rate_hz_,
-            "channels": self.channels_,
-            "filter_window_s": self.filter_window_s,
-            "filter_cutoff_hz": self.filter_cutoff_hz,
-            "training": self.summary_,
+            **self.stream_header(),
         }
         return arrays, header
 
@@ -166,8 +162,7 @@ class PoseForceMethod(DecoderMethod):
         method.forest_ = PackedForest(arrays)
         method.poses_ = tuple(header["poses"])
         method.mvc_low_, method.mvc_high_ = arrays["mvc_low"], arrays["mvc_high"]
-        method.rate_hz_, method.channels_ = float(header["rate_hz"]), int(header["channels"])
-        method.summary_ = header.get("training", {})
+        method.read_stream_header(header)
         return method
 
 
@@ -178,14 +173,7 @@ class PoseForceStepper(EnvelopeStepper):
     def __init__(
         self, method: PoseForceMethod, median_window_s: float, vote_s: float, switch_theta: float
     ):
-        super().__init__(
-            method.rate_hz_,
-            method.channels_,
-            method.filter_window_s,
-            method.filter_cutoff_hz,
-            median_window_s,
-        )
-        self.method = method
+        super().__init__(method, median_window_s)
         self.vote_s, self.switch_theta = vote_s, switch_theta
         self._votes: list[int] = []
         self._pose: int | None = None
