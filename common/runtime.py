@@ -163,7 +163,8 @@ class ServiceRuntime:
         self.block = block
         self.after = tuple(after)
         self.exit_code = 0
-        self._status = self.publisher(self.keys.status(name), Status, express=False, block=False)
+        # the heartbeat is not one of the service's messages: it is not counted as published
+        self._status = bus.publisher(self.keys.status(name), encoding_of(Status), False, False)
         log.info("%s started as %s on %s", name, self.instance, self.keys.root)
 
     @classmethod
@@ -379,7 +380,7 @@ class ServiceRuntime:
         )
 
     def publish_status(self) -> None:
-        self._status.put(self.status())
+        self._status.put(encode(self.status()))
 
     def close(self) -> None:
         if self.bus.is_closed():

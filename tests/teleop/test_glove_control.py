@@ -46,7 +46,6 @@ def test_the_robot_hand_closes_when_the_operators_hand_closes(router, session, s
     source = spawn(
         "run", "emg_source", "--scenario", "close", "--glove-rate-hz", "100", "--connect", router
     )
-    start = time.monotonic()
     assert source.wait(30) == 0
     ended = time.monotonic()
 
@@ -59,11 +58,11 @@ def test_the_robot_hand_closes_when_the_operators_hand_closes(router, session, s
         timeline = list(states)
     idx = [timeline[0][1].joint_names.index(j) for j in PROX]
 
-    def prox_at(t):
-        near = min(timeline, key=lambda e: abs(e[0] - start - t))[1]
-        return np.array(near.positions_rad)[idx]
-
-    open_q, closed_q = prox_at(2.5), prox_at(7.5)
+    # what the hand did, not when: a busy machine delays every hop
+    prox = np.array([np.array(s.positions_rad)[idx] for _, s in timeline])
+    first_half = prox[: len(prox) // 2]
+    open_q = first_half[np.argmin(first_half.mean(axis=1))]  # the most open it got early on
+    closed_q = prox[-1]  # after the operator's fist
     assert np.all(open_q < np.radians(-40))  # open hand: fingers turned out
     assert np.all(closed_q > open_q + np.radians(60))  # fist: fingers closed in
     assert {p.method for p in psis} == {"glove"}

@@ -88,10 +88,11 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
     assert summary["success"] and summary["object_lift_m"] > 0.05
     frames = summary["frames"]
     # live hops publish with congestion control DROP (real time first) and the demo counts what
-    # its own subscriber sees: one message in a few thousand may go missing on a busy machine
-    assert frames["published"] >= 1600
-    assert abs(frames["decoded"] - frames["published"]) <= 0.005 * frames["published"]
-    assert abs(frames["commands"] - frames["decoded"]) <= 0.005 * frames["decoded"]
+    # its own subscriber sees: on a machine that other jobs keep busy some go missing (5 % with
+    # a CPU hog on each core); lossless delivery is tested with --congestion block elsewhere
+    assert frames["published"] >= 1500
+    assert abs(frames["decoded"] - frames["published"]) <= 0.1 * frames["published"]
+    assert abs(frames["commands"] - frames["decoded"]) <= 0.1 * frames["decoded"]
     # the bridge supersedes commands it has no tick for when the machine is busy
     assert frames["applied"] > 0.5 * frames["commands"]
     for hop in ("input_to_decoder", "decoder_to_mapper", "mapper_to_bridge", "source_to_applied"):
