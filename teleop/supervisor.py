@@ -20,6 +20,9 @@ from pathlib import Path
 from typing import IO
 
 
+PUMP_DRAIN_S = 5.0  # how long shutdown waits for an exited child's last output lines
+
+
 @dataclass
 class Program:
     label: str  # prefix of its output lines, e.g. "compute/decoder"
@@ -188,9 +191,9 @@ class Supervisor:
                 self.say("launch", f"{child.program.label} did not stop: killed")
                 _signal_group(child.proc, signal.SIGKILL)
                 child.proc.wait()
-        for child in self.children:
+        for child in self.children:  # the children have exited: their last lines follow
             if child.pump is not None:
-                child.pump.join(1.0)
+                child.pump.join(PUMP_DRAIN_S)
             if child.log is not None:
                 child.log.close()
                 child.log = None

@@ -50,7 +50,7 @@ def test_launch_ps_spy_zenoh_cli_and_takeover(tmp_path):
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(launch.stdout), daemon=True)
     reader.start()
-    newcomer = None
+    newcomer = cli = None
     try:
         table = wait_for(
             lambda: (t := ps(endpoint)) and {r["service"] for r in t if r["pid"]} >= SERVICES and t,
@@ -138,6 +138,8 @@ def test_launch_ps_spy_zenoh_cli_and_takeover(tmp_path):
         mapper = next(r for r in ps(endpoint) if r["service"] == "mapper")
         assert mapper["pid"] == rows["mapper"]["pid"] and mapper["in_hz"] > 20
     finally:
+        if cli is not None and cli.poll() is None:
+            cli.kill()
         if newcomer is not None:
             newcomer.send_signal(signal.SIGINT)
             newcomer.wait(15)
