@@ -156,6 +156,7 @@ def run_live(args, card: MethodCard, model: Path | None, logs: Path, capture: Ca
             raise SystemExit(f"error: emg_source failed:\n{_tail(logs / 'emg_source.log')}")
         # the robot acts on the operator's last frame (a DROP hop may lose it: then time out)
         wait_until(applied.caught_up, 3.0)
+        supervisor.shutdown()  # each service publishes a last heartbeat as it stops
         capture.stop()
         for declared in (token_sub, sub, *subs):
             declared.undeclare()

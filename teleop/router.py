@@ -58,16 +58,17 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     print(f"zenoh router {session.zid()} listening on {', '.join(args.listen or [])}", flush=True)
     stop.wait()
-    # closing can hang on a link whose peer vanished mid-handshake (seen with TLS on a busy
-    # machine): give it CLOSE_TIMEOUT_S, then leave anyway, as a stop signal asks
+    # closing, and the interpreter's exit after it, can hang on a link whose peer vanished
+    # mid-handshake (seen with TLS): give the close CLOSE_TIMEOUT_S, then leave at once, as a
+    # stop signal asks; a router has nothing else to clean up
     closer = threading.Thread(target=session.close, daemon=True)
     closer.start()
     closer.join(CLOSE_TIMEOUT_S)
     if closer.is_alive():
-        print(f"the zenoh session did not close within {CLOSE_TIMEOUT_S:g} s: exiting", flush=True)
-        sys.stdout.flush()
-        os._exit(0)
-    return 0
+        print(f"the zenoh session did not close within {CLOSE_TIMEOUT_S:g} s", flush=True)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 if __name__ == "__main__":

@@ -1,8 +1,8 @@
 """Supervise child processes: prefixed output, restart on failure, clean shutdown.
 
 Each child runs in its own process group, so a Ctrl-C in the terminal reaches only the
-supervisor, which then stops the children in reverse start order (SIGINT, then SIGKILL after
-a grace period).
+supervisor, which then stops the children one by one in reverse start order (SIGINT, then
+SIGKILL after a grace period).
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
-
 
 PUMP_DRAIN_S = 5.0  # how long shutdown waits for an exited child's last output lines
 
@@ -178,15 +177,15 @@ class Supervisor:
         return 1 if self.failed else 0
 
     def shutdown(self) -> None:
-        """SIGINT every live child, last started first; SIGKILL what is left after grace_s."""
+        """Stop the live children one at a time, last started first: SIGINT, then SIGKILL if
+        it has not exited after grace_s. So a router (started first) stops last, after every
+        service has said goodbye through it."""
         live = [c for c in reversed(self.children) if c.proc is not None and c.proc.poll() is None]
         for child in live:
             self.say("launch", f"stopping {child.program.label}")
             _signal_group(child.proc, signal.SIGINT)
-        deadline = time.monotonic() + self.grace_s
-        for child in live:
             try:
-                child.proc.wait(max(0.0, deadline - time.monotonic()))
+                child.proc.wait(self.grace_s)
             except subprocess.TimeoutExpired:
                 self.say("launch", f"{child.program.label} did not stop: killed")
                 _signal_group(child.proc, signal.SIGKILL)

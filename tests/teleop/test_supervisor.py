@@ -54,8 +54,11 @@ def test_gives_up_after_max_restarts_and_never_policy(tmp_path):
 
 
 def test_shutdown_stops_children_and_kills_stubborn_ones(tmp_path):
+    # like every service, the polite child handles SIGINT itself: a child started from a
+    # process that ignores SIGINT (a pytest-xdist worker, at times) would inherit the ignoring
     polite = python(
-        "import time\ntry:\n    print('ready', flush=True)\n    time.sleep(60)\n"
+        "import signal, time\nsignal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        "try:\n    print('ready', flush=True)\n    time.sleep(60)\n"
         "except KeyboardInterrupt:\n    print('bye', flush=True)"
     )
     stubborn = python(
@@ -74,5 +77,6 @@ def test_shutdown_stops_children_and_kills_stubborn_ones(tmp_path):
     stop.set()
     t.join(15)
     assert not t.is_alive() and time.monotonic() - t0 < 12
-    assert "[p] bye" in lines and any("s did not stop: killed" in line for line in lines)
+    killed = any("s did not stop: killed" in line for line in lines)
+    assert "[p] bye" in lines and killed, "\n".join(lines)
     assert all(c.proc.poll() is not None for c in sup.children)
