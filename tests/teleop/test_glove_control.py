@@ -10,7 +10,7 @@ from common.codec import decode_any
 from common.messages import RobotState, SubspacePoint
 from tests.conftest import wait_for
 
-pytestmark = pytest.mark.realtime
+# it checks what the hand did, not when: it runs beside the other tests, not in the real-time pass
 
 PROX = ("f1_prox", "thumb_prox", "f2_prox")
 

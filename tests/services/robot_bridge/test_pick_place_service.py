@@ -17,7 +17,6 @@ from common.subspace import SubspaceMap
 from services.robot_bridge.pick_place_scene import Layout
 from services.robot_bridge.sdh_hand import FINGERS, HAND_JOINTS
 
-pytestmark = pytest.mark.realtime
 SDH = SubspaceMap.for_hand(load_hand("sdh"))
 KEYS = KeySpace()
 PALM_DOWN = [1.0, 0.0, 0.0, 0.0]
