@@ -16,8 +16,9 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/teleop demo --out $(OUT)
 
-# Two passes: everything else on two workers, then the tests that run services in real time
-# one at a time with the machine to themselves (they check rates and lossless delivery).
+# Two passes on two workers: everything else (model fits keep both cores busy), then the tests
+# that run services as processes in real time, so no fit slows them. They check what happened,
+# not how fast, and pass with a CPU hog on each core; speed is measured by bench/.
 # One BLAS/OpenMP thread per process: two workers already keep both cores busy, and more
 # threads only fight over them (a kernel ridge search: 8 s with one thread, 134 s without).
 test test-fast: export OPENBLAS_NUM_THREADS = 1
@@ -25,12 +26,12 @@ test test-fast: export OMP_NUM_THREADS = 1
 test test-fast: export MKL_NUM_THREADS = 1
 test: $(STAMP)
 	$(BIN)/python -m pytest -n 2 -m "not realtime"; a=$$?; \
-	$(BIN)/python -m pytest -m realtime; b=$$?; \
+	$(BIN)/python -m pytest -n 2 -m realtime; b=$$?; \
 	test $$a -eq 0 -a $$b -eq 0
 
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -n 2 -m "not slow and not realtime"; a=$$?; \
-	$(BIN)/python -m pytest -m "realtime and not slow"; b=$$?; \
+	$(BIN)/python -m pytest -n 2 -m "realtime and not slow"; b=$$?; \
 	test $$a -eq 0 -a $$b -eq 0
 
 lint: $(STAMP)
