@@ -25,13 +25,15 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def wait_for(predicate, timeout: float = 30.0, what: str = "") -> None:
-    """Poll ``predicate`` until it is true; fail saying ``what`` after ``timeout`` seconds."""
+def wait_for(predicate, timeout: float = 30.0, what: str = ""):
+    """Poll ``predicate`` until it returns something true, and return that; fail saying
+    ``what`` after ``timeout`` seconds."""
     deadline = time.monotonic() + timeout
-    while not predicate():
+    while not (value := predicate()):
         if time.monotonic() > deadline:
             pytest.fail(f"timed out after {timeout:g} s waiting for {what or predicate}")
         time.sleep(0.05)
+    return value
 
 
 def teleop(*args: str) -> list[str]:

@@ -9,7 +9,7 @@ import zenoh
 
 from common.codec import decode_any, encode, encoding_of
 from common.messages import HandCommand, Status, SubspacePoint
-from tests.conftest import teleop
+from tests.conftest import teleop, wait_for
 
 
 def psi_msg(psi, seq=0) -> SubspacePoint:
@@ -23,15 +23,6 @@ def psi_msg(psi, seq=0) -> SubspacePoint:
         source_stamp_ns=time.time_ns(),
         published_ns=time.time_ns(),
     )
-
-
-def wait_for(predicate, timeout=15.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def test_malformed_messages_are_counted_and_the_service_keeps_running(router, session):

@@ -39,10 +39,7 @@ def test_the_robot_hand_closes_when_the_operators_hand_closes(router, session, s
     spawn("run", "robot_bridge", "--connect", router)
     spawn("run", "mapper", "--hand", "schunk_sdh", "--connect", router)
     spawn("run", "decoder", "--method", "glove", "--connect", router)
-    deadline = time.monotonic() + 60
-    while not {"robot_bridge", "mapper", "decoder"} <= alive:
-        assert time.monotonic() < deadline, alive
-        time.sleep(0.1)
+    wait_for(lambda: {"robot_bridge", "mapper", "decoder"} <= alive, 60, "the three services")
     source = spawn(
         "run", "emg_source", "--scenario", "close", "--glove-rate-hz", "100", "--connect", router
     )

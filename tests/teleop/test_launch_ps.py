@@ -8,12 +8,11 @@ import socket
 import subprocess
 import sys
 import threading
-import time
 from pathlib import Path
 
 import pytest
 
-from tests.conftest import free_port, teleop
+from tests.conftest import free_port, teleop, wait_for
 
 pytestmark = pytest.mark.realtime
 
@@ -27,16 +26,6 @@ def ps(endpoint: str) -> list[dict]:
     )
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
-
-
-def wait_for(cond, timeout: float, what: str):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = cond()
-        if value:
-            return value
-        time.sleep(0.3)
-    pytest.fail(f"timed out waiting for {what}")
 
 
 @pytest.mark.slow

@@ -1,7 +1,6 @@
 """A session recorded with `teleop record` replays into a new decoder with the same output."""
 
 import signal
-import time
 from collections import Counter
 
 import pytest
@@ -14,6 +13,7 @@ from services.decoder.methods.base import fit_recording
 from services.decoder.methods.hybrid import HybridMethod
 from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
+from tests.conftest import wait_for
 
 # every hop blocks instead of dropping, and the comparison does not depend on timing: this runs
 # beside the other tests, not in the real-time pass
@@ -35,14 +35,7 @@ def wait_alive(session, names, timeout=60):
         return {str(r.ok.key_expr).split("/")[-2] for r in session.liveliness().get(
             KEYS.alive_of()) if r.ok}  # fmt: skip
 
-    wait_for(lambda: set(names) <= alive(), f"{names} never came up", timeout)
-
-
-def wait_for(predicate, what, timeout=60):
-    deadline = time.monotonic() + timeout
-    while not predicate():
-        assert time.monotonic() < deadline, what
-        time.sleep(0.05)
+    wait_for(lambda: set(names) <= alive(), timeout, f"{names} never came up")
 
 
 def stop(proc):
@@ -72,22 +65,22 @@ def test_replayed_session_gives_the_live_decoder_output(
     decoder = spawn("run", "decoder", "--model", str(small_model), *lossless)
     recorder = spawn("record", str(live), KEYS.emg, KEYS.subspace, "--connect", router)
     wait_alive(session, ["decoder"])
-    wait_for(lambda: probe.matching_status.matching, "the recorder never subscribed")
+    wait_for(lambda: probe.matching_status.matching, 60, "the recorder never subscribed")
     source = spawn("run", "emg_source", "--scenario", "grasp", "--seed", "3", *lossless)
     assert source.wait(60) == 0
-    wait_for(lambda: seen[KEYS.subspace] == seen[KEYS.emg] > 0, "the decoder fell behind")
+    wait_for(lambda: seen[KEYS.subspace] == seen[KEYS.emg] > 0, 60, "the decoder fell behind")
     stop(recorder)
     stop(decoder)
 
     fresh = spawn("run", "decoder", "--model", str(small_model), *lossless, "--instance", "fresh")
     recorder = spawn("record", str(again), KEYS.subspace, "--connect", router)
     wait_alive(session, ["decoder"])
-    wait_for(lambda: probe.matching_status.matching, "the second recorder never subscribed")
+    wait_for(lambda: probe.matching_status.matching, 60, "the second recorder never subscribed")
     before = seen[KEYS.subspace]
     # as fast as the decoder takes it: the output must not depend on the pace
     replay = spawn("replay", str(live), "--only", KEYS.emg, "--speed", "0", "--connect", router)
     assert replay.wait(60) == 0
-    wait_for(lambda: seen[KEYS.subspace] - before == seen[KEYS.emg] // 2, "replay not decoded")
+    wait_for(lambda: seen[KEYS.subspace] - before == seen[KEYS.emg] // 2, 60, "replay not decoded")
     stop(recorder)
     stop(fresh)
 

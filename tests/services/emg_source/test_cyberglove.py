@@ -2,7 +2,6 @@
 
 import os
 import threading
-import time
 import tty
 
 import numpy as np
@@ -11,6 +10,7 @@ import pytest
 from common.codec import decode_any
 from common.hand_model import load_hand
 from services.emg_source.cyberglove import GloveCalibration, GloveProtocolError, parse_record
+from tests.conftest import wait_for
 
 HAND = load_hand("human_cyberglove22")
 
@@ -87,9 +87,7 @@ def test_glove_source_publishes_the_angles(router, session, spawn):
             "--connect",
             router,
         )
-        deadline = time.monotonic() + 20
-        while len(got) < 40 and time.monotonic() < deadline:
-            time.sleep(0.1)
+        wait_for(lambda: len(got) >= 40, 20, "40 glove frames")
     finally:
         glove.close()
     assert len(got) >= 40

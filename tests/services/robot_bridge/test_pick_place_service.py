@@ -16,6 +16,7 @@ from common.messages import HandCommand, RobotState, TaskEvent
 from common.subspace import SubspaceMap
 from services.robot_bridge.pick_place_scene import Layout
 from services.robot_bridge.sdh_hand import FINGERS, HAND_JOINTS
+from tests.conftest import wait_for
 
 SDH = SubspaceMap.for_hand(load_hand("sdh"))
 KEYS = KeySpace()
@@ -72,10 +73,8 @@ def test_a_pick_and_place_trial_over_zenoh(router, session, spawn, tmp_path):
         "--results", str(results), "--connect", router,
     )  # fmt: skip
     op = Operator(session)
-    deadline = time.monotonic() + 30
-    while op.state is None:
-        assert time.monotonic() < deadline and bridge.poll() is None, "no robot state"
-        time.sleep(0.1)
+    wait_for(lambda: op.state is not None or bridge.poll() is not None, 30, "a robot state")
+    assert op.state is not None, "no robot state"
     top = Layout().table_top_z_m
     op.send(3.0)
     op.wrist = [0.05, -0.15, top + 0.26]
