@@ -4,7 +4,8 @@ A file names the joints with their limits, the origin ``o``, and for each axis o
 size, curl) the joints that drive it with sign +1 or -1. The matrix A is built from that by the
 rule in docs/architecture.md (the subspace). A human model may carry the five calibration poses
 instead of an origin; its origin is then the ``distal_extended`` pose. A robot model may name
-the joints of each finger (the bridge's stall flags).
+the joints of each finger (the bridge's stall flags), its joints in a firmware's axis order
+(``firmware_axes``, e.g. the SDH2's) and their names in ROS (``ros_joint_names``).
 """
 
 from __future__ import annotations
@@ -58,6 +59,14 @@ class HandFile(BaseModel):
         default_factory=dict,
         description="robot: the joints of each finger, proximal first (for stall flags)",
     )
+    firmware_axes: dict[str, list[str]] = Field(
+        default_factory=dict,
+        description="robot: per firmware (e.g. sdh2), our joint names in its axis order",
+    )
+    ros_joint_names: dict[str, str] = Field(
+        default_factory=dict,
+        description="robot: our joint name -> the joint's name in the robot's ROS description",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> HandFile:
@@ -68,6 +77,14 @@ class HandFile(BaseModel):
             unknown = set(members) - set(names)
             if unknown or not members:
                 raise ValueError(f"finger {finger} names unknown joints {sorted(unknown)}")
+        for firmware, axes in self.firmware_axes.items():
+            if sorted(axes) != sorted(names):
+                raise ValueError(
+                    f"firmware_axes {firmware} must name every joint once, got {axes}"
+                )
+        unknown = set(self.ros_joint_names) - set(names)
+        if unknown:
+            raise ValueError(f"ros_joint_names names unknown joints {sorted(unknown)}")
         n = len(names)
         for axis, members in self.axes.items():
             unknown = set(members) - set(names)
@@ -105,6 +122,8 @@ class HandModel:
     description: str = ""
     calibration_rad: dict[str, np.ndarray] = field(default_factory=dict)
     fingers: dict[str, tuple[str, ...]] = field(default_factory=dict)  # finger -> its joints
+    firmware_axes: dict[str, tuple[str, ...]] = field(default_factory=dict)  # firmware -> order
+    ros_joint_names: dict[str, str] = field(default_factory=dict)  # ours -> the ROS name
 
     @property
     def dof(self) -> int:
@@ -180,4 +199,6 @@ def model_from_spec(spec: HandFile) -> HandModel:
         description=spec.description,
         calibration_rad=poses,
         fingers={f: tuple(js) for f, js in spec.fingers.items()},
+        firmware_axes={k: tuple(v) for k, v in spec.firmware_axes.items()},
+        ros_joint_names=dict(spec.ros_joint_names),
     )

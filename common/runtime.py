@@ -163,6 +163,7 @@ class ServiceRuntime:
         self.block = block
         self.after = tuple(after)
         self.exit_code = 0
+        self._at_close: list[Callable[[], None]] = []
         # the heartbeat is not one of the service's messages: it is not counted as published
         self._status = bus.publisher(self.keys.status(name), encoding_of(Status), False, False)
         log.info("%s started as %s on %s", name, self.instance, self.keys.root)
@@ -263,6 +264,11 @@ class ServiceRuntime:
             for task in self._periodic:
                 task[1] = now + task[0]
         return not missing
+
+    def at_close(self, fn: Callable[[], None]) -> None:
+        """Run ``fn`` when the runtime closes, before its bus does (last registered first):
+        a robot is stopped while the session still works."""
+        self._at_close.append(fn)
 
     def recorder(self, name: str) -> LatencyRecorder:
         return self.latency.setdefault(name, LatencyRecorder())
@@ -385,6 +391,8 @@ class ServiceRuntime:
     def close(self) -> None:
         if self.bus.is_closed():
             return
+        while self._at_close:
+            self._guard(self._at_close.pop())
         try:
             self.publish_status()
             self._token.undeclare()

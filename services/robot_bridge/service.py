@@ -1,5 +1,6 @@
-"""robot_bridge service: hand commands in, simulated SDH joint state (with stalls) out; on the
-pick-and-place rig also the trials' events."""
+"""robot_bridge service: hand commands in, joint state (with stalls) out, for a Schunk SDH
+simulated in pybullet (and, on the pick-and-place rig, the trials' events), a real SDH2 on its
+serial or Ethernet port, or a ROS 2 robot over zenoh."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import sys
 from pathlib import Path
 
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
+from services.robot_bridge.device_service import add_device_args, attach_mirror, run_device
 from services.robot_bridge.node import BridgeNode, BridgeSettings
 from services.robot_bridge.objects import select
 from services.robot_bridge.pick_place_scene import Layout, PickPlaceScene
@@ -22,23 +24,42 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="teleop run robot_bridge",
         description=(
-            "Drive a Schunk SDH simulated in pybullet (DIRECT mode, a table and one cylinder to "
+            "--backend pybullet (the default): drive a Schunk SDH simulated in pybullet "
+            "(DIRECT mode, a table and one cylinder to "
             "grasp) from hand commands, in real time. The wrist follows the command's arm "
             "position through an x-y-z gantry. Publishes joint state with per-finger stall "
             "flags and the task state (object height, contacts, lifted). --scene pick_place "
             "is the user study's rig instead: the SDH on a 7-DOF arm (KUKA iiwa) whose wrist "
             "follows the command's arm pose through a Cartesian controller, and one object of "
             "the study set after another (--objects), each scored by the paper's rules; trial "
-            "events go out on <prefix>/<rig>/task and, with --results, into a JSON-lines file."
+            "events go out on <prefix>/<rig>/task and, with --results, into a JSON-lines file. "
+            "--backend sdh2: a real SDH2 hand at --device (serial:///dev/ttyUSB0 or "
+            "tcp://192.168.1.42:23); --backend ros2: a ROS 2 robot over zenoh (see the ROS 2 "
+            "options). A real robot holds where it is when no command came for "
+            "--command-timeout and when its link drops (the bridge reconnects by itself); "
+            "the status says so (info.robot)."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument(
-        "--backend", "--sim", choices=["pybullet"], default="pybullet", help="robot backend"
+        "--backend",
+        "--sim",
+        choices=["pybullet", "sdh2", "ros2"],
+        default="pybullet",
+        help="pybullet: the simulated SDH; sdh2: a real SDH2 at --device; ros2: a ROS 2 robot",
     )
+    add_device_args(ap)
     ap.add_argument("--gui", action="store_true", help="open the pybullet window (needs a display)")
-    ap.add_argument("--control-rate-hz", type=float, default=100.0, help="command/step rate")
-    ap.add_argument("--state-rate-hz", type=float, default=50.0, help="state publishing rate")
+    ap.add_argument(
+        "--control-rate-hz",
+        type=float,
+        help="command/step rate (default: 100 for pybullet, 25 for a real robot)",
+    )
+    ap.add_argument(
+        "--state-rate-hz",
+        type=float,
+        help="state publishing rate (default: 50 for pybullet, 25 for a real robot)",
+    )
     ap.add_argument("--timestep", type=float, default=1 / 500, metavar="S", help="physics step")
     ap.add_argument("--scene", choices=["grasp", "pick_place"], default="grasp")
     ap.add_argument(
@@ -86,6 +107,12 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     setup_logging(args.log_level, "robot_bridge")
+    if args.backend != "pybullet":
+        return run_device(args)
+    if args.device:
+        raise SystemExit("error: --device is for --backend sdh2")
+    args.control_rate_hz = args.control_rate_hz or 100.0
+    args.state_rate_hz = args.state_rate_hz or 50.0
     if args.control_rate_hz <= 0 or args.state_rate_hz <= 0 or args.timestep <= 0:
         raise SystemExit("error: rates and --timestep must be positive")
     if args.latency < 0 or args.stall_timeout <= 0 or args.frame_period <= 0:
@@ -122,6 +149,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     info = {"sim": args.backend, "hand": SDH.name, "scene": args.scene}
     rt = ServiceRuntime.from_args("robot_bridge", args, info)
+    if args.ros2_mirror:
+        attach_mirror(rt, args)
     BridgeNode(rt, sim, settings, trials).start()
     try:
         rt.run()
