@@ -79,9 +79,7 @@ class HandFile(BaseModel):
                 raise ValueError(f"finger {finger} names unknown joints {sorted(unknown)}")
         for firmware, axes in self.firmware_axes.items():
             if sorted(axes) != sorted(names):
-                raise ValueError(
-                    f"firmware_axes {firmware} must name every joint once, got {axes}"
-                )
+                raise ValueError(f"firmware_axes {firmware} must name every joint once, got {axes}")
         unknown = set(self.ros_joint_names) - set(names)
         if unknown:
             raise ValueError(f"ros_joint_names names unknown joints {sorted(unknown)}")

@@ -4,9 +4,9 @@ stops the robot when commands stop; reconnecting when the link drops. Works on a
 :class:`~common.runtime.ServiceRuntime`.
 
 Faults by kind are counted as ``device_errors_<kind>`` (crc, garbage, timeout, firmware,
-status) in the status's counters. What its ``info.robot`` says: ``connecting``, ``moving``, ``holding: no commands``
-(no command for ``command_timeout_s``; motion resumes with the next command), ``holding: link
-lost, reconnecting``, ``idle: waiting for commands``."""
+status) in the status's counters. What its ``info.robot`` says: ``connecting``, ``moving``,
+``holding: no commands`` (no command for ``command_timeout_s``; motion resumes with the next
+command), ``holding: link lost, reconnecting``, ``idle: waiting for commands``, ``refused``."""
 
 from __future__ import annotations
 
