@@ -57,7 +57,8 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     print(f"zenoh router {session.zid()} listening on {', '.join(args.listen or [])}", flush=True)
-    stop.wait()
+    while not stop.wait(0.2):  # a timed wait: the main thread wakes for the signal handler
+        pass
     # closing, and the interpreter's exit after it, can hang on a link whose peer vanished
     # mid-handshake (seen with TLS): give the close CLOSE_TIMEOUT_S, then leave at once, as a
     # stop signal asks; a router has nothing else to clean up

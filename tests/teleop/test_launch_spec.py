@@ -68,3 +68,14 @@ def test_unknown_host_and_missing_file(tmp_path):
         load_spec(tmp_path / "none.toml")
     with pytest.raises(LaunchSpecError, match="'nope' is not in the spec"):
         plan(load_spec(DEPLOY / "three_hosts.toml"), "nope")
+
+
+@pytest.mark.parametrize("name,backend", [("sdh2_serial", "sdh2"), ("ros2_robot", "ros2")])
+def test_real_robot_specs_load_and_their_bridge_args_parse(name, backend):
+    from services.robot_bridge.service import build_parser
+
+    spec = load_spec(DEPLOY / f"{name}.toml")
+    services = {s.service: s for _, s, _ in plan(spec)}
+    assert {"emg_source", "decoder", "mapper", "robot_bridge"} <= set(services)
+    args = build_parser().parse_args(services["robot_bridge"].args)
+    assert args.backend == backend
