@@ -27,6 +27,7 @@ from services.robot_bridge.stall import StallRule
 
 log = logging.getLogger("robot_bridge.sdh2")
 LIMIT_TOLERANCE_DEG = 0.5
+TEMPERATURE_PERIOD_S = 5.0  # how often the motors' and electronics' temperatures are read
 T = TypeVar("T")
 
 
@@ -68,6 +69,7 @@ class Sdh2Device:
         self.sent_deg: np.ndarray | None = None
         self.short_for_s = np.zeros(N_AXES)
         self.last_read_s: float | None = None
+        self.next_temperature_s = 0.0
 
     # -- plumbing ---------------------------------------------------------------------------
 
@@ -128,6 +130,8 @@ class Sdh2Device:
             current_limit_a=",".join(f"{v:.3f}" for v in ilim),
             efforts="not measured (the SDH2 reports no motor torque)",
         )
+        self.next_temperature_s = 0.0
+        self.read_temperature()
         log.info("SDH2 %s connected: firmware %s, velocity limits %s deg/s",
                  self.url, info.version, self.info["velocity_limit_deg_s"])  # fmt: skip
 
@@ -179,6 +183,7 @@ class Sdh2Device:
         vel = np.array(self._io(lambda c: c.binary(Code.VEL)))
         state = np.array(self._io(lambda c: c.binary(Code.STATE))).round().astype(int)
         self.position_deg = pos
+        self.read_temperature()
         blocked = np.isin(state, [int(s) for s in BLOCKED])
         short = self._stopped_short(pos, vel)
         stalled_axis = self.to_joints(blocked | short).astype(bool)
@@ -193,6 +198,22 @@ class Sdh2Device:
             efforts_nm=np.zeros(N_AXES),
             stalled=stalled,
         )
+
+    def read_temperature(self) -> None:
+        """Every TEMPERATURE_PERIOD_S: ``temp`` (7 motors, FPGA, PCB, degC) into the status."""
+        now = time.monotonic()
+        if now < self.next_temperature_s:
+            return
+        self.next_temperature_s = now + TEMPERATURE_PERIOD_S
+        line = self._io(lambda c: c.command("temp"))
+        try:
+            values = line.floats()
+        except ValueError:
+            self.errors["garbage"] += 1
+            return
+        self.info["motor_temperature_max_c"] = round(max(values[:N_AXES]), 1)
+        if len(values) > N_AXES:
+            self.info["electronics_temperature_max_c"] = round(max(values[N_AXES:]), 1)
 
     def _stopped_short(self, pos_deg: np.ndarray, vel_deg_s: np.ndarray) -> np.ndarray:
         """Axes that barely move while short of their target, for the rule's hold time (what a

@@ -101,10 +101,12 @@ def bench(request):
 def test_handshake_reads_the_hand_and_powers_it(bench):
     bench.until(lambda: bench.robot == "idle: waiting for commands", "the handshake")
     log = bench.fw.log
-    for cmd in ("ver", "p_min", "p_max", "vlim", "alim", "con", "V=", "ILIM", "POWER=", "POS"):
+    for cmd in ("ver", "p_min", "p_max", "vlim", "alim", "con", "V=", "ILIM", "POWER=", "POS",
+                "temp"):  # fmt: skip
         assert cmd in log, (cmd, log)
     assert log.index("ver") < log.index("vlim") < log.index("POWER=")
     assert bench.rt.info["firmware"] == "0.0.3.3"
+    assert bench.rt.info["motor_temperature_max_c"] == 38.5
     # the velocity limit: 1 rad/s = 57.3 deg/s, capped by the firmware's 81..140 deg/s
     assert bench.fw.v_deg_s == pytest.approx([math.degrees(1.0)] * 7, abs=1e-3)
     assert bench.fw.powered == [1.0] * 7
