@@ -64,6 +64,9 @@ class DeviceBridgeNode:
         if self.rt.info.get("robot") != what:
             log.info("robot: %s", what)
         self.rt.info["robot"] = what
+        self._count_errors()
+
+    def _count_errors(self) -> None:
         for kind, n in self.device.errors.items():
             self.rt.counters[f"device_errors_{kind}"] = n
 
@@ -92,7 +95,7 @@ class DeviceBridgeNode:
         except DeviceFault as exc:
             self.rt.counters["protocol_errors"] += 1
             self.faults_in_row += 1
-            self._say(self.rt.info["robot"])
+            self._count_errors()
             if self.faults_in_row >= self.settings.faults_to_reconnect:
                 self._lost(f"{self.faults_in_row} failed exchanges in a row ({exc})")
         except LinkLost as exc:
@@ -107,7 +110,6 @@ class DeviceBridgeNode:
             return
         except (LinkLost, DeviceFault) as exc:
             self.rt.counters["connect_failures"] += 1
-            self._say(self.rt.info["robot"])
             self.next_connect_s = now + self.settings.reconnect_period_s
             what = "connecting" if self.last is None else "holding: link lost, reconnecting"
             self._say(what)

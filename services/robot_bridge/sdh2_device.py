@@ -53,6 +53,10 @@ class Sdh2Device:
         self.joint_names = hand.joint_names
         self.fingers = tuple(hand.fingers)
         self.order = np.array([hand.joint_names.index(n) for n in self.axis_joint])
+        self.axis_index = {n: i for i, n in enumerate(self.axis_joint)}
+        self.finger_joints = {
+            f: [hand.joint_names.index(j) for j in joints] for f, joints in hand.fingers.items()
+        }
         self.max_velocity_rad_s = max_velocity_rad_s
         self.reply_timeout_s = reply_timeout_s
         self.current_limit_a = current_limit_a
@@ -160,10 +164,9 @@ class Sdh2Device:
 
     def command(self, targets_rad, arm_position_m=None, arm_orientation_xyzw=None) -> None:
         """The wrist pose is not the hand's: an SDH2 alone has no arm, so it is ignored."""
-        index = {n: i for i, n in enumerate(self.axis_joint)}
         target = self.target_deg.copy()
         for name, value in targets_rad.items():
-            target[index[name]] = math.degrees(value)
+            target[self.axis_index[name]] = math.degrees(value)
         target = np.clip(target, self.lower_deg, self.upper_deg)
         reach = self.vmax_deg_s * self.lead_s
         target = np.clip(target, self.position_deg - reach, self.position_deg + reach)
@@ -187,10 +190,7 @@ class Sdh2Device:
         blocked = np.isin(state, [int(s) for s in BLOCKED])
         short = self._stopped_short(pos, vel)
         stalled_axis = self.to_joints(blocked | short).astype(bool)
-        stalled = {
-            f: bool(any(stalled_axis[self.joint_names.index(j)] for j in joints))
-            for f, joints in self.hand.fingers.items()
-        }
+        stalled = {f: bool(stalled_axis[idx].any()) for f, idx in self.finger_joints.items()}
         self.info["axis_state"] = ",".join(str(v) for v in state)
         return DeviceState(
             positions_rad=np.radians(self.to_joints(pos)),

@@ -99,16 +99,17 @@ def crc16(data: bytes) -> int:
 def encode_request(code: Code, values: list[float] | None = None, *, crc: bool = True) -> bytes:
     """A binary request: a query when ``values`` is None, else all 7 axes' values."""
     body = bytes([0]) if values is None else bytes([N_AXES]) + FLOATS.pack(*_seven(values))
-    nb = len(body) + (2 if crc else 0)
-    frame = bytes([int(code), nb]) + body
-    return frame + struct.pack("<H", crc16(frame)) if crc else frame
+    return _frame(code, body, crc)
 
 
 def encode_response(code: Code, values: list[float], *, status: int = 0, crc: bool = True) -> bytes:
     """A binary response (what the firmware sends; the fake in the tests uses it)."""
-    body = bytes([N_AXES, status]) + FLOATS.pack(*_seven(values))
-    nb = len(body) + (2 if crc else 0)
-    frame = bytes([int(code), nb]) + body
+    return _frame(code, bytes([N_AXES, status]) + FLOATS.pack(*_seven(values)), crc)
+
+
+def _frame(code: Code, body: bytes, crc: bool) -> bytes:
+    """Code, the count of bytes that follow, ``body`` and (RS232) its CRC16."""
+    frame = bytes([int(code), len(body) + (2 if crc else 0)]) + body
     return frame + struct.pack("<H", crc16(frame)) if crc else frame
 
 

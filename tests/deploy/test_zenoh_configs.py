@@ -82,8 +82,14 @@ def source(config: Path, endpoint: str) -> subprocess.Popen:
 def stop(*procs: subprocess.Popen) -> None:
     for p in procs:
         p.terminate()
-    for p in procs:
-        p.wait(15)
+    try:
+        for p in procs:
+            p.wait(15)
+    finally:  # a process that outlived its SIGTERM does not outlive the test
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+                p.wait(5)
 
 
 @pytest.fixture(scope="module")
