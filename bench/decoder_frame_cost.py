@@ -19,7 +19,7 @@ from sklearn.preprocessing import StandardScaler
 from common.hand_model import load_hand
 from common.subspace import SubspaceMap
 from services.decoder.filters import EnvelopeFilter
-from services.decoder.learning import LearnerParams, envelope_features, regression_mask
+from services.decoder.learning import LearnerParams, emg_features, regression_mask
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.hybrid import HybridMethod
 from services.emg_source.scenarios import training_protocol
@@ -37,7 +37,7 @@ def main() -> None:
     hm = SubspaceMap.for_hand(human)
     model = fit_recording(HybridMethod(rotation_augment=False), rec, hm)
     params = LearnerParams.of(model.get_params())
-    x = envelope_features(rec.emg, rec.rate_hz, params)
+    x = emg_features(rec.emg, rec.rate_hz, params)
     labelled = slice(100, None)
     rf = RandomForestClassifier(100, min_samples_leaf=5, random_state=0, n_jobs=1)
     rf.fit(x[labelled], rec.labels[labelled])

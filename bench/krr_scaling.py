@@ -15,7 +15,7 @@ import numpy as np
 
 from common.hand_model import load_hand
 from common.subspace import SubspaceMap
-from services.decoder.learning import LearnerParams, envelope_features, regression_mask
+from services.decoder.learning import LearnerParams, emg_features, regression_mask
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.hybrid import HybridMethod
 from services.emg_source.scenarios import training_protocol
@@ -41,7 +41,7 @@ def main() -> None:
         model = fit_recording(HybridMethod(krr_solver=solver), train, hm)
         fit_s = time.perf_counter() - t
         params = LearnerParams.of(model.get_params())
-        x = envelope_features(test.emg, test.rate_hz, params)
+        x = emg_features(test.emg, test.rate_hz, params)
         y = hm.to_subspace(test.glove_at_emg())[:, 1:]
         mask = regression_mask(test.labels, 0, test.rate_hz, params)
         pred = model.krr_.predict(x[mask])

@@ -80,8 +80,10 @@ def schema_for(encoding: str) -> type[Message]:
     cls = _BY_NAME.get(name)
     if cls is None:
         raise DecodeError(f"unknown schema {name!r} (known: {', '.join(sorted(_BY_NAME))})")
-    if version != cls.VERSION:
-        raise DecodeError(f"schema {name} version {version} is not supported (need {cls.VERSION})")
+    oldest = cls.MIN_VERSION
+    if not oldest <= version <= cls.VERSION:
+        supported = f"{oldest}-{cls.VERSION}" if oldest < cls.VERSION else str(cls.VERSION)
+        raise DecodeError(f"schema {name} version {version} is not supported (need {supported})")
     return cls
 
 

@@ -112,7 +112,8 @@ def read_mcap(path: str | Path, topics: list[str] | None = None) -> Iterator[Log
                 if channel.message_encoding == JSON and encoding.startswith(BASE_ENCODING):
                     cls = schema_for(encoding)
                     msg = cls.model_validate_json(m.data)
-                    yield Logged(channel.topic, m.log_time, encoding, encode(msg), msg)
+                    # older versions come back upgraded, with the current encoding
+                    yield Logged(channel.topic, m.log_time, encoding_of(cls), encode(msg), msg)
                 else:
                     yield Logged(channel.topic, m.log_time, encoding, bytes(m.data), None)
         except (McapError, ValueError, DecodeError, EOFError, struct.error) as exc:

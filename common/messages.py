@@ -20,6 +20,7 @@ class Message(BaseModel):
     model_config = ConfigDict(extra="forbid")
     SCHEMA: ClassVar[str] = ""
     VERSION: ClassVar[int] = 1
+    MIN_VERSION: ClassVar[int] = 1  # the oldest version a decoder still accepts
 
 
 def _finite(values: list[float], what: str) -> None:
@@ -27,15 +28,37 @@ def _finite(values: list[float], what: str) -> None:
         raise ValueError(f"{what} holds NaN or infinite values")
 
 
+SampleType = Literal["int8", "int16", "int32", "float32", "float64"]
+EmgUnits = Literal["counts", "V", "mV", "uV"]
+INT_RANGES = {"int8": (-128, 127), "int16": (-32768, 32767), "int32": (-(2**31), 2**31 - 1)}
+MAX_EMG_SAMPLES = 1000  # per frame and channel count: a frame of 1000 samples is 0.5 s at 2 kHz
+
+
 class EmgFrame(Message):
-    """k consecutive EMG samples of ``channels`` int8 values (a Myo sends k = 2)."""
+    """k consecutive EMG samples of ``channels`` values (a Myo sends k = 2 int8 samples).
+
+    Version 2 names the amplifier's ``sample_type`` and ``units`` (version 1 frames, from older
+    recordings, are Myo int8 counts and load as such).
+    """
 
     SCHEMA: ClassVar[str] = "EmgFrame"
+    VERSION: ClassVar[int] = 2
+    MIN_VERSION: ClassVar[int] = 1
     seq: int = Field(ge=0, description="frame sequence number, +1 per frame")
     stamp_ns: int = Field(description="source clock time of the first sample, ns")
-    rate_hz: float = Field(gt=0, description="sample rate, Hz")
-    channels: int = Field(ge=1, le=64)
-    samples: list[list[int]] = Field(min_length=1, description="k x channels, int8 range")
+    rate_hz: float = Field(gt=0, le=100_000, description="sample rate, Hz")
+    channels: int = Field(ge=1, le=256)
+    samples: list[list[int]] | list[list[float]] = Field(
+        min_length=1,
+        max_length=MAX_EMG_SAMPLES,
+        description="k x channels, in the range of sample_type",
+    )
+    sample_type: SampleType = Field(
+        default="int8", description="what the amplifier delivers: int8 (Myo), int16, float32 ..."
+    )
+    units: EmgUnits = Field(
+        default="counts", description="counts (raw ADC values, device scale) or volts: V, mV, uV"
+    )
     published_ns: int = Field(description="wall clock when published, ns")
 
     @model_validator(mode="after")
@@ -43,8 +66,16 @@ class EmgFrame(Message):
         for row in self.samples:
             if len(row) != self.channels:
                 raise ValueError(f"a sample has {len(row)} values, expected {self.channels}")
-            if any(v < -128 or v > 127 for v in row):
-                raise ValueError("EMG sample outside the int8 range [-128, 127]")
+        bounds = INT_RANGES.get(self.sample_type)
+        flat = [v for row in self.samples for v in row]
+        if bounds is not None:
+            if not all(isinstance(v, int) for v in flat):
+                raise ValueError(f"{self.sample_type} samples must be integers")
+            lo, hi = bounds
+            if any(v < lo or v > hi for v in flat):
+                raise ValueError(f"EMG sample outside the {self.sample_type} range [{lo}, {hi}]")
+        else:
+            _finite(flat, "samples")
         return self
 
 

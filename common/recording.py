@@ -18,7 +18,7 @@ import numpy as np
 
 from common.keys import KeySpace
 from common.mcap_log import McapLog, McapLogError, read_mcap, read_metadata
-from common.messages import EmgFrame, GestureLabel, GloveFrame
+from common.messages import EmgFrame, EmgUnits, GestureLabel, GloveFrame, SampleType
 
 DEFAULT_LABELS = ("normal", "spread", "contraction")
 
@@ -29,8 +29,9 @@ class RecordingError(ValueError):
 
 @dataclass
 class Recording:
-    """emg (N, C) int8 with stamps (N,) ns; labels (N,) index into label_names or -1;
-    glove_rad (M, J) with stamps (M,) ns (M may be 0)."""
+    """emg (N, C) in ``units`` as the amplifier's ``sample_type`` delivers it (a Myo: int8
+    counts), with stamps (N,) ns; labels (N,) index into label_names or -1; glove_rad (M, J)
+    with stamps (M,) ns (M may be 0)."""
 
     emg: np.ndarray
     emg_stamp_ns: np.ndarray
@@ -41,10 +42,27 @@ class Recording:
     label_names: tuple[str, ...]
     glove_layout: str | None
     meta: dict[str, Any] = field(default_factory=dict)
+    sample_type: SampleType = "int8"
+    units: EmgUnits = "counts"
 
     @property
     def duration_s(self) -> float:
         return len(self.emg) / self.rate_hz
+
+    def segments(self, keep: np.ndarray | None = None) -> list[tuple[int, int]]:
+        """(start, stop) of the continuous stretches of samples (split where files were joined,
+        ``meta["segment_starts"]``), of the ``keep`` samples (n,) bool only when given."""
+        n = len(self.emg)
+        keep = np.ones(n, bool) if keep is None else np.asarray(keep, bool)
+        cut = np.zeros(n + 1, bool)
+        cut[[s for s in self.meta.get("segment_starts", []) if 0 < s < n]] = True
+        edges = np.flatnonzero(np.diff(np.r_[0, keep.astype(int), 0]) != 0)
+        out = []
+        for start, stop in zip(edges[::2], edges[1::2], strict=True):
+            inner = [int(i) for i in np.flatnonzero(cut[start + 1 : stop]) + start + 1]
+            bounds = [int(start), *inner, int(stop)]
+            out += list(zip(bounds[:-1], bounds[1:], strict=False))
+        return out
 
     @property
     def has_glove(self) -> bool:
@@ -72,10 +90,12 @@ class Recording:
         return events
 
     def save(
-        self, path: str | Path, keys: KeySpace | None = None, samples_per_frame: int = 2
+        self, path: str | Path, keys: KeySpace | None = None, samples_per_frame: int | None = None
     ) -> Path:
-        """Write the session as MCAP, EMG in frames of ``samples_per_frame`` like a Myo."""
+        """Write the session as MCAP, EMG in frames of ``samples_per_frame`` (default: 100
+        frames/s, two samples at a Myo's 200 Hz)."""
         keys = keys or KeySpace()
+        samples_per_frame = samples_per_frame or max(1, round(self.rate_hz / 100.0))
         meta = dict(self.meta)
         meta.update(
             rate_hz=self.rate_hz,
@@ -123,6 +143,8 @@ class Recording:
                         rate_hz=self.rate_hz,
                         channels=self.emg.shape[1],
                         samples=self.emg[i : i + k].tolist(),
+                        sample_type=self.sample_type,
+                        units=self.units,
                         published_ns=last,
                     ),
                     last,
@@ -138,10 +160,17 @@ def load_mcap_recording(path: Path) -> Recording:
         meta = json.loads(read_metadata(path).get("recording", "{}"))
         emg, stamps, glove, glove_t, events = [], [], [], [], []
         layout, rate = meta.get("glove_layout"), meta.get("rate_hz")
+        stream: tuple[str, str] | None = None
         for item in read_mcap(path):
             msg = item.message
             if isinstance(msg, EmgFrame):
                 rate = rate or msg.rate_hz
+                stream = stream or (msg.sample_type, msg.units)
+                if stream != (msg.sample_type, msg.units):
+                    raise RecordingError(
+                        f"{path}: EMG frames change from {stream[0]} {stream[1]} to "
+                        f"{msg.sample_type} {msg.units} (one stream per recording)"
+                    )
                 emg.extend(msg.samples)
                 stamps.extend(
                     msg.stamp_ns + round(j * 1e9 / msg.rate_hz) for j in range(len(msg.samples))
@@ -172,8 +201,9 @@ def load_mcap_recording(path: Path) -> Recording:
             stamps_a[-1] + 1,
         )
         labels[(stamps_a >= start.stamp_ns) & (stamps_a < stop)] = names.index(start.label)
+    sample_type, units = stream or ("int8", "counts")
     return Recording(
-        emg=np.asarray(emg, np.int8),
+        emg=np.asarray(emg, sample_type),
         emg_stamp_ns=stamps_a,
         labels=labels,
         glove_rad=np.asarray(glove, float).reshape(len(glove), -1),
@@ -182,4 +212,6 @@ def load_mcap_recording(path: Path) -> Recording:
         label_names=tuple(names),
         glove_layout=layout,
         meta=meta,
+        sample_type=sample_type,
+        units=units,
     )

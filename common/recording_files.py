@@ -1,60 +1,121 @@
-"""Read a session from any supported file: MCAP (the project's format), CSV, NinaPro .mat.
+"""Read a session from any supported file (MCAP, the project's format; CSV; NinaPro .mat) and
+shape it for a method: ``--classes`` names its classes, ``--channels`` picks its electrodes.
 
-* CSV: one Myo sample per row, comma-separated integers (as ``shared/data/libemg_myo``). A
-  folder of ``R_<rep>_C_<class>_EMG.csv`` files is read in repetition, then class order, each
-  sample labelled ``class_<class>``; no glove.
-* NinaPro (DB5 and alike): a MATLAB file with ``emg`` (N x C), and optionally ``glove``
-  (N x 22), ``restimulus`` and ``rerepetition``; labels are ``rest`` for stimulus 0 and
-  ``stimulus_<n>`` otherwise. NinaPro's glove values are the CyberGlove's uncalibrated
-  readings: they are taken as degrees here, so calibrate before using them as targets.
+Every command that reads recordings (`teleop train`, `evaluate`, `variance-check`, the replay
+source) takes the same options, from :func:`add_reading_args`.
 """
 
 from __future__ import annotations
 
-import re
+import argparse
+import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import scipy.io
 
+from common.csv_recordings import CsvFormat, load_csv
+from common.hand_model import HandModelError, load_hand
+from common.ninapro import GLOVE_22, load_ninapro
 from common.recording import Recording, RecordingError, load_mcap_recording
 
-CSV_NAME = re.compile(r"^R_(\d+)_C_(\d+)_EMG\.csv$")
 ALIASES = {"rest": "normal"}  # Method 1 calls rest "normal motion"
+UNITS = ("counts", "V", "mV", "uV")
 
 
-def class_map(spec: str) -> dict[str, str]:
-    """``rest=2,spread=1,contraction=0`` -> {"class_2": "normal", "class_1": "spread", ...}."""
-    out = {}
-    for item in filter(None, spec.split(",")):
-        name, sep, number = item.partition("=")
-        if not sep or not number.strip().isdigit():
-            raise ValueError(f"--classes item {item!r}: use NAME=NUMBER")
-        out[f"class_{int(number)}"] = ALIASES.get(name.strip(), name.strip())
-    return out
+@dataclass(frozen=True)
+class ReadOptions:
+    """How to read files that do not say everything themselves: CSV rate, columns and units;
+    the NinaPro database and glove calibration; the class names and the channels to keep."""
+
+    csv: CsvFormat = CsvFormat()
+    ninapro_db: int | None = None
+    glove_calibration: Path | None = None
+    human: str = GLOVE_22
+    classes: str = ""
+    channels: str = ""
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace) -> ReadOptions:
+        columns = None if args.csv_columns == "any" else int(args.csv_columns)
+        return cls(
+            CsvFormat(args.csv_rate_hz, columns, args.csv_units),
+            args.ninapro_db,
+            args.glove_calibration,
+            getattr(args, "human", GLOVE_22),
+            args.classes,
+            args.channels,
+        )
 
 
-def relabel(rec: Recording, mapping: dict[str, str]) -> Recording:
-    """Rename a recording's labels (CSV class numbers onto a method's classes); with a
-    mapping, samples of classes it does not name become unlabelled (-1)."""
-    if mapping:
-        for i, name in enumerate(rec.label_names):
-            if name not in mapping:
-                rec.labels[rec.labels == i] = -1
-        rec.label_names = tuple(mapping.get(n, n) for n in rec.label_names)
-    return rec
+def _columns(value: str) -> str:
+    if value != "any" and not (value.isdigit() and int(value) > 0):
+        raise argparse.ArgumentTypeError(f"{value!r}: a positive number of columns, or any")
+    return value
 
 
-def load_recording(path: str | Path, rate_hz: float = 200.0) -> Recording:
-    """Read ``path`` by its type; ``rate_hz`` applies to CSV files (which carry no clock)."""
+def add_reading_args(ap: argparse.ArgumentParser) -> None:
+    """The options of :class:`ReadOptions`, in one group."""
+    g = ap.add_argument_group(
+        "reading recordings (CSV files and folders, NinaPro .mat, .mcap)",
+        "CSV: one sample per row, one EMG channel per column; a folder of "
+        "R_<rep>_C_<class>[_EMG].csv files is labelled class_<class>. NinaPro: each database "
+        "read by its conventions (rate, units, electrodes, glove).",
+    )
+    g.add_argument(
+        "--classes",
+        default="",
+        metavar="NAME=CLASS,...",
+        help="name the recording's classes for a method: CLASS is a CSV class or NinaPro "
+        "stimulus number, or a label of the recording, e.g. rest=2,spread=1,contraction=0 "
+        "(rest is Method 1's normal motion); samples of other classes are left out",
+    )
+    g.add_argument(
+        "--channels",
+        default="",
+        metavar="SPEC",
+        help="EMG channels to keep, 0-based: 0-7, 0,2,4 or a group the file names "
+        "(NinaPro DB5: myo1, myo2)",
+    )
+    g.add_argument("--csv-rate-hz", type=float, default=200.0, help="sample rate of CSV files")
+    g.add_argument(
+        "--csv-columns",
+        type=_columns,
+        default="8",
+        help="EMG channels a CSV must have (a Myo writes 8), or any",
+    )
+    g.add_argument(
+        "--csv-units", choices=UNITS, default="V", help="units of float samples in a CSV"
+    )
+    g.add_argument(
+        "--ninapro-db",
+        type=int,
+        metavar="N",
+        help="the NinaPro database of the .mat files (default: told from the file)",
+    )
+    g.add_argument(
+        "--glove-calibration",
+        type=Path,
+        metavar="FILE",
+        help='raw glove readings (CyberGlove, NinaPro) to angles: JSON {"offset": [...], '
+        '"gain_rad": [...]} per sensor (default: the raw range spread over the joint limits)',
+    )
+
+
+def load_recording(path: str | Path, options: ReadOptions = ReadOptions()) -> Recording:
+    """Read ``path`` by its type, as recorded (no class or channel selection)."""
     path = Path(path)
     if not path.exists():
         raise RecordingError(f"recording {path} does not exist")
     suffix = path.suffix.lower()
     if path.is_dir() or suffix == ".csv":
-        return load_csv(path, rate_hz)
+        return load_csv(path, options.csv)
     if suffix == ".mat":
-        return load_ninapro(path)
+        try:
+            human = load_hand(options.human)
+        except HandModelError:
+            human = None
+        return load_ninapro(path, options.ninapro_db, human, options.glove_calibration)
     if suffix == ".mcap":
         return load_mcap_recording(path)
     raise RecordingError(
@@ -62,85 +123,85 @@ def load_recording(path: str | Path, rate_hz: float = 200.0) -> Recording:
     )
 
 
-def _read_csv(path: Path) -> np.ndarray:
-    try:
-        data = np.loadtxt(path, delimiter=",", ndmin=2)
-    except ValueError as exc:
-        raise RecordingError(f"{path}: not a CSV of integers ({exc})") from exc
-    if data.size == 0:
-        raise RecordingError(f"{path} is empty")
-    if np.any(data < -128) or np.any(data > 127) or np.any(data != np.round(data)):
-        raise RecordingError(f"{path}: values are not int8 EMG samples")
-    return data.astype(np.int8)
+def read_recording(path: str | Path, options: ReadOptions = ReadOptions()) -> Recording:
+    """Read ``path`` and apply the options' classes and channels."""
+    rec = load_recording(path, options)
+    return select_channels(relabel(rec, class_map(options.classes, rec)), options.channels)
 
 
-def load_csv(path: Path, rate_hz: float = 200.0) -> Recording:
-    if path.is_dir():
-        files = sorted(
-            (int(m[1]), int(m[2]), f) for f in path.iterdir() if (m := CSV_NAME.match(f.name))
-        )
-        if not files:
-            raise RecordingError(f"{path} has no R_<rep>_C_<class>_EMG.csv files")
-        classes = sorted({c for _, c, _ in files})
-        names = tuple(f"class_{c}" for c in classes)
-        parts, labels, reps = [], [], []
-        for rep, cls, f in files:
-            data = _read_csv(f)
-            parts.append(data)
-            labels.append(np.full(len(data), classes.index(cls), np.int8))
-            reps.append(np.full(len(data), rep, np.int16))
-        emg, lab = np.concatenate(parts), np.concatenate(labels)
-        meta = {
-            "source": "csv",
-            "files": [f.name for _, _, f in files],
-            "repetitions": np.concatenate(reps).tolist(),
-        }
-    else:
-        emg = _read_csv(path)
-        m = CSV_NAME.match(path.name)
-        names = (f"class_{m[2]}",) if m else ()
-        lab = np.zeros(len(emg), np.int8) if m else np.full(len(emg), -1, np.int8)
-        meta = {"source": "csv", "files": [path.name]}
-    stamps = np.rint(np.arange(len(emg)) * 1e9 / rate_hz).astype(np.int64)
-    return Recording(
-        emg, stamps, lab, np.zeros((0, 0)), np.zeros(0, np.int64), rate_hz, names, None, meta
-    )
+def class_map(spec: str, rec: Recording) -> dict[str, str]:
+    """``rest=2,spread=1,contraction=0`` -> {recording label: method class}. A CLASS is a
+    class number (a CSV class, a NinaPro stimulus) or one of the recording's labels."""
+    numbers = {int(v): k for k, v in rec.meta.get("class_numbers", {}).items()}
+    out: dict[str, str] = {}
+    for item in filter(None, (i.strip() for i in spec.split(","))):
+        name, sep, cls = (p.strip() for p in item.partition("="))
+        if not sep or not name or not cls:
+            raise RecordingError(f"--classes item {item!r}: use NAME=CLASS")
+        if cls.lstrip("-").isdigit() and numbers:
+            if int(cls) not in numbers:
+                raise RecordingError(
+                    f"--classes {item!r}: the recording has no class {cls} "
+                    f"(its classes: {', '.join(map(str, sorted(numbers)))})"
+                )
+            label = numbers[int(cls)]
+        elif cls in rec.label_names:
+            label = cls
+        else:
+            raise RecordingError(
+                f"--classes {item!r}: {cls!r} is neither a class number nor a label of the "
+                f"recording (labels: {', '.join(rec.label_names) or 'none'})"
+            )
+        out[label] = ALIASES.get(name, name)
+    return out
 
 
-def load_ninapro(path: Path, rate_hz: float = 200.0) -> Recording:
-    try:
-        mat = scipy.io.loadmat(path)
-    except (ValueError, OSError, NotImplementedError, scipy.io.matlab.MatReadError) as exc:
-        raise RecordingError(f"{path} is not a MATLAB file scipy can read: {exc}") from exc
-    if "emg" not in mat:
-        fields = sorted(k for k in mat if not k.startswith("__"))
-        raise RecordingError(f"{path} has no 'emg' field (fields: {fields})")
-    emg = np.asarray(mat["emg"], float)
-    if emg.ndim != 2:
-        raise RecordingError(f"{path}: 'emg' is not a samples x channels matrix")
-    n = len(emg)
-    if np.abs(emg).max() <= 1.0 + 1e-9 and np.abs(emg).max() > 0:
-        emg = emg * 127.0  # some releases store EMG scaled to [-1, 1]
-    emg = np.clip(np.rint(emg), -128, 127).astype(np.int8)
-    stim = (
-        np.asarray(mat.get("restimulus", mat.get("stimulus", np.zeros((n, 1))))).ravel().astype(int)
-    )
-    if len(stim) != n:
-        raise RecordingError(f"{path}: 'restimulus' has {len(stim)} rows, 'emg' {n}")
-    classes = sorted(set(stim.tolist()))
-    names = tuple("rest" if c == 0 else f"stimulus_{c}" for c in classes)
-    labels = np.array([classes.index(c) for c in stim], np.int8)
-    stamps = np.rint(np.arange(n) * 1e9 / rate_hz).astype(np.int64)
-    glove = np.zeros((0, 0))
-    glove_t = np.zeros(0, np.int64)
-    layout = None
-    if "glove" in mat:
-        glove = np.radians(np.asarray(mat["glove"], float))
-        if len(glove) != n:
-            raise RecordingError(f"{path}: 'glove' has {len(glove)} rows, 'emg' {n}")
-        glove_t = stamps
-        layout = "human_cyberglove22" if glove.shape[1] == 22 else f"glove{glove.shape[1]}"
-    meta = {"source": "ninapro", "file": path.name}
-    if "rerepetition" in mat:
-        meta["repetitions"] = np.asarray(mat["rerepetition"]).ravel().astype(int).tolist()
-    return Recording(emg, stamps, labels, glove, glove_t, rate_hz, names, layout, meta)
+def relabel(rec: Recording, mapping: dict[str, str]) -> Recording:
+    """The recording with its labels renamed by ``mapping``; samples of classes it does not
+    name become unlabelled (-1). An empty mapping keeps the labels as they are."""
+    if not mapping:
+        return rec
+    names = tuple(dict.fromkeys(mapping.values()))
+    lut = np.array([names.index(mapping[n]) if n in mapping else -1 for n in rec.label_names])
+    labels = np.where(rec.labels >= 0, lut[np.maximum(rec.labels, 0)], -1).astype(np.int16)
+    return dataclasses.replace(rec, labels=labels, label_names=names)
+
+
+def channel_list(spec: str, rec: Recording) -> list[int]:
+    """``0-7``, ``0,2,4``, ``8-15,3`` or a group named in the recording -> channel indices."""
+    groups = rec.meta.get("channel_groups", {})
+    n = rec.emg.shape[1]
+    out: list[int] = []
+    for item in filter(None, (i.strip() for i in spec.split(","))):
+        if item in groups:
+            out += list(groups[item])
+            continue
+        lo, sep, hi = item.partition("-")
+        if not lo.isdigit() or (sep and not hi.isdigit()):
+            named = f"; groups: {', '.join(groups)}" if groups else ""
+            raise RecordingError(f"--channels {item!r}: use N, N-M or a group name{named}")
+        out += list(range(int(lo), int(hi if sep else lo) + 1))
+    bad = [c for c in out if c >= n]
+    if bad:
+        raise RecordingError(f"--channels {spec!r}: the recording has channels 0-{n - 1} only")
+    if len(set(out)) != len(out):
+        raise RecordingError(f"--channels {spec!r} names a channel twice")
+    return out
+
+
+def select_channels(rec: Recording, spec: str) -> Recording:
+    """The recording with only the channels ``spec`` names (all when empty)."""
+    if not spec:
+        return rec
+    keep = channel_list(spec, rec)
+    meta = dict(rec.meta, channels=keep)
+    meta.pop("channel_groups", None)
+    return dataclasses.replace(rec, emg=rec.emg[:, keep], meta=meta)
+
+
+def require_classes(rec: Recording, what: str = "a classifier") -> None:
+    """RecordingError unless the recording labels at least two classes."""
+    present = {rec.label_names[k] for k in np.unique(rec.labels) if k >= 0}
+    if len(present) < 2:
+        found = f"only {sorted(present)[0]!r}" if present else "no labelled samples"
+        raise RecordingError(f"{what} needs at least two classes; the recording has {found}")

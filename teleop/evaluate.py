@@ -8,13 +8,29 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
+import numpy as np
+from threadpoolctl import threadpool_limits
+
 from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
-from common.recording import RecordingError
-from common.recording_files import CSV_NAME, class_map, load_recording, relabel
+from common.recording import Recording, RecordingError
+from common.recording_files import ReadOptions, add_reading_args, read_recording
+from common.subspace import SubspaceMap
+from services.decoder.features import FEATURE_SETS, feature_names
 from services.decoder.learning import LearnerParams
+from services.decoder.progress import Steps
 from services.decoder.train import assignments
-from teleop.evaluation import Prepared, concat, evaluate, prepare, render
+from teleop.evaluation import (
+    Prepared,
+    evaluate,
+    paper_filter,
+    planned_fits,
+    pool,
+    prepare,
+    render,
+)
+
+RECORDING_SUFFIXES = (".mcap", ".csv", ".mat")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -24,32 +40,70 @@ def build_parser() -> argparse.ArgumentParser:
             "Train the paper's regressors (KRR, NMF + linear regression, latent space) and "
             "classifiers (SVM, random forest) on --train and score them on every --test set "
             "(Table II): nRMSE for Method 1 (sigma, epsilon) and Method 2 (first two PCA bases "
-            "of the glove) targets, accuracy for Method 1 and Method 4 classes, fit times. "
-            "Reads .mcap recordings, NinaPro .mat files and CSV folders laid out as "
-            "R_<rep>_C_<class>_EMG.csv (split them with --train-reps / --test-reps and name "
-            "their classes with --classes)."
+            "of the glove) targets, accuracy and confusion matrices for Method 1 and Method 4 "
+            "classes, fit times, and baselines (mean predictor, majority class, MAV 200 ms + "
+            "random forest). Several subjects (--subjects) give per-subject tables and the "
+            "mean +- sd over them. Reads .mcap recordings, NinaPro .mat files, CSV files and "
+            "folders of R_<rep>_C_<class>[_EMG].csv (split them with --train-reps / "
+            "--test-reps and name their classes with --classes)."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    ap.add_argument("--train", type=Path, nargs="+", required=True, metavar="FILE")
+    data = ap.add_mutually_exclusive_group(required=True)
+    data.add_argument("--train", type=Path, nargs="+", metavar="FILE", help="one subject's data")
+    data.add_argument(
+        "--subjects",
+        type=Path,
+        nargs="+",
+        metavar="DIR",
+        help="one folder per subject: a CSV folder or one recording split by --train-reps / "
+        "--test-reps, or train* and test* recordings",
+    )
     ap.add_argument(
         "--test",
         type=Path,
         nargs="*",
         default=[],
         metavar="FILE",
-        help="test sets (a CSV folder given to --train may be split instead)",
+        help="test sets of --train (a recording with repetitions may be split instead)",
     )
     ap.add_argument(
-        "--classes",
-        default="",
-        help="CSV class numbers -> method classes, e.g. rest=2,spread=1,contraction=0",
+        "--train-reps", default="", help="repetitions to train on, e.g. 0 or 1,3,4,6 (NinaPro)"
     )
-    ap.add_argument("--train-reps", default="", help="CSV repetitions to train on, e.g. 0,1,2")
-    ap.add_argument("--test-reps", default="", help="CSV repetitions to test on, each a test set")
-    ap.add_argument("--human", default="human_cyberglove22")
+    ap.add_argument("--test-reps", default="", help="repetitions to test on, each a test set")
+    ap.add_argument(
+        "--features",
+        default="envelope",
+        help=f"features of the classifiers and regressors: {', '.join(FEATURE_SETS)}, or "
+        "windowed ones joined by + (mav+wl)",
+    )
+    ap.add_argument(
+        "--feature-window", type=float, default=0.2, metavar="S", help="window of those features"
+    )
+    ap.add_argument(
+        "--rotations",
+        choices=("on", "off"),
+        default="on",
+        help="train the classifiers on every rotation of the armband too (as Method 1 does)",
+    )
+    ap.add_argument(
+        "--paper-filter",
+        action="store_true",
+        help="also score KRR and the classifiers with the paper's stated filter (0.5 s, "
+        "200 Hz cut-off at 5 kHz, i.e. 8 Hz on a 200 Hz stream)",
+    )
+    ap.add_argument("--human", default="human_cyberglove22", help="human hand model of the glove")
     ap.add_argument("--calibration", type=Path, metavar="FILE")
     ap.add_argument("--json", type=Path, metavar="OUT", help="also write the table as JSON")
+    ap.add_argument("--plots", type=Path, metavar="DIR", help="write a PNG report into DIR")
+    ap.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="BLAS/OpenMP threads (one is fastest on a busy machine: the kernel ridge search "
+        "took 8 s with one thread, 134 s with the default)",
+    )
+    add_reading_args(ap)
     ap.add_argument(
         "--set",
         action="append",
@@ -61,9 +115,17 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def learner_params(items: list[str]) -> LearnerParams:
-    """LearnerParams with the --set NAME=VALUE items."""
-    return LearnerParams.of(assignments(items, {f.name for f in fields(LearnerParams)}))
+def learner_params(args: argparse.Namespace) -> LearnerParams:
+    """LearnerParams from the flags and the --set NAME=VALUE items."""
+    base = {
+        "features": args.features,
+        "feature_window_s": args.feature_window,
+        "rotation_augment": args.rotations == "on",
+    }
+    base.update(assignments(args.set, {f.name for f in fields(LearnerParams)}))
+    params = LearnerParams.of(base)
+    feature_names(params.features)  # a ValueError naming what is known
+    return params
 
 
 def reps(spec: str) -> list[int]:
@@ -73,49 +135,189 @@ def reps(spec: str) -> list[int]:
         raise ValueError(f"repetitions {spec!r}: use numbers separated by commas") from exc
 
 
-def csv_files(folder: Path, wanted: list[int]) -> dict[int, list[Path]]:
-    by_rep: dict[int, list[Path]] = {}
-    for f in sorted(folder.iterdir()):
-        if (m := CSV_NAME.match(f.name)) and int(m[1]) in wanted:
-            by_rep.setdefault(int(m[1]), []).append(f)
-    missing = set(wanted) - set(by_rep)
+def split_by_repetition(rec: Recording, path: Path, wanted: list[int]) -> dict[int, np.ndarray]:
+    """Sample masks of each wanted repetition; ValueError saying what the recording has."""
+    if "repetitions" not in rec.meta:
+        raise ValueError(
+            f"{path} has no repetitions to split (CSV folders of R_<rep>_C_<class> files and "
+            "NinaPro files have them): give --test FILE instead"
+        )
+    per_sample = np.asarray(rec.meta["repetitions"])
+    have = sorted(set(per_sample.tolist()))
+    missing = sorted(set(wanted) - set(have))
     if missing:
-        raise ValueError(f"{folder} has no files of repetitions {sorted(missing)}")
-    return by_rep
+        raise ValueError(
+            f"{path} has no samples of repetitions {missing} (its repetitions: "
+            f"{', '.join(map(str, have))})"
+        )
+    return {r: per_sample == r for r in wanted}
+
+
+Part = tuple[Recording, np.ndarray | None]  # a recording and the samples of it to use
+
+
+class Subject:
+    """One subject's training and test data: recordings and the samples of each to use."""
+
+    def __init__(self, name: str, train: list[Part], tests: list[Part], labels: list[str]):
+        self.name, self.train, self.tests, self.test_labels = name, train, tests, labels
+
+    @property
+    def rate_hz(self) -> float:
+        return self.train[0][0].rate_hz
+
+    def prepared(
+        self, human: SubspaceMap, params: LearnerParams
+    ) -> tuple[list[Prepared], list[Prepared]]:
+        """Features and targets of the training and test sets with ``params``."""
+        return (
+            [prepare(rec, human, params, keep) for rec, keep in self.train],
+            [prepare(rec, human, params, keep) for rec, keep in self.tests],
+        )
+
+
+def load_subject(
+    name: str,
+    train_paths: list[Path],
+    test_paths: list[Path],
+    args: argparse.Namespace,
+    options: ReadOptions,
+) -> Subject:
+    def read(path: Path) -> Recording:
+        rec = read_recording(path, options)
+        for notice in rec.meta.get("notices", []):
+            print(f"  {path.name}: {notice}", flush=True)
+        return rec
+
+    split = bool(args.train_reps or args.test_reps)
+    if split and not (args.train_reps and args.test_reps):
+        raise ValueError("give both --train-reps and --test-reps")
+    train: list[Part] = []
+    tests: list[Part] = []
+    labels: list[str] = []
+    for path in train_paths:
+        rec = read(path)
+        if split:
+            masks = split_by_repetition(rec, path, reps(args.train_reps))
+            train.append((rec, np.any(list(masks.values()), axis=0)))
+            for r, mask in split_by_repetition(rec, path, reps(args.test_reps)).items():
+                tests.append((rec, mask))
+                labels.append(f"{path.name} repetition {r}")
+        else:
+            train.append((rec, None))
+    for path in test_paths:
+        tests.append((read(path), None))
+        labels.append(str(path))
+    if not tests:
+        raise ValueError(
+            f"subject {name}: no test sets: give --test FILE... or --train-reps and --test-reps"
+        )
+    return Subject(name, train, tests, labels)
+
+
+def subject_files(folder: Path, split: bool) -> tuple[list[Path], list[Path]]:
+    """A subject folder's training and test recordings."""
+    if not folder.is_dir():
+        raise ValueError(f"--subjects {folder}: not a folder")
+    if split:
+        mats = sorted(folder.glob("*.mat"))
+        return (mats or [folder]), []
+    found = sorted(
+        p
+        for p in folder.iterdir()
+        if p.suffix.lower() in RECORDING_SUFFIXES or (p.is_dir() and p.name.startswith("t"))
+    )
+    train = [p for p in found if p.name.lower().startswith("train")]
+    test = [p for p in found if p.name.lower().startswith("test")]
+    if not train or not test:
+        raise ValueError(
+            f"{folder}: expected recordings named train* and test* (.mcap, .csv, .mat or CSV "
+            "folders), or a recording split by --train-reps / --test-reps"
+        )
+    return train, test
+
+
+def run(args: argparse.Namespace) -> dict:
+    params = learner_params(args)
+    options = ReadOptions.from_args(args)
+    human = human_map(load_hand(args.human), args.calibration)
+    split = bool(args.train_reps or args.test_reps)
+    if args.subjects:
+        plan = [(d.name, *subject_files(d, split)) for d in args.subjects]
+        if len({name for name, *_ in plan}) != len(plan):
+            raise ValueError("--subjects: two folders have the same name")
+    else:
+        plan = [("subject", args.train, args.test)]
+    subjects = []
+    for name, train, test in plan:
+        print(f"reading {name}", flush=True)
+        subjects.append(load_subject(name, train, test, args, options))
+    print("  computing features", flush=True)
+    prepared = {s.name: s.prepared(human, params) for s in subjects}
+    total = sum(
+        planned_fits(*prepared[s.name])
+        + (planned_fits(*prepared[s.name], False) if args.paper_filter else 0)
+        for s in subjects
+    )
+
+    def say(m: str) -> None:
+        print(f"  {m}", flush=True)
+
+    steps = Steps("evaluation, models fitted", total, say)
+    tables: dict[str, dict] = {}
+    for s in subjects:
+        print(f"evaluating {s.name}", flush=True)
+        table = evaluate(*prepared[s.name], params, progress=say, steps=steps)
+        if args.paper_filter:
+            paper = paper_filter(params, s.rate_hz)
+            part = evaluate(
+                *s.prepared(human, paper), paper, progress=say, steps=steps, baseline=False
+            )
+            table = _merge(table, part, " (paper filter)")
+        table["test"] = s.test_labels
+        tables[s.name] = table
+    result = dict(next(iter(tables.values()))) if len(tables) == 1 else pool(tables)
+    result["subjects"] = tables
+    result["n_subjects"] = len(tables)
+    result["features"] = params.features
+    result["rotations"] = args.rotations
+    result["notices"] = sorted({n for t in tables.values() for n in t["notices"]})
+    return result
+
+
+def _merge(table: dict, part: dict, suffix: str) -> dict:
+    """Add the rows of the learnt models in ``part`` to ``table``, named with ``suffix``."""
+    for tname, rows in part["regression"].items():
+        table["regression"].setdefault(tname, {})[f"KRR{suffix}"] = rows["KRR"]
+    for cname, rows in part["classification"].items():
+        for name in ("SVM", "RF"):
+            table["classification"].setdefault(cname, {})[f"{name}{suffix}"] = rows[name]
+    for k, v in part["fit_time_s"].items():
+        table["fit_time_s"][f"{k}{suffix}"] = v
+    return table
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if args.threads < 1:
+        raise SystemExit("error: --threads must be at least 1")
     try:
-        params = learner_params(args.set)
-        mapping = class_map(args.classes)
-        human = human_map(load_hand(args.human), args.calibration)
+        with threadpool_limits(limits=args.threads):
+            table = run(args)
+            if args.plots:
+                from teleop.evaluation_plots import write_plots
 
-        def prep(path: Path) -> Prepared:
-            return prepare(relabel(load_recording(path), mapping), human, params)
-
-        train: list[Prepared] = []
-        tests: list[Prepared] = []
-        for path in args.train:
-            if path.is_dir() and (args.train_reps or args.test_reps):
-                train += [
-                    prep(f) for fs in csv_files(path, reps(args.train_reps)).values() for f in fs
-                ]
-                tests += [
-                    concat([prep(f) for f in fs])
-                    for fs in csv_files(path, reps(args.test_reps)).values()
-                ]
-            else:
-                train.append(prep(path))
-        tests += [prep(p) for p in args.test]
-        if not tests:
-            raise ValueError("no test sets: give --test FILE... or --test-reps for a CSV folder")
-        table = evaluate(train, tests, params, progress=lambda m: print(f"  {m}", flush=True))
+                for path in write_plots(table, args.plots):
+                    print(f"wrote {path}")
     except (RecordingError, HandModelError, CalibrationError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
-    table["train"] = [str(p) for p in args.train]
-    table["test"] = [str(p) for p in args.test] or [f"repetition {r}" for r in reps(args.test_reps)]
+    table["train"] = [str(p) for p in args.train or args.subjects]
+    if args.train and len(table["subjects"]) == 1:
+        table["test"] = table["subjects"]["subject"]["test"]
     print(render(table))
+    if len(table["subjects"]) > 1:
+        for name, t in table["subjects"].items():
+            print(f"\n{name}:\n" + render(t))
     if args.json:
         args.json.write_text(json.dumps(table, indent=2))
         print(f"wrote {args.json}")

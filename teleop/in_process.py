@@ -15,6 +15,7 @@ from common.keys import KeySpace
 from common.runtime import ServiceRuntime
 from services.decoder.methods.base import DecoderMethod
 from services.decoder.service import attach
+from services.emg_source.forward_model import AMPLIFIERS, Amplifier
 from services.emg_source.operator import Segment, SyntheticOperator
 from services.emg_source.synthetic_source import SourceSettings, SyntheticSource
 from services.mapper.core import HandMapper
@@ -38,8 +39,10 @@ class InProcessPipeline:
         seed: int = 0,
         keys: KeySpace | None = None,
         stepper_options: dict | None = None,
+        amplifier: Amplifier = AMPLIFIERS["myo"],
     ) -> None:
-        """``segments``: the operator's scenario; ``human``: the glove's hand model."""
+        """``segments``: the operator's scenario; ``human``: the glove's hand model;
+        ``amplifier``: what the EMG looks like (its rate, 100 frames/s)."""
         self.network = MemoryNetwork()
         self.clock = ManualClock()
         self.keys = keys or KeySpace()
@@ -50,8 +53,15 @@ class InProcessPipeline:
         hand = load_hand(robot_hand)
         MapperNode(rt["mapper"], HandMapper(hand), hand.name)
         attach(rt["decoder"], method, method.stepper(**(stepper_options or {})))
-        settings = SourceSettings(operator=operator, seed=seed)
-        op = SyntheticOperator(human, segments, operator, seed, settings.rate_hz)
+        settings = SourceSettings(
+            rate_hz=amplifier.rate_hz,
+            samples_per_frame=amplifier.samples_per_frame,
+            operator=operator,
+            seed=seed,
+        )
+        op = SyntheticOperator(
+            human, segments, operator, seed, settings.rate_hz, amplifier=amplifier
+        )
         self.source = SyntheticSource(rt["emg_source"], op, settings)
         rt["emg_source"].every(settings.samples_per_frame / settings.rate_hz, self.source.tick)
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from common.recording import RecordingError
-from common.recording_files import class_map, load_recording, relabel
+from common.recording_files import ReadOptions, add_reading_args, read_recording
 from services.decoder.artifact import ArtifactError
 from services.decoder.filters import EnvelopeFilter
 from services.decoder.methods.matrone import (
@@ -51,15 +51,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="a matrone model (teleop train --method matrone); default: calibrate on the "
         "recording's own MVC holds",
     )
-    ap.add_argument(
-        "--classes", default="", help="CSV class numbers -> names, e.g. rest=0,flexion=1,..."
-    )
+    add_reading_args(ap)
     ap.add_argument("--json", type=Path, metavar="OUT", help="also write the table as JSON")
     return ap
 
 
 def run(args: argparse.Namespace) -> dict:
-    rec = relabel(load_recording(args.recording), class_map(args.classes))
+    rec = read_recording(args.recording, ReadOptions.from_args(args))
     if args.model is not None:
         method = MatroneMethod.load(args.model)
         source = str(args.model)

@@ -15,8 +15,8 @@ import zenoh
 from common.hand_model import load_hand
 from common.session import client_config
 
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
-LIBEMG = SHARED / "data" / "libemg_myo"
+DATA = Path(__file__).resolve().parent / "data"
+LIBEMG = DATA / "libemg_myo"
 
 
 def free_port() -> int:
@@ -74,8 +74,7 @@ def human():
 
 @pytest.fixture(scope="session")
 def libemg_dir() -> Path:
-    if not LIBEMG.is_dir():
-        pytest.skip(f"{LIBEMG} is not here")
+    """The LibEMG project's real Myo recordings (tests/data/libemg_myo, MIT licence)."""
     return LIBEMG
 
 

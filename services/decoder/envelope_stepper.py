@@ -1,28 +1,28 @@
-"""What the streaming EMG decoders share: filter each frame into the envelope and size their
-running medians in frames once the frame length is known. Frames are checked against the
+"""What the streaming EMG decoders share: turn each frame into features (the envelope unless
+the method names other features) and size their running medians in frames once the frame
+length is known. Frames are checked against the
 method's stream at the decoder service's boundary; a stepper trusts its input."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from services.decoder.filters import EnvelopeFilter, RunningMedian
+from services.decoder.filters import RunningMedian
+from services.decoder.learning import LearnerParams, extractor
 from services.decoder.methods.base import Decoded
 
 MEDIAN_WINDOW_S = 0.2  # the paper's median filter over the regressor's output
 
 
 class EnvelopeStepper:
-    """``step(samples (k, C), stalled)`` -> :meth:`decode` of the last envelope sample (1, C),
-    filtered as the fitted ``method`` was (its ``rate_hz_``, ``channels_``, ``filter_window_s``,
-    ``filter_cutoff_hz``)."""
+    """``step(samples (k, C), stalled)`` -> :meth:`decode` of the last feature sample (1, F),
+    computed as the fitted ``method``'s were (its ``rate_hz_``, ``channels_`` and learner
+    settings: ``features``, ``filter_window_s``, ``filter_cutoff_hz``, ``feature_window_s``)."""
 
     def __init__(self, method, median_window_s: float = MEDIAN_WINDOW_S) -> None:
         self.method = method
         self.rate_hz, self.channels = method.rate_hz_, method.channels_
-        self.filter = EnvelopeFilter(
-            self.rate_hz, self.channels, method.filter_window_s, method.filter_cutoff_hz
-        )
+        self.filter = extractor(self.rate_hz, self.channels, LearnerParams.of(method.get_params()))
         self.median_window_s = median_window_s
         self.median: RunningMedian | None = None
         self.frames_per_s = 0.0
@@ -35,5 +35,5 @@ class EnvelopeStepper:
         return self.decode(self.filter(samples)[-1:], len(samples), stalled)
 
     def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:
-        """The decoded point from the newest envelope sample (1, C) of a frame of ``k``."""
+        """The decoded point from the newest feature sample (1, F) of a frame of ``k``."""
         raise NotImplementedError

@@ -1,20 +1,21 @@
-"""Learning blocks the EMG methods share, on arrays: the causal envelope as features, the
-normal-motion mask, the random-forest classifier (with armband rotations) and the
-cross-validated RBF kernel ridge. Pure: arrays in, packed models out.
+"""Learning blocks the EMG methods share, on arrays: the features (the causal envelope by
+default, features.py), the normal-motion mask, the random-forest classifier (with armband
+rotations) and the cross-validated RBF kernel ridge. Pure: arrays in, packed models out.
 
 Kernel ridge follows the paper: alpha and gamma by cross-validation on contiguous folds (the
-samples are correlated in time). Exact KRR on 24,000 samples needs ~13 GB, so the regressor is
-fitted on at most ``krr_max_samples`` evenly spaced samples of the smooth envelope
-(``krr_solver`` "subsample", the default); "nystroem" refits a Nystroem approximation
-(``nystroem_components``) with ridge on all normal samples, "exact" refits exact KRR on all of
-them (memory grows with the square of the samples: ~2.6 GB for 18,000). bench/krr_scaling.py
-compares the three.
+samples are correlated in time), on ``krr_cv_samples`` evenly spaced samples. The grid grows
+past an edge when the best value lies on it (up to wide limits; a choice still on the edge is
+reported), so the chosen values are inside what was searched. Exact KRR on 24,000 samples needs
+~13 GB, so the regressor is fitted on at most ``krr_max_samples`` evenly spaced samples of the
+smooth envelope (``krr_solver`` "subsample", the default); "nystroem" refits a Nystroem
+approximation (``nystroem_components``) with ridge on all normal samples, "exact" refits exact
+KRR on all of them (memory grows with the square of the samples: ~2.6 GB for 18,000).
+bench/krr_scaling.py compares the three.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,29 +24,33 @@ from sklearn.ensemble import RandomForestClassifier
 from sklearn.kernel_approximation import Nystroem
 from sklearn.kernel_ridge import KernelRidge
 from sklearn.linear_model import Ridge
-from sklearn.model_selection import GridSearchCV, KFold
-from sklearn.pipeline import make_pipeline
+from sklearn.model_selection import KFold
+from sklearn.pipeline import Pipeline, make_pipeline
 from sklearn.preprocessing import StandardScaler
 
-from services.decoder.filters import EnvelopeFilter
+from services.decoder.features import feature_extractor
 from services.decoder.packed_models import PackedForest, PackedKernelRidge
+from services.decoder.progress import Progress, Steps
 
 KRR_SOLVERS = ("subsample", "nystroem", "exact")
-Progress = Callable[[str], None]
 
 
 @dataclass(frozen=True)
 class LearnerParams:
     """Settings of the shared learning blocks; each method exposes those it uses as its own
-    estimator parameters. Filter window s, cut-off Hz."""
+    estimator parameters. Filter window s, cut-off Hz; ``features`` a spec of features.py
+    with its ``feature_window_s``."""
 
     filter_window_s: float = 0.5
     filter_cutoff_hz: float = 2.0
+    features: str = "envelope"
+    feature_window_s: float = 0.2
     n_trees: int = 100
     min_samples_leaf: int = 5
     rotation_augment: bool = True
     classifier_max_samples: int = 60_000
     krr_max_samples: int = 2000
+    krr_cv_samples: int = 1000
     krr_solver: str = "subsample"
     nystroem_components: int = 1000
     cv_folds: int = 5
@@ -62,16 +67,30 @@ class LearnerParams:
         )
 
 
-def envelope_features(emg: np.ndarray, rate_hz: float, params: LearnerParams) -> np.ndarray:
-    """The causal envelope (n, C) of raw EMG (n, C), exactly as the streaming decoders see it."""
+def extractor(rate_hz: float, channels: int, params: LearnerParams):
+    """The stateful feature extractor ``params.features`` names (features.py)."""
+    return feature_extractor(
+        params.features,
+        rate_hz,
+        channels,
+        params.filter_window_s,
+        params.filter_cutoff_hz,
+        params.feature_window_s,
+    )
+
+
+def emg_features(emg: np.ndarray, rate_hz: float, params: LearnerParams) -> np.ndarray:
+    """Features (n, F) of raw EMG (n, C), causal, exactly as the streaming decoders see them:
+    the envelope (F = C) unless ``params.features`` names windowed features."""
     emg = np.asarray(emg)
-    filt = EnvelopeFilter(rate_hz, emg.shape[1], params.filter_window_s, params.filter_cutoff_hz)
-    return filt(emg)
+    return extractor(rate_hz, emg.shape[1], params)(emg)
 
 
 def warm_up_samples(rate_hz: float, params: LearnerParams) -> int:
-    """Samples at the start where the envelope filter is still settling."""
-    return int(round(params.filter_window_s * rate_hz))
+    """Samples at the start where the features are still settling (the filter or window)."""
+    if params.features == "envelope":
+        return int(round(params.filter_window_s * rate_hz))
+    return max(3, int(round(params.feature_window_s * rate_hz)))
 
 
 def regression_mask(
@@ -93,96 +112,246 @@ def evenly_spaced(idx: np.ndarray, at_most: int) -> np.ndarray:
 
 
 def channel_rotations(
-    x: np.ndarray, labels: np.ndarray, max_samples: int
+    x: np.ndarray, labels: np.ndarray, max_samples: int, channels: int | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Every circular shift of the channels (an armband worn rotated), evenly thinned.
 
-    x (n, channels) -> (m, channels) with m <= max(max_samples, n).
+    x (n, F) with F a multiple of ``channels`` (feature-major blocks, default F = channels) ->
+    (m, F) with m <= max_samples; each block is shifted alike.
     """
-    shifts = x.shape[1]
-    xs = np.concatenate([np.roll(x, k, axis=1) for k in range(shifts)])
-    ys = np.tile(labels, shifts)
-    keep = np.linspace(0, len(xs) - 1, min(len(xs), max(max_samples, len(x)))).astype(int)
-    return xs[keep], ys[keep]
+    channels = channels or x.shape[1]
+    n = len(x)
+    keep = np.linspace(0, n * channels - 1, min(n * channels, max_samples)).astype(int)
+    shift, row = np.divmod(keep, n)  # row ``row`` of the copy turned by ``shift`` electrodes
+    blocks = x[row].reshape(len(keep), -1, channels)
+    turned = (np.arange(channels)[None, :] - shift[:, None]) % channels
+    xs = np.take_along_axis(blocks, turned[:, None, :], axis=2).reshape(len(keep), -1)
+    return xs, np.asarray(labels)[row]
 
 
-def fit_classifier(x: np.ndarray, labels: np.ndarray, params: LearnerParams) -> PackedForest:
-    """Random forest on envelope features (n, channels) -> packed for safe, fast use.
+def grow_forest(
+    forest: RandomForestClassifier,
+    x: np.ndarray,
+    labels: np.ndarray,
+    progress: Progress,
+    label: str = "random forest",
+    batch: int = 10,
+) -> RandomForestClassifier:
+    """Fit ``forest`` ``batch`` trees at a time (warm start: the same trees as one fit),
+    reporting the trees grown with an ETA."""
+    total = forest.n_estimators
+    steps = Steps(f"{label}, trees", total, progress)
+    forest.set_params(warm_start=True)
+    for n in range(min(batch, total), total + batch, batch):
+        forest.set_params(n_estimators=min(n, total)).fit(x, labels)
+        steps.tick(len(forest.estimators_) - steps.done)
+    return forest.set_params(warm_start=False)
+
+
+def block_scale(x: np.ndarray, channels: int | None = None) -> np.ndarray:
+    """A divisor (F,) per feature block of x (n, F): the block's standard deviation over its
+    channels, the same for every channel (so a rotation of the band is scaled alike). Trees
+    treat feature differences under 1e-7 as ties: EMG in volts needs this."""
+    channels = channels or x.shape[1]
+    blocks = np.asarray(x, float).reshape(len(x), -1, channels)
+    sd = blocks.std(axis=(0, 2))
+    return np.repeat(np.where(sd > 0, sd, 1.0), channels)
+
+
+def training_rows(
+    x: np.ndarray, labels: np.ndarray, params: LearnerParams, channels: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The at most ``classifier_max_samples`` rows a classifier learns from, evenly spaced:
+    over every rotation of the band when ``rotation_augment``."""
+    if params.rotation_augment:
+        return channel_rotations(x, labels, params.classifier_max_samples, channels)
+    idx = evenly_spaced(np.arange(len(x)), params.classifier_max_samples)
+    return x[idx], np.asarray(labels)[idx]
+
+
+def fit_classifier(
+    x: np.ndarray,
+    labels: np.ndarray,
+    params: LearnerParams,
+    channels: int | None = None,
+    progress: Progress = lambda _: None,
+) -> PackedForest:
+    """Random forest on features (n, F) of ``channels`` electrodes -> packed for safe, fast use.
 
     With ``rotation_augment`` it also learns every rotation of the band, so a model still
     recognises gestures after the armband was taken off and put back on turned.
     """
-    if params.rotation_augment:
-        x, labels = channel_rotations(x, labels, params.classifier_max_samples)
+    x, labels = training_rows(x, labels, params, channels)
+    scale = block_scale(x, channels)
     rf = RandomForestClassifier(
         n_estimators=params.n_trees,
         min_samples_leaf=params.min_samples_leaf,
         n_jobs=-1,
         random_state=params.seed,
-    ).fit(x, labels)
-    return PackedForest.from_sklearn(rf)
+    )
+    return PackedForest.from_sklearn(grow_forest(rf, x / scale, labels, progress), scale)
 
 
-def fit_regressor(x: np.ndarray, y: np.ndarray, params: LearnerParams) -> GridSearchCV:
-    """Scaled RBF kernel ridge, alpha and gamma by cross-validation on contiguous folds."""
-    grid = {
-        "kernelridge__alpha": list(params.krr_alphas),
-        "kernelridge__gamma": list(params.krr_gammas),
-    }
-    return GridSearchCV(
-        make_pipeline(StandardScaler(), KernelRidge(kernel="rbf")),
-        grid,
-        cv=KFold(params.cv_folds, shuffle=False),
-        scoring="neg_root_mean_squared_error",
-        n_jobs=1,
-    ).fit(x, y)
+ALPHA_LIMITS = (1e-8, 1e4)  # how far the search may widen the grid
+GAMMA_LIMITS = (1e-5, 1e3)
+MAX_WIDENINGS = 6
+
+
+def kernel_ridge(alpha: float, gamma: float) -> Pipeline:
+    """Scaled RBF kernel ridge with these settings (unfitted)."""
+    return make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", alpha=alpha, gamma=gamma))
+
+
+@dataclass(frozen=True)
+class KrrChoice:
+    """What the search found: alpha, gamma, their CV RMSE, every pair scored (mean RMSE over
+    the folds) and a warning when a chosen value still lies on the searched grid's edge."""
+
+    alpha: float
+    gamma: float
+    cv_rmse: float
+    scores: dict[tuple[float, float], float]
+    edge_warning: str | None
+
+
+def _widen(values: list[float], best: float, limits: tuple[float, float]) -> float | None:
+    """A new grid value past the edge ``best`` lies on (same ratio as its neighbour), or None
+    when ``best`` is inside, the axis is a fixed single value, or a limit stops it."""
+    if len(values) < 2 or values[0] < best < values[-1]:
+        return None
+    if best == values[0]:
+        new = values[0] * values[0] / values[1]
+        return new if new >= limits[0] else None
+    new = values[-1] * values[-1] / values[-2]
+    return new if new <= limits[1] else None
+
+
+def _pick(
+    scores: dict[tuple[float, float], tuple[float, float]], centre: tuple[float, float]
+) -> tuple[float, float]:
+    """The pair to keep: of those within one standard error of the best CV RMSE (alpha and
+    gamma trade off along a flat valley), the one nearest the grid's centre (log scale)."""
+    best = min(scores, key=lambda k: scores[k][0])
+    limit = scores[best][0] + scores[best][1]
+    tied = [k for k, (mean, _) in scores.items() if mean <= limit]
+    return min(
+        tied,
+        key=lambda k: np.hypot(np.log10(k[0] / centre[0]), np.log10(k[1] / centre[1])),
+    )
+
+
+def search_kernel_ridge(
+    x: np.ndarray, y: np.ndarray, params: LearnerParams, progress: Progress
+) -> KrrChoice:
+    """alpha and gamma of scaled RBF kernel ridge by ``cv_folds`` contiguous folds on x (n, F),
+    y (n, m): the ``krr_alphas`` x ``krr_gammas`` grid, widened past an edge while the kept
+    pair (:func:`_pick`) lies on it; an axis given one value stays fixed."""
+    alphas, gammas = sorted(params.krr_alphas), sorted(params.krr_gammas)
+    centre = (
+        float(np.sqrt(alphas[0] * alphas[-1])),
+        float(np.sqrt(gammas[0] * gammas[-1])),
+    )
+    folds = KFold(params.cv_folds, shuffle=False)
+    scores: dict[tuple[float, float], tuple[float, float]] = {}
+    steps = Steps("kernel ridge search", len(alphas) * len(gammas) * params.cv_folds, progress)
+
+    def score(pairs: list[tuple[float, float]]) -> None:
+        for a, g in pairs:
+            fold_scores = []
+            for train, test in folds.split(x):
+                model = kernel_ridge(a, g).fit(x[train], y[train])
+                fold_scores.append(np.sqrt(np.mean((model.predict(x[test]) - y[test]) ** 2)))
+                steps.tick()
+            se = (
+                np.std(fold_scores, ddof=1) / np.sqrt(len(fold_scores))
+                if len(fold_scores) > 1
+                else 0.0
+            )
+            scores[(a, g)] = (float(np.mean(fold_scores)), float(se))
+
+    score([(a, g) for a in alphas for g in gammas])
+    for _ in range(MAX_WIDENINGS):
+        kept_a, kept_g = _pick(scores, centre)
+        new_a = _widen(alphas, kept_a, ALPHA_LIMITS)
+        new_g = _widen(gammas, kept_g, GAMMA_LIMITS)
+        if new_a is None and new_g is None:
+            break
+        pairs = []
+        if new_a is not None:
+            alphas = sorted([*alphas, new_a])
+            pairs += [(new_a, g) for g in gammas]
+        if new_g is not None:
+            gammas = sorted([*gammas, new_g])
+            pairs += [(a, new_g) for a in alphas if (a, new_g) not in scores]
+        progress(
+            "best pair on the grid's edge: widening to "
+            f"alpha {alphas[0]:.3g}..{alphas[-1]:.3g}, gamma {gammas[0]:.3g}..{gammas[-1]:.3g}"
+        )
+        steps.add(len(pairs) * params.cv_folds)
+        score(pairs)
+    kept_a, kept_g = _pick(scores, centre)
+    edges = [
+        f"{name}={best:.3g} is at the edge of the searched {values[0]:.3g}..{values[-1]:.3g}"
+        for name, best, values in (("alpha", kept_a, alphas), ("gamma", kept_g, gammas))
+        if len(values) > 1 and best in (values[0], values[-1])
+    ]
+    warning = "; ".join(edges) + " (a wider grid may fit better)" if edges else None
+    means = {k: v[0] for k, v in scores.items()}
+    return KrrChoice(kept_a, kept_g, means[(kept_a, kept_g)], means, warning)
 
 
 def refit_regressor(
-    search: GridSearchCV, x: np.ndarray, y: np.ndarray, params: LearnerParams, progress: Progress
+    choice: KrrChoice, x: np.ndarray, y: np.ndarray, params: LearnerParams, progress: Progress
 ) -> PackedKernelRidge:
-    """The regressor to keep: the CV winner itself, or a refit on all normal samples."""
+    """The regressor to keep, on the ``krr_max_samples`` subsample x, y ("subsample") or on
+    all normal samples ("exact", "nystroem")."""
     if params.krr_solver not in KRR_SOLVERS:
         raise ValueError(f"krr_solver {params.krr_solver!r} is not one of {KRR_SOLVERS}")
-    best = search.best_params_
-    alpha, gamma = best["kernelridge__alpha"], best["kernelridge__gamma"]
-    if params.krr_solver == "subsample":
-        return PackedKernelRidge.from_sklearn(search.best_estimator_)
-    progress(f"refitting {params.krr_solver} kernel ridge on all {len(x)} normal samples")
-    if params.krr_solver == "exact":
-        pipe = make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", alpha=alpha, gamma=gamma))
-    else:
-        m = min(params.nystroem_components, len(x))
-        pipe = make_pipeline(
-            StandardScaler(),
-            Nystroem(gamma=gamma, n_components=m, random_state=params.seed),
-            Ridge(alpha=alpha),
-        )
+    alpha, gamma = choice.alpha, choice.gamma
+    if params.krr_solver in ("subsample", "exact"):
+        if params.krr_solver == "exact":
+            progress(f"refitting exact kernel ridge on all {len(x)} normal samples")
+        return PackedKernelRidge.from_sklearn(kernel_ridge(alpha, gamma).fit(x, y))
+    progress(f"refitting nystroem kernel ridge on all {len(x)} normal samples")
+    pipe = make_pipeline(
+        StandardScaler(),
+        Nystroem(
+            gamma=gamma,
+            n_components=min(params.nystroem_components, len(x)),
+            random_state=params.seed,
+        ),
+        Ridge(alpha=alpha),
+    )
     return PackedKernelRidge.from_sklearn(pipe.fit(x, y))
 
 
 def fit_kernel_ridge(
     x: np.ndarray, y: np.ndarray, mask: np.ndarray, params: LearnerParams, progress: Progress
 ) -> tuple[PackedKernelRidge, dict[str, Any]]:
-    """Kernel ridge from features x (n, C) to targets y (n, m) on the ``mask`` samples:
-    cross-validated on at most ``krr_max_samples`` of them, refitted per ``krr_solver``.
-    Returns the packed regressor and what was chosen (for a model's header)."""
+    """Kernel ridge from features x (n, F) to targets y (n, m) on the ``mask`` samples:
+    cross-validated on ``krr_cv_samples`` of them, fitted on ``krr_max_samples`` or refitted
+    per ``krr_solver``. Returns the packed regressor and what was chosen (for a header)."""
     idx = evenly_spaced(np.flatnonzero(mask), params.krr_max_samples)
+    cv = evenly_spaced(idx, params.krr_cv_samples)
     progress(
-        f"kernel ridge on {len(idx)} of {mask.sum()} samples, "
-        f"{len(params.krr_alphas) * len(params.krr_gammas)} (alpha, gamma) pairs x "
-        f"{params.cv_folds} folds"
+        f"kernel ridge: alpha, gamma by {params.cv_folds}-fold CV on {len(cv)} samples, fit on "
+        f"{len(idx) if params.krr_solver == 'subsample' else mask.sum()} of {mask.sum()}"
     )
-    search = fit_regressor(x[idx], y[idx], params)
-    best = search.best_params_
-    progress(f"chose alpha={best['kernelridge__alpha']}, gamma={best['kernelridge__gamma']}")
-    krr = refit_regressor(search, x[mask], y[mask], params, progress)
+    choice = search_kernel_ridge(x[cv], y[cv], params, progress)
+    progress(f"chose alpha={choice.alpha:.3g}, gamma={choice.gamma:.3g}")
+    if choice.edge_warning:
+        progress(f"warning: {choice.edge_warning}")
+    full = params.krr_solver != "subsample"
+    krr = refit_regressor(
+        choice, x[mask] if full else x[idx], y[mask] if full else y[idx], params, progress
+    )
     chosen = {
-        "regression_samples": int(len(idx) if params.krr_solver == "subsample" else mask.sum()),
+        "regression_samples": int(mask.sum() if full else len(idx)),
         "krr_solver": params.krr_solver,
-        "krr_alpha": best["kernelridge__alpha"],
-        "krr_gamma": best["kernelridge__gamma"],
-        "cv_rmse": float(-search.best_score_),
+        "krr_alpha": choice.alpha,
+        "krr_gamma": choice.gamma,
+        "cv_rmse": choice.cv_rmse,
+        "krr_edge_warning": choice.edge_warning or "",
     }
     return krr, chosen
 

@@ -16,7 +16,9 @@ from sklearn.pipeline import Pipeline
 
 
 class PackedForest:
-    """A RandomForestClassifier as padded node arrays (trees, nodes)."""
+    """A RandomForestClassifier as padded node arrays (trees, nodes), fitted on features
+    divided by ``scale`` (features,), which :meth:`predict_proba` divides by too (ones in
+    files written before it existed)."""
 
     def __init__(self, arrays: dict[str, np.ndarray]) -> None:
         self.left = arrays["forest_left"]
@@ -26,10 +28,14 @@ class PackedForest:
         self.value = arrays["forest_value"]  # (trees, nodes, classes), leaf class fractions
         self.classes = arrays["forest_classes"]
         self.depth = int(arrays["forest_depth"])
+        self.scale = arrays.get("forest_scale")
         self._rows = np.arange(self.left.shape[0])
 
     @classmethod
-    def from_sklearn(cls, rf: RandomForestClassifier) -> PackedForest:
+    def from_sklearn(
+        cls, rf: RandomForestClassifier, scale: np.ndarray | None = None
+    ) -> PackedForest:
+        """Pack ``rf``, which learnt from features divided by ``scale`` (default: none)."""
         trees = [est.tree_ for est in rf.estimators_]
         n_nodes = max(t.node_count for t in trees)
         n_cls = len(rf.classes_)
@@ -55,11 +61,12 @@ class PackedForest:
                 "forest_value": value,
                 "forest_classes": np.asarray(rf.classes_),
                 "forest_depth": np.asarray(max(t.max_depth for t in trees)),
+                "forest_scale": np.ones(rf.n_features_in_) if scale is None else scale,
             }
         )
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {
+        out = {
             "forest_left": self.left,
             "forest_right": self.right,
             "forest_feature": self.feature,
@@ -68,13 +75,19 @@ class PackedForest:
             "forest_classes": self.classes,
             "forest_depth": np.asarray(self.depth),
         }
+        if self.scale is not None:
+            out["forest_scale"] = self.scale
+        return out
 
     def predict_proba(self, x: np.ndarray, batch: int = 4096) -> np.ndarray:
         """x (n, features) -> class probabilities (n, classes), as scikit-learn computes them.
 
-        Features are rounded to float32 first, as scikit-learn's trees do.
+        Features are divided by ``scale``, then rounded to float32, as scikit-learn's trees do.
         """
-        x = np.atleast_2d(np.asarray(x, np.float32)).astype(float)
+        x = np.atleast_2d(np.asarray(x, float))
+        if self.scale is not None:
+            x = x / self.scale
+        x = x.astype(np.float32).astype(float)
         out = np.empty((len(x), self.value.shape[2]))
         trees = self._rows[None, :]
         for start in range(0, len(x), batch):

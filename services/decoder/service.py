@@ -2,7 +2,7 @@
 
 Every decoding method (its card, estimator and streaming step: services/decoder/methods/) runs
 here the same way: frames are checked once at this boundary against the stream the method
-declares (channels, rate, glove layout), then handed to its stepper. Method 1 also listens to
+declares (channels, rate, units, glove layout), then handed to its stepper. Method 1 also listens to
 the robot's state for finger stalls.
 """
 
@@ -173,7 +173,9 @@ class EmgNode:
             raise Rejected(f"frame has {msg.channels} channels, the model {s.channels}")
         if s is not None and s.rate_hz is not None and abs(msg.rate_hz - s.rate_hz) > 1e-6:
             raise Rejected(f"frame at {msg.rate_hz} Hz, the model was trained at {s.rate_hz} Hz")
-        samples = np.asarray(msg.samples)
+        if s is not None and s.units is not None and msg.units != s.units:
+            raise Rejected(f"frame in {msg.units}, the model was trained on EMG in {s.units}")
+        samples = np.asarray(msg.samples, float)
         if samples.ndim != 2 or samples.shape[1] != msg.channels or len(samples) == 0:
             raise Rejected(f"frame samples have shape {samples.shape}, not (k, {msg.channels})")
         t = time.perf_counter()

@@ -8,12 +8,15 @@ import sys
 import time
 from pathlib import Path
 
+from threadpoolctl import threadpool_limits
+
 from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
 from common.method_registry import method_class, method_names
 from common.recording import RecordingError
-from common.recording_files import class_map, load_recording, relabel
+from common.recording_files import ReadOptions, add_reading_args, read_recording
 from services.decoder.artifact import ArtifactError
+from services.decoder.features import FEATURE_SETS
 from services.decoder.learning import KRR_SOLVERS, LearnerParams
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.pca import PcaMethod
@@ -24,6 +27,8 @@ _L = LearnerParams()
 FLAGS = {
     "filter_window": "filter_window_s",
     "filter_cutoff": "filter_cutoff_hz",
+    "features": "features",
+    "feature_window": "feature_window_s",
     "trees": "n_trees",
     "krr_max_samples": "krr_max_samples",
     "krr_solver": "krr_solver",
@@ -76,6 +81,18 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="HZ",
         help="low-pass cutoff",
     )
+    g.add_argument(
+        "--features",
+        default=_L.features,
+        help=f"hybrid, pca: {', '.join(FEATURE_SETS)}, or windowed ones joined by + (mav+wl)",
+    )
+    g.add_argument(
+        "--feature-window",
+        type=float,
+        default=_L.feature_window_s,
+        metavar="S",
+        help="window of the windowed features",
+    )
     g.add_argument("--trees", type=int, default=_L.n_trees, help="random forest size")
     g.add_argument(
         "--krr-max-samples", type=int, default=_L.krr_max_samples, help="KRR training samples"
@@ -94,15 +111,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     g.add_argument("--seed", type=int, default=_L.seed, help="random seed")
     ap.add_argument(
-        "--no-rotation-augment",
-        action="store_true",
-        help="hybrid: do not teach the classifier rotated armband placements",
+        "--rotations",
+        choices=("on", "off"),
+        default="on",
+        help="hybrid: teach the classifier every rotation of the armband too (a band put back "
+        "on turned); off when the band stays where it was trained",
     )
     ap.add_argument(
-        "--classes",
-        default="",
-        help="CSV class numbers -> method classes, e.g. rest=2,spread=1,contraction=0",
+        "--no-rotation-augment",
+        dest="rotations",
+        action="store_const",
+        const="off",
+        help="the same as --rotations off",
     )
+    ap.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="BLAS/OpenMP threads (one is fastest on a busy machine)",
+    )
+    add_reading_args(ap)
     ap.add_argument(
         "--set",
         action="append",
@@ -118,7 +146,7 @@ def method_params(args: argparse.Namespace, known: dict) -> dict:
         p: getattr(args, f) for f, p in FLAGS.items() if p in known and getattr(args, f) is not None
     }
     if "rotation_augment" in known:
-        params["rotation_augment"] = not args.no_rotation_augment
+        params["rotation_augment"] = args.rotations == "on"
     if "human" in known:
         params["human"] = args.human
     if "calibration" in known and args.calibration is not None:
@@ -149,7 +177,9 @@ def main(argv: list[str] | None = None) -> int:
         if cls.targets == "none":
             raise ValueError(f"method {args.method!r} learns nothing: run it without a model")
         method = cls(**method_params(args, cls().get_params()))
-        rec = relabel(load_recording(args.recording), class_map(args.classes))
+        rec = read_recording(args.recording, ReadOptions.from_args(args))
+        for notice in rec.meta.get("notices", []):
+            print(f"  {notice}", flush=True)
         human = load_hand(args.human)
         if rec.has_glove and rec.glove_layout and rec.glove_layout != human.name:
             raise ValueError(
@@ -159,12 +189,13 @@ def main(argv: list[str] | None = None) -> int:
         if cls.targets in ("subspace", "joints") and not rec.has_glove:
             print("  the recording has no glove data: targets left out", flush=True)
         t0 = time.perf_counter()
-        fit_recording(
-            method,
-            rec,
-            human_map(human, args.calibration),
-            progress=lambda m: print(f"  {m}", flush=True),
-        )
+        with threadpool_limits(limits=max(1, args.threads)):
+            fit_recording(
+                method,
+                rec,
+                human_map(human, args.calibration),
+                progress=lambda m: print(f"  {m}", flush=True),
+            )
         fit_s = time.perf_counter() - t0
         if isinstance(getattr(method, "summary_", None), dict):
             method.summary_["recording_meta"] = rec.meta

@@ -8,12 +8,7 @@ calibration, ``angle_rad = gain * (raw - offset)``; without a calibration file t
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
-
-from common.hand_model import HandModel
 
 POLL = b"G"
 TERMINATOR = 0x00
@@ -33,30 +28,3 @@ def parse_record(reply: bytes, sensors: int) -> np.ndarray:
     if np.any(raw == 0):
         raise GloveProtocolError("a sensor byte is 0 (reserved): the record is corrupt")
     return raw
-
-
-class GloveCalibration:
-    """Per-sensor offset and gain (rad per count)."""
-
-    def __init__(self, offset: np.ndarray, gain_rad: np.ndarray) -> None:
-        self.offset, self.gain_rad = np.asarray(offset, float), np.asarray(gain_rad, float)
-
-    @classmethod
-    def default_for(cls, hand: HandModel) -> GloveCalibration:
-        gain = (hand.upper_rad - hand.lower_rad) / 254.0
-        return cls(1.0 - hand.lower_rad / gain, gain)
-
-    @classmethod
-    def from_file(cls, path: Path, sensors: int) -> GloveCalibration:
-        """JSON ``{"offset": [...], "gain_rad": [...]}`` with one value per sensor."""
-        try:
-            data = json.loads(Path(path).read_text())
-            cal = cls(data["offset"], data["gain_rad"])
-        except (OSError, KeyError, TypeError, json.JSONDecodeError) as exc:
-            raise ValueError(f"glove calibration {path} is unusable: {exc}") from exc
-        if cal.offset.shape != (sensors,) or cal.gain_rad.shape != (sensors,):
-            raise ValueError(f"glove calibration {path} must give {sensors} offsets and gains")
-        return cal
-
-    def angles(self, raw: np.ndarray) -> np.ndarray:
-        return self.gain_rad * (np.asarray(raw, float) - self.offset)

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import serial
 
+from common.glove_calibration import GloveCalibration
 from common.hand_model import HandModel
 from common.messages import GloveFrame
 from common.runtime import Rejected, ServiceRuntime
-from services.emg_source.cyberglove import POLL, GloveCalibration, GloveProtocolError, parse_record
+from services.emg_source.cyberglove import POLL, GloveProtocolError, parse_record
 
 
 class CyberGloveSource:

@@ -1,10 +1,13 @@
-"""EMG forward model: muscle activations -> 8 electrodes, as amplitude-modulated noise.
+"""EMG forward model: muscle activations -> the electrodes of an amplifier, as
+amplitude-modulated noise.
 
-Six forearm muscle groups, each a band-limited Gaussian source (15-95 Hz, the band
-measured on the real Myo recordings in shared/data) whose amplitude
-follows its activation, are mixed into the electrodes of an armband by a gain matrix that
-depends on where each muscle lies around the forearm (Hogan & Mann 1980), then quantised to
-int8 with saturation, as a Myo reports them.
+Eight forearm muscle groups, each a band-limited Gaussian source whose amplitude follows its
+activation, are mixed into electrodes evenly spaced around the forearm by a gain matrix that
+depends on where each muscle lies (Hogan & Mann 1980), then delivered as the amplifier does
+(:data:`AMPLIFIERS`): a Myo's 8 electrodes at 200 Hz, 15-95 Hz (the band measured on the real
+Myo recordings in tests/data), quantised to int8 with saturation; a Delsys-Trigno-like
+16-electrode band at 2 kHz, 20-450 Hz, in volts (baseline noise 750 nV RMS); a 16-bit
+amplifier's counts at 1 kHz.
 
 Besides the hand's shape (latent spread, size, curl) and the two gestures, the muscles take
 part in wrist motions (flexion, extension, abduction = radial deviation, adduction = ulnar
@@ -57,12 +60,41 @@ _GRIP = np.array(
 
 
 @dataclass(frozen=True)
+class Amplifier:
+    """An EMG amplifier: electrodes, its usual rate Hz and frame length, sample type and units,
+    the EMG band Hz, the full-scale amplitude of a maximal contraction and the electrode noise
+    (both in the output's units), and the output's range (None: float, no clipping)."""
+
+    name: str
+    channels: int
+    rate_hz: float
+    samples_per_frame: int
+    sample_type: str
+    units: str
+    band_hz: tuple[float, float]
+    full_scale: float
+    noise: float
+    limits: tuple[float, float] | None
+
+
+AMPLIFIERS = {
+    a.name: a
+    for a in (
+        Amplifier("myo", 8, 200.0, 2, "int8", "counts", (15.0, 95.0), 45.0, 1.0, (-128, 127)),
+        Amplifier("trigno16", 16, 2000.0, 20, "float32", "V", (20.0, 450.0), 4e-4, 7.5e-7, None),
+        Amplifier(
+            "int16", 16, 1000.0, 10, "int16", "counts", (20.0, 450.0), 3000.0, 20.0, (-32768, 32767)
+        ),
+    )
+}
+
+
+@dataclass(frozen=True)
 class Physiology:
     """One operator wearing one armband: electrode gains (channels, muscles)."""
 
     gains: np.ndarray
-    full_scale_counts: float = 45.0
-    electrode_noise_counts: float = 1.0
+    full_scale_counts: float = 45.0  # a maximal contraction on a Myo, counts
 
     @classmethod
     def for_operator(cls, operator: int, channels: int = 8) -> Physiology:
@@ -113,14 +145,23 @@ def activations(
 
 
 class EmgGenerator:
-    """Stateful generator of int8 EMG (n, channels) from muscle activations (n, muscles)."""
+    """Stateful generator of EMG (n, channels) from muscle activations (n, muscles), as the
+    ``amplifier`` delivers it (a Myo by default: int8 counts)."""
 
-    def __init__(self, physiology: Physiology, fs_hz: float, rng: np.random.Generator) -> None:
-        self.phys = physiology
+    def __init__(
+        self,
+        physiology: Physiology,
+        fs_hz: float,
+        rng: np.random.Generator,
+        amplifier: Amplifier = AMPLIFIERS["myo"],
+    ) -> None:
+        self.phys, self.amp = physiology, amplifier
         self.source_rng, self.noise_rng = rng.spawn(2)
+        low, high = amplifier.band_hz
         self.sos = signal.butter(
-            4, [15.0, min(95.0, 0.475 * fs_hz)], "bandpass", fs=fs_hz, output="sos"
+            4, [low, min(high, 0.475 * fs_hz)], "bandpass", fs=fs_hz, output="sos"
         )
+        self.scale = amplifier.full_scale / AMPLIFIERS["myo"].full_scale
         impulse = signal.sosfilt(self.sos, np.r_[1.0, np.zeros(2000)])
         self.gain = 1.0 / np.sqrt(np.sum(impulse**2))
         self.zi = np.zeros((self.sos.shape[0], 2, len(MUSCLES)))
@@ -129,7 +170,9 @@ class EmgGenerator:
     def generate(self, act: np.ndarray) -> np.ndarray:
         white = self.source_rng.standard_normal(act.shape)
         sources, self.zi = signal.sosfilt(self.sos, white, axis=0, zi=self.zi)
-        sources *= self.gain * act * self.phys.full_scale_counts
+        sources *= self.gain * act * self.phys.full_scale_counts * self.scale
         emg = (sources @ self.phys.gains.T) * self.drift
-        emg += self.phys.electrode_noise_counts * self.noise_rng.standard_normal(emg.shape)
-        return np.clip(np.rint(emg), -128, 127).astype(np.int8)
+        emg += self.amp.noise * self.noise_rng.standard_normal(emg.shape)
+        if self.amp.limits is None:
+            return emg.astype(self.amp.sample_type)
+        return np.clip(np.rint(emg), *self.amp.limits).astype(self.amp.sample_type)

@@ -20,8 +20,10 @@ import numpy as np
 from common import scene
 from common.hand_model import HandModel
 from services.emg_source.forward_model import (
+    AMPLIFIERS,
     GRASPS,
     WRIST_MOTIONS,
+    Amplifier,
     EmgGenerator,
     Physiology,
     activations,
@@ -75,7 +77,7 @@ class Segment:
 class Chunk:
     """n consecutive samples at the EMG rate."""
 
-    emg: np.ndarray  # (n, channels) int8
+    emg: np.ndarray  # (n, channels) as the amplifier delivers it (a Myo: int8)
     glove_rad: np.ndarray  # (n, joints)
     latent: np.ndarray  # (n, 3)
     labels: np.ndarray  # (n,) int8
@@ -96,7 +98,8 @@ class SyntheticOperator:
     ``operator`` fixes the physiology (muscle-to-electrode gains); ``seed`` the session's
     motion and noise; ``redon_seed`` (optional) models taking the band off and on again
     between sessions (electrode contact varies). With ``segments=None`` the operator moves
-    freely forever. ``motion_cutoff_hz`` sets the pace of free motion.
+    freely forever. ``motion_cutoff_hz`` sets the pace of free motion. ``amplifier``
+    (forward_model.AMPLIFIERS) sets the electrodes, sample type and units of the EMG.
     """
 
     def __init__(
@@ -109,18 +112,19 @@ class SyntheticOperator:
         glove_noise_rad: float = np.radians(0.5),
         motion_cutoff_hz: float = 0.1,
         redon_seed: int | None = None,
+        amplifier: Amplifier = AMPLIFIERS["myo"],
     ) -> None:
-        self.fs_hz = fs_hz
+        self.fs_hz, self.amplifier = fs_hz, amplifier
         # one stream per purpose: the output does not depend on how it is chunked
         motion_rng, tremor_rng, emg_rng, glove_rng = (
             np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4)
         )
         self.rng = glove_rng
         self.pose = PoseModel(hand, operator_poses(hand, operator))
-        phys = Physiology.for_operator(operator)
+        phys = Physiology.for_operator(operator, amplifier.channels)
         if redon_seed is not None:
             phys = phys.donned(np.random.default_rng(redon_seed))
-        self.emg = EmgGenerator(phys, fs_hz, emg_rng)
+        self.emg = EmgGenerator(phys, fs_hz, emg_rng, amplifier)
         self.motion = SmoothNoise(3, motion_cutoff_hz, fs_hz, motion_rng)
         self.tremor = SmoothNoise(3, 2.0, fs_hz, tremor_rng)
         self.glove_noise_rad = glove_noise_rad

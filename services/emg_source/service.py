@@ -11,13 +11,14 @@ import logging
 import sys
 from pathlib import Path
 
+from common.glove_calibration import GloveCalibration
 from common.hand_model import HandModelError, load_hand
 from common.method_registry import method_names
 from common.recording import RecordingError
-from common.recording_files import load_recording
+from common.recording_files import ReadOptions, add_reading_args, read_recording
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
-from services.emg_source.cyberglove import GloveCalibration
 from services.emg_source.cyberglove_source import CyberGloveSource
+from services.emg_source.forward_model import AMPLIFIERS
 from services.emg_source.myo_source import MyoSource
 from services.emg_source.operator import SyntheticOperator
 from services.emg_source.replay import ReplaySource
@@ -51,8 +52,17 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--source", choices=SOURCES, default="synthetic", help="where the data comes from"
     )
-    ap.add_argument("--rate-hz", type=float, default=200.0, help="EMG sample rate (synthetic, CSV)")
-    ap.add_argument("--samples-per-frame", type=int, default=2, help="EMG samples per message")
+    ap.add_argument(
+        "--rate-hz",
+        type=float,
+        help="EMG sample rate of the synthetic source (default: the amplifier's; CSV files: "
+        "--csv-rate-hz)",
+    )
+    ap.add_argument(
+        "--samples-per-frame",
+        type=int,
+        help="EMG samples per message (default: 100 frames/s, 2 samples at a Myo's 200 Hz)",
+    )
     ap.add_argument(
         "--glove-rate-hz",
         type=float,
@@ -62,6 +72,14 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--hand", default="human", help="human hand model of the glove (name or file)")
     g = ap.add_argument_group("synthetic")
     g.add_argument("--scenario", choices=SCENARIO_NAMES, default="free")
+    g.add_argument(
+        "--amplifier",
+        choices=sorted(AMPLIFIERS),
+        default="myo",
+        help="what the synthetic EMG looks like: myo (8 int8 channels, 200 Hz), trigno16 (16 "
+        "channels in volts, 2 kHz, like a Delsys Trigno), int16 (16 channels of 16-bit "
+        "counts, 1 kHz)",
+    )
     g.add_argument("--operator", type=int, default=0, help="operator id: fixes the physiology")
     g.add_argument("--seed", type=int, default=0, help="session seed: motion and noise")
     g.add_argument("--minutes", type=float, default=2.0, help="length of the training scenario")
@@ -117,13 +135,7 @@ def build_parser() -> argparse.ArgumentParser:
     g = ap.add_argument_group("cyberglove")
     g.add_argument("--port", help="serial device of the glove, e.g. /dev/ttyUSB0")
     g.add_argument("--baud", type=int, default=115200)
-    g.add_argument(
-        "--glove-calibration",
-        type=Path,
-        metavar="FILE",
-        help='JSON {"offset": [...], "gain_rad": [...]} per sensor (default: raw range'
-        " spread over the joint limits)",
-    )
+    add_reading_args(ap)
     add_service_args(ap)
     return ap
 
@@ -137,7 +149,11 @@ def _segments(args: argparse.Namespace):
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     setup_logging(args.log_level, "emg_source")
-    if args.samples_per_frame < 1 or args.rate_hz <= 0 or args.speed < 0:
+    if (
+        (args.samples_per_frame is not None and args.samples_per_frame < 1)
+        or (args.rate_hz is not None and args.rate_hz <= 0)
+        or args.speed < 0
+    ):
         raise SystemExit("error: --samples-per-frame and --rate-hz must be positive, --speed >= 0")
     if args.lookahead <= 0:
         raise SystemExit("error: --lookahead must be positive (seconds)")
@@ -161,16 +177,28 @@ def main(argv: list[str] | None = None) -> int:
     return runners[args.source](args, hand)
 
 
+def frame_length(args: argparse.Namespace, rate_hz: float) -> int:
+    """--samples-per-frame, or 100 frames per second."""
+    return args.samples_per_frame or max(1, round(rate_hz / 100.0))
+
+
 def run_synthetic(args: argparse.Namespace, hand) -> int:
     segments = _segments(args)
+    amplifier = AMPLIFIERS[args.amplifier]
+    args.rate_hz = args.rate_hz or amplifier.rate_hz
+    args.samples_per_frame = frame_length(args, args.rate_hz)
     if args.offline:
         if segments is None or args.save is None:
             raise SystemExit("error: --offline needs --save FILE and a finite --scenario")
-        rec = record_synthetic(hand, segments, args.operator, args.seed, args.rate_hz)
-        rec.save(args.save)
+        rec = record_synthetic(
+            hand, segments, args.operator, args.seed, args.rate_hz, amplifier=amplifier
+        )
+        rec.save(args.save, samples_per_frame=args.samples_per_frame)
         print(f"saved {rec.duration_s:.0f} s ({len(rec.emg)} samples) to {args.save}")
         return 0
-    op = SyntheticOperator(hand, segments, args.operator, args.seed, args.rate_hz)
+    op = SyntheticOperator(
+        hand, segments, args.operator, args.seed, args.rate_hz, amplifier=amplifier
+    )
     rt = ServiceRuntime.from_args(
         "emg_source",
         args,
@@ -203,13 +231,21 @@ def run_replay(args: argparse.Namespace, hand) -> int:
     if args.file is None:
         raise SystemExit("error: --source replay needs --file FILE")
     try:
-        rec = load_recording(args.file, rate_hz=args.rate_hz)
+        rec = read_recording(args.file, ReadOptions.from_args(args))
     except RecordingError as exc:
         raise SystemExit(f"error: {exc}") from exc
     rt = ServiceRuntime.from_args("emg_source", args, {"source": "replay", "file": str(args.file)})
-    src = ReplaySource(rt, rec, args.samples_per_frame, args.speed, args.wait)
+    src = ReplaySource(rt, rec, frame_length(args, rec.rate_hz), args.speed, args.wait)
+    for notice in rec.meta.get("notices", []):
+        log.info("%s", notice)
     log.info(
-        "replaying %.1f s of %d-channel EMG from %s", rec.duration_s, rec.emg.shape[1], args.file
+        "replaying %.1f s of %d-channel %s EMG (%s, %g Hz) from %s",
+        rec.duration_s,
+        rec.emg.shape[1],
+        rec.sample_type,
+        rec.units,
+        rec.rate_hz,
+        args.file,
     )
     rt.every(src.period_s, src.tick)
     rt.run()

@@ -8,6 +8,7 @@ import numpy as np
 
 from common.hand_model import HandModel
 from common.recording import Recording
+from services.emg_source.forward_model import AMPLIFIERS, Amplifier
 from services.emg_source.operator import LABEL_NAMES, Segment, SyntheticOperator
 
 
@@ -16,11 +17,18 @@ def record_synthetic(
     segments: list[Segment],
     operator: int = 0,
     seed: int = 0,
-    fs_hz: float = 200.0,
-    glove_every: int = 2,
+    fs_hz: float | None = None,
+    glove_every: int | None = None,
+    amplifier: Amplifier = AMPLIFIERS["myo"],
 ) -> Recording:
-    """Generate a whole script; glove kept at ``fs_hz / glove_every`` (100 Hz by default)."""
-    op = SyntheticOperator(hand, segments, operator=operator, seed=seed, fs_hz=fs_hz)
+    """Generate a whole script at ``fs_hz`` (default: the amplifier's rate) with the
+    ``amplifier``'s electrodes and samples; glove kept every ``glove_every`` samples (default:
+    100 Hz)."""
+    fs_hz = fs_hz or amplifier.rate_hz
+    glove_every = glove_every or max(1, round(fs_hz / 100.0))
+    op = SyntheticOperator(
+        hand, segments, operator=operator, seed=seed, fs_hz=fs_hz, amplifier=amplifier
+    )
     chunk = op.generate(op.total_samples)
     t0 = time.time_ns()
     stamps = t0 + np.rint(np.arange(len(chunk.emg)) * 1e9 / fs_hz).astype(np.int64)
@@ -33,5 +41,12 @@ def record_synthetic(
         rate_hz=fs_hz,
         label_names=LABEL_NAMES,
         glove_layout=hand.name,
-        meta={"source": "synthetic", "operator": operator, "seed": seed},
+        meta={
+            "source": "synthetic",
+            "operator": operator,
+            "seed": seed,
+            "amplifier": amplifier.name,
+        },
+        sample_type=amplifier.sample_type,
+        units=amplifier.units,
     )

@@ -125,6 +125,8 @@ class SyntheticSource:
                 rate_hz=self.rate_hz,
                 channels=b.emg.shape[1],
                 samples=b.emg[i : i + k].tolist(),
+                sample_type=self.op.amplifier.sample_type,
+                units=self.op.amplifier.units,
                 published_ns=now,
             )
         )

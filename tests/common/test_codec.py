@@ -20,8 +20,32 @@ def frame(**kw) -> EmgFrame:
 def test_round_trip_keeps_every_field():
     msg = frame()
     assert decode(encode(msg), encoding_of(EmgFrame), EmgFrame) == msg
-    assert encoding_of(EmgFrame) == "application/msgpack;EmgFrame/1"
+    assert encoding_of(EmgFrame) == "application/msgpack;EmgFrame/2"
     assert parse_encoding(encoding_of(SubspacePoint)) == ("SubspacePoint", 1)
+
+
+def test_version_1_emg_frames_still_decode_as_myo_counts():
+    old = frame().model_dump()
+    del old["sample_type"], old["units"]
+    msg = decode(msgpack.packb(old), "application/msgpack;EmgFrame/1", EmgFrame)
+    assert msg.sample_type == "int8" and msg.units == "counts" and msg.samples[1][0] == -128
+
+
+def test_frames_of_other_amplifiers():
+    volts = frame(channels=2, samples=[[1.5e-5, -2e-5]] * 20, sample_type="float32", units="V")
+    back = decode(encode(volts), encoding_of(EmgFrame), EmgFrame)
+    assert back == volts and isinstance(back.samples[0][0], float)
+    counts = frame(channels=2, samples=[[30000, -32768]], sample_type="int16")
+    assert decode(encode(counts), encoding_of(EmgFrame), EmgFrame).samples == [[30000, -32768]]
+    for bad, message in [
+        (dict(samples=[[40000, 0]], sample_type="int16"), "int16 range"),
+        (dict(samples=[[0.5, 0.0]], sample_type="int16"), "must be integers"),
+        (dict(samples=[[float("nan"), 0.0]], sample_type="float32"), "NaN"),
+        (dict(samples=[[0, 0]] * 1001), "at most 1000"),
+    ]:
+        data = frame(channels=2, samples=[[0, 0]]).model_dump() | bad
+        with pytest.raises(DecodeError, match=message):
+            decode(msgpack.packb(data), encoding_of(EmgFrame), EmgFrame)
 
 
 def test_generic_decode_uses_the_encoding():
@@ -34,7 +58,7 @@ def test_generic_decode_uses_the_encoding():
         (b"\xc1garbage", "application/msgpack;EmgFrame/1", "not msgpack"),
         (msgpack.packb([1, 2]), "application/msgpack;EmgFrame/1", "not a map"),
         (msgpack.packb({"seq": 1}), "application/msgpack;EmgFrame/1", "Field required"),
-        (encode(frame()), "application/msgpack;EmgFrame/2", "version 2"),
+        (encode(frame()), "application/msgpack;EmgFrame/3", "version 3 is not supported"),
         (encode(frame()), "application/msgpack;Nope/1", "unknown schema"),
         (encode(frame()), "application/json", "not application/msgpack"),
         (encode(frame()), "application/msgpack;SubspacePoint/1", "expected EmgFrame"),

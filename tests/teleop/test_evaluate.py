@@ -1,9 +1,12 @@
 """`teleop evaluate`: Table II on real CSV recordings and on synthetic sessions."""
 
 import json
+import shutil
 import subprocess
 
+import numpy as np
 import pytest
+from sklearn.ensemble import RandomForestClassifier
 
 from services.emg_source.scenarios import pose_training, training_protocol
 from services.emg_source.session_file import record_synthetic
@@ -36,6 +39,87 @@ def test_libemg_classification_part(libemg_dir, tmp_path):
     assert table["regression"] == {}
     assert any("no glove" in n for n in table["notices"])
     assert "Table II" in res.stdout and "fitting RF" in res.stdout
+    assert "ETA" in res.stdout and "RF confusion" in res.stdout
+    confusion = table["confusion"]["method1"]
+    assert confusion["classes"] == ["normal", "spread", "contraction"]
+    counts = np.array(confusion["matrices"]["RF"])
+    assert counts.shape == (3, 3) and np.isclose(np.trace(counts) / counts.sum(), rows["RF"], 0.02)
+
+
+SPLITS = [("0", "1,2,3"), ("1", "2,3"), ("2", "3")]  # one session -> the later ones
+CLASSES = {2: "normal", 1: "spread", 0: "contraction"}
+
+
+def plain_baseline(folder, train_rep: int, test_reps: list[int], skip: int) -> float:
+    """MAV on 200 ms windows, scikit-learn's default forest, no augmentation: written here
+    with numpy alone, scored from sample ``skip`` of each file on, per test repetition."""
+
+    def windows(rep):
+        xs, ys = [], []
+        for cls, name in CLASSES.items():
+            emg = np.abs(np.loadtxt(folder / f"R_{rep}_C_{cls}_EMG.csv", delimiter=","))
+            ends = np.arange(skip, len(emg))
+            xs.append(np.stack([emg[e - 39 : e + 1].mean(axis=0) for e in ends]))
+            ys += [name] * len(ends)
+        return np.concatenate(xs), np.array(ys)
+
+    forest = RandomForestClassifier(random_state=0).fit(*windows(train_rep))
+    return float(np.mean([(forest.predict(x) == y).mean() for x, y in map(windows, test_reps)]))
+
+
+@pytest.mark.slow
+def test_beats_a_plain_mav_forest_on_later_real_sessions(libemg_dir, tmp_path):
+    """On the real recordings, trained on one session and tested on the later ones, the
+    project's default classifiers beat a MAV + random forest baseline scored on the same
+    samples; the baseline evaluate reports is the same as one written independently."""
+    ours, base, rf_off = [], [], []
+    for train, test in SPLITS:
+        tables = {}
+        for rotations in ("on", "off"):
+            out = tmp_path / f"t{train}{rotations}.json"
+            res = run(
+                "--train", str(libemg_dir), "--train-reps", train, "--test-reps", test,
+                "--classes", "rest=2,spread=1,contraction=0", "--rotations", rotations,
+                "--json", str(out),
+            )  # fmt: skip
+            assert res.returncode == 0, res.stderr
+            tables[rotations] = json.loads(out.read_text())["classification"]["method1"]
+        rows = tables["on"]
+        independent = plain_baseline(libemg_dir, int(train), [int(r) for r in test.split(",")], 100)
+        assert abs(rows["MAV 200 ms + RF"] - independent) < 0.02, (rows, independent)
+        ours.append(rows["RF"])
+        base.append(independent)
+        rf_off.append(tables["off"]["RF"])
+    assert np.mean(ours) > np.mean(base) + 0.1, (ours, base)
+    assert all(o > b for o, b in zip(ours, base, strict=True)), (ours, base)
+    # the band moved between these sessions: the rotations are what wins
+    assert np.mean(ours) > np.mean(rf_off) + 0.1, (ours, rf_off)
+
+
+def test_subjects_give_mean_and_sd_and_a_png_report(libemg_dir, tmp_path):
+    for name, classes in (("s1", "012"), ("s2", "0124")):
+        folder = tmp_path / "subjects" / name
+        folder.mkdir(parents=True)
+        for f in libemg_dir.glob("R_*_C_*_EMG.csv"):
+            if f.name[6] in classes and f.name[2] in "03":
+                shutil.copy(f, folder / f.name.replace("_EMG", ""))  # LibEMG's own naming
+    out, plots = tmp_path / "t.json", tmp_path / "plots"
+    res = run(
+        "--subjects", str(tmp_path / "subjects" / "s1"), str(tmp_path / "subjects" / "s2"),
+        "--train-reps", "0", "--test-reps", "3", "--classes", "rest=2,spread=1,contraction=0",
+        "--set", "n_trees=20", "--plots", str(plots), "--json", str(out),
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    table = json.loads(out.read_text())
+    assert table["n_subjects"] == 2 and set(table["subjects"]) == {"s1", "s2"}
+    per = [table["subjects"][s]["classification"]["method1"]["RF"] for s in ("s1", "s2")]
+    assert np.isclose(table["classification"]["method1"]["RF"], np.mean(per), atol=1e-4)
+    assert np.isclose(
+        table["sd"]["classification"]["method1"]["RF"], np.std(per, ddof=1), atol=1e-4
+    )
+    assert "+-" in res.stdout and "s2:" in res.stdout
+    for png in ("confusion_method1.png", "subjects.png"):
+        assert (plots / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.mark.slow
@@ -64,15 +148,23 @@ def test_synthetic_sessions_full_table_beats_baselines(human, tmp_path):
             assert rows[name] - base > 0.5 * (1 - base), (cname, rows)
     assert not table["notices"]
     assert all(v >= 0 for v in table["fit_time_s"].values())
+    assert "ETA" in res.stdout and "kernel ridge search" in res.stdout
 
 
 def test_bad_arguments(tmp_path, libemg_dir):
     res = run("--train", str(libemg_dir), "--train-reps", "0", "--test-reps", "9")
-    assert res.returncode != 0 and "no files of repetitions [9]" in res.stderr
+    assert res.returncode != 0 and "no samples of repetitions [9]" in res.stderr
+    assert "its repetitions: 0, 1, 2, 3" in res.stderr
     res = run(
         "--train", str(libemg_dir), "--classes", "rest", "--test-reps", "3", "--train-reps", "0"
     )
-    assert res.returncode != 0 and "NAME=NUMBER" in res.stderr
+    assert res.returncode != 0 and "NAME=CLASS" in res.stderr
+    res = run(
+        "--train", str(libemg_dir), "--train-reps", "0", "--test-reps", "3", "--classes", "rest=7"
+    )
+    assert res.returncode != 0 and "no class 7 (its classes: 0, 1, 2, 3, 4)" in res.stderr
+    res = run("--train", str(libemg_dir), "--test-reps", "3", "--features", "mav+nope")
+    assert res.returncode != 0 and "'nope' is not one of envelope" in res.stderr
     res = run("--train", str(libemg_dir), "--test-reps", "3", "--set", "n_tres=3")
     assert res.returncode != 0 and "--set 'n_tres=3'" in res.stderr and "n_trees" in res.stderr
 
@@ -99,3 +191,24 @@ def test_train_a_gesture_only_model_on_the_real_csv_recordings(libemg_dir, tmp_p
     method = load_method(out, "hybrid")
     assert set(method.summary_["class_counts"]) >= {"normal", "spread", "contraction"}
     assert method.summary_["gesture_only"] is True
+
+
+def test_one_class_says_it_needs_two(libemg_dir, tmp_path):
+    folder = tmp_path / "one"
+    folder.mkdir()
+    for rep in (0, 1):
+        shutil.copy(libemg_dir / f"R_{rep}_C_2_EMG.csv", folder)
+    res = run("--train", str(folder), "--train-reps", "0", "--test-reps", "1")
+    assert res.returncode == 0, res.stderr
+    assert "no classes of Method 1" in res.stdout and "class_2" in res.stdout
+    res = run(
+        "--train", str(folder), "--train-reps", "0", "--test-reps", "1", "--classes", "rest=2"
+    )
+    assert "need at least two of normal, spread, contraction" in res.stdout
+    res = subprocess.run(
+        teleop("train", str(folder), "--classes", "rest=2", "--out", str(tmp_path / "m.npz")),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode != 0 and "needs at least two classes; found normal" in res.stderr

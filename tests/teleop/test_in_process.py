@@ -24,6 +24,7 @@ SMALL = {
     "matrone": {},
     "glove": {},
 }
+TRAINING_MINUTES = {"pca": 2.0}  # the demo's session; one minute elsewhere
 
 
 @pytest.mark.slow
@@ -34,7 +35,8 @@ def test_each_method_grasps_and_lifts_in_process(name, human):
     if card.training_scenario is None:
         method.fit()
     else:
-        rec = record_synthetic(human, SCENARIOS[card.training_scenario][0](1.0), seed=1)
+        minutes = TRAINING_MINUTES.get(name, 1.0)
+        rec = record_synthetic(human, SCENARIOS[card.training_scenario][0](minutes), seed=1)
         fit_recording(method, rec, SubspaceMap.for_hand(human))
     pipe = InProcessPipeline(method, SCENARIOS[card.demo_scenario][0](2.0), human, seed=2)
     capture = Capture()

@@ -49,6 +49,7 @@ class StreamSpec:
 
     channels: int
     rate_hz: float | None  # None: any rate
+    units: str | None = None  # of the EMG it was trained on (counts, V, ...); None: any
 
 
 def nrmse(pred: np.ndarray, true: np.ndarray) -> np.ndarray:
@@ -94,15 +95,25 @@ class DecoderMethod(BaseEstimator):
         if channels is None:
             return None
         rate = getattr(self, "rate_hz_", None)
-        return StreamSpec(int(channels), None if rate is None else float(rate))
+        return StreamSpec(
+            int(channels), None if rate is None else float(rate), getattr(self, "units_", None)
+        )
 
     def stream_header(self) -> dict[str, Any]:
-        """The fitted stream (rate Hz, channels) and training summary, for a model's header."""
-        return {"rate_hz": self.rate_hz_, "channels": self.channels_, "training": self.summary_}
+        """The fitted stream (rate Hz, channels, units) and training summary, for a model's
+        header."""
+        return {
+            "rate_hz": self.rate_hz_,
+            "channels": self.channels_,
+            "units": getattr(self, "units_", None),
+            "training": self.summary_,
+        }
 
     def read_stream_header(self, header: dict[str, Any]) -> None:
-        """Set ``rate_hz_``, ``channels_`` and ``summary_`` back from a model's header."""
+        """Set ``rate_hz_``, ``channels_``, ``units_`` (None in older files) and ``summary_``
+        back from a model's header."""
         self.rate_hz_, self.channels_ = float(header["rate_hz"]), int(header["channels"])
+        self.units_ = header.get("units")
         self.summary_ = header.get("training", {})
 
     def decode(self, X: np.ndarray, samples_per_frame: int = 2) -> tuple[np.ndarray, np.ndarray]:
@@ -190,7 +201,7 @@ def fit_recording(
 ) -> DecoderMethod:
     """Fit ``method`` on a recording, with y per its ``targets``: the glove projected into T
     through ``human`` ("subspace"), the glove angles ("joints") or none ("labels", or a
-    recording without glove)."""
+    recording without glove); an EMG method also keeps the recording's units (``units_``)."""
     y = None
     if rec.has_glove and method.targets == "subspace":
         if human is None:
@@ -198,7 +209,7 @@ def fit_recording(
         y = human.to_subspace(rec.glove_at_emg())
     elif rec.has_glove and method.targets == "joints":
         y = rec.glove_at_emg()
-    return method.fit(
+    method.fit(
         rec.emg,
         y,
         labels=rec.labels,
@@ -206,6 +217,9 @@ def fit_recording(
         rate_hz=rec.rate_hz,
         progress=progress,
     )
+    if method.input == "emg":
+        method.units_ = rec.units
+    return method
 
 
 def load_method(path: str | Path, spec: str, trust: bool = False) -> DecoderMethod:

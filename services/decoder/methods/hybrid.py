@@ -2,7 +2,8 @@
 contraction), RBF kernel ridge for sigma and epsilon, a 200 ms median filter and the spread /
 closing state machine (services/decoder/state_machine.py).
 
-Fitting follows the paper: features are the low-passed EMG envelope; targets are the glove
+Fitting follows the paper: features are the low-passed EMG envelope (or, with ``features``,
+windowed time-domain features); targets are the glove
 angles projected into T; the classifier learns from all data, the regressor only from normal
 motion (learning.py). Without glove targets the model is gesture-only: sigma and epsilon stay
 at ``gesture_only_psi`` outside the gestures.
@@ -20,7 +21,7 @@ from common.method_card import Instructions, MethodCard
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.learning import (
     LearnerParams,
-    envelope_features,
+    emg_features,
     fit_classifier,
     fit_kernel_ridge,
     regression_mask,
@@ -63,11 +64,14 @@ class HybridMethod(DecoderMethod):
         self,
         filter_window_s=_L.filter_window_s,
         filter_cutoff_hz=_L.filter_cutoff_hz,
+        features=_L.features,
+        feature_window_s=_L.feature_window_s,
         n_trees=_L.n_trees,
         min_samples_leaf=_L.min_samples_leaf,
         rotation_augment=_L.rotation_augment,
         classifier_max_samples=_L.classifier_max_samples,
         krr_max_samples=_L.krr_max_samples,
+        krr_cv_samples=_L.krr_cv_samples,
         krr_solver=_L.krr_solver,
         nystroem_components=_L.nystroem_components,
         cv_folds=_L.cv_folds,
@@ -78,11 +82,14 @@ class HybridMethod(DecoderMethod):
     ):
         self.filter_window_s = filter_window_s
         self.filter_cutoff_hz = filter_cutoff_hz
+        self.features = features
+        self.feature_window_s = feature_window_s
         self.n_trees = n_trees
         self.min_samples_leaf = min_samples_leaf
         self.rotation_augment = rotation_augment
         self.classifier_max_samples = classifier_max_samples
         self.krr_max_samples = krr_max_samples
+        self.krr_cv_samples = krr_cv_samples
         self.krr_solver = krr_solver
         self.nystroem_components = nystroem_components
         self.cv_folds = cv_folds
@@ -103,14 +110,15 @@ class HybridMethod(DecoderMethod):
         t0 = time.perf_counter()
         params = LearnerParams.of(self.get_params())
         X, labels = np.asarray(X), np.asarray(labels)
-        x = envelope_features(X, rate_hz, params)
+        x = emg_features(X, rate_hz, params)
         labelled = labels >= 0
         labelled[: warm_up_samples(rate_hz, params)] = False
         classes = np.unique(labels[labelled])
         if len(classes) < 2:
-            raise ValueError("the recording has fewer than two gesture classes")
+            found = ", ".join(label_names[c] for c in classes) or "no labelled samples"
+            raise ValueError(f"the hybrid classifier needs at least two classes; found {found}")
         progress(f"random forest on {labelled.sum()} samples, {len(classes)} classes")
-        self.forest_ = fit_classifier(x[labelled], labels[labelled], params)
+        self.forest_ = fit_classifier(x[labelled], labels[labelled], params, X.shape[1], progress)
         summary = training_summary(labels, label_names, len(X), rate_hz, t0)
         if y is None:
             psi = self.gesture_only_psi

@@ -29,7 +29,7 @@ from common.method_card import Instructions, MethodCard
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.learning import (
     LearnerParams,
-    envelope_features,
+    emg_features,
     training_summary,
     warm_up_samples,
 )
@@ -135,7 +135,7 @@ class MatroneMethod(DecoderMethod):
         t0 = time.perf_counter()
         params = LearnerParams.of(self.get_params())
         X, labels = np.asarray(X), np.asarray(labels)
-        env = envelope_features(X, rate_hz, params)
+        env = emg_features(X, rate_hz, params)
         names = np.asarray(list(label_names) + ["?"])[
             np.where(labels >= 0, labels, len(label_names))
         ]

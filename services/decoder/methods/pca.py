@@ -23,7 +23,7 @@ from common.subspace import PcaBasis, SubspaceMap
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.learning import (
     LearnerParams,
-    envelope_features,
+    emg_features,
     fit_kernel_ridge,
     regression_mask,
     training_summary,
@@ -65,7 +65,10 @@ class PcaMethod(DecoderMethod):
         calibration=None,
         filter_window_s=_L.filter_window_s,
         filter_cutoff_hz=_L.filter_cutoff_hz,
+        features=_L.features,
+        feature_window_s=_L.feature_window_s,
         krr_max_samples=_L.krr_max_samples,
+        krr_cv_samples=_L.krr_cv_samples,
         krr_solver=_L.krr_solver,
         nystroem_components=_L.nystroem_components,
         cv_folds=_L.cv_folds,
@@ -78,7 +81,10 @@ class PcaMethod(DecoderMethod):
         self.calibration = calibration
         self.filter_window_s = filter_window_s
         self.filter_cutoff_hz = filter_cutoff_hz
+        self.features = features
+        self.feature_window_s = feature_window_s
         self.krr_max_samples = krr_max_samples
+        self.krr_cv_samples = krr_cv_samples
         self.krr_solver = krr_solver
         self.nystroem_components = nystroem_components
         self.cv_folds = cv_folds
@@ -99,7 +105,7 @@ class PcaMethod(DecoderMethod):
         params = LearnerParams.of(self.get_params())
         human = self._human()
         X, glove = np.asarray(X), np.asarray(y, float)
-        x = envelope_features(X, rate_hz, params)
+        x = emg_features(X, rate_hz, params)
         label_names = tuple(label_names)
         if labels is not None and "normal" in label_names:
             mask = regression_mask(labels, label_names.index("normal"), rate_hz, params)

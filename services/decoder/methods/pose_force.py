@@ -23,7 +23,7 @@ from common.method_card import Instructions, MethodCard
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.learning import (
     LearnerParams,
-    envelope_features,
+    emg_features,
     fit_classifier,
     training_summary,
     warm_up_samples,
@@ -118,17 +118,18 @@ class PoseForceMethod(DecoderMethod):
         if labels is None or missing:
             raise ValueError(f"the pose_force method needs labelled holds of {', '.join(missing)}")
         t0 = time.perf_counter()
+        progress = progress or (lambda _: None)
         params = LearnerParams.of(self.get_params())
         X, labels = np.asarray(X), np.asarray(labels)
-        env = envelope_features(X, rate_hz, params)
+        env = emg_features(X, rate_hz, params)
         names = np.asarray(label_names)[np.clip(labels, 0, None)]
         pose = np.array([POSES.index(n) if n in POSES else -1 for n in names])
         pose[labels < 0] = -1
         pose[: warm_up_samples(rate_hz, params)] = -1
         keep = pose >= 0
-        (progress or (lambda _: None))(f"pose classifier on {keep.sum()} samples")
+        progress(f"pose classifier on {keep.sum()} samples")
         self.mvc_low_, self.mvc_high_ = mvc_bounds(env[keep], pose[keep], len(POSES))
-        self.forest_ = fit_classifier(env[keep], pose[keep], params)
+        self.forest_ = fit_classifier(env[keep], pose[keep], params, progress=progress)
         self.poses_ = POSES
         self.rate_hz_, self.channels_ = float(rate_hz), int(X.shape[1])
         self.summary_ = training_summary(labels, tuple(label_names), len(X), rate_hz, t0)

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from common.codec import decode_any
+from common.glove_calibration import GloveCalibration
 from common.hand_model import load_hand
-from services.emg_source.cyberglove import GloveCalibration, GloveProtocolError, parse_record
+from services.emg_source.cyberglove import GloveProtocolError, parse_record
 from tests.conftest import wait_for
 
 HAND = load_hand("human_cyberglove22")

@@ -105,11 +105,11 @@ def test_bad_files_give_clear_errors(tmp_path):
     broken.write_bytes(b"MATLAB nonsense")
     for path, message in [
         (tmp_path / "missing.mcap", "does not exist"),
-        (bad_csv, "not a CSV of integers"),
-        (big, "not int8"),
+        (bad_csv, "not a CSV of numbers"),
+        (big, "3 columns per row, expected 8"),
         (mat, "no 'emg' field"),
         (broken, "not a MATLAB file"),
-        (tmp_path, "no R_<rep>_C_<class>_EMG.csv"),
+        (tmp_path, "no files named R_<rep>_C_<class>_EMG.csv"),
     ]:
         with pytest.raises(RecordingError, match=message):
             load_recording(path)
@@ -119,7 +119,7 @@ def test_bad_files_give_clear_errors(tmp_path):
         text=True,
         timeout=60,
     )
-    assert res.returncode != 0 and "not a CSV of integers" in res.stderr
+    assert res.returncode != 0 and "not a CSV of numbers" in res.stderr
     res = subprocess.run(
         teleop("run", "emg_source", "--source", "replay"),
         capture_output=True,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from common.subspace import SubspaceMap
-from services.decoder.learning import LearnerParams, envelope_features, regression_mask
+from services.decoder.learning import LearnerParams, emg_features, regression_mask
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.hybrid import HybridMethod
 from services.emg_source.scenarios import training_protocol
@@ -25,7 +25,7 @@ def trained(human, tmp_path_factory):
 
 def features(method, rec):
     params = LearnerParams.of(method.get_params())
-    return params, envelope_features(rec.emg, rec.rate_hz, params)
+    return params, emg_features(rec.emg, rec.rate_hz, params)
 
 
 @pytest.mark.slow

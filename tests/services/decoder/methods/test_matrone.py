@@ -111,4 +111,6 @@ def test_variance_check_command_prints_the_table(sessions, tmp_path, capsys):
     assert rows["flexion/extension"]["var_c1"] > 10 * rows["rest"]["var_c1"]
     assert set(table["electrodes"]) == {"flexion", "extension", "abduction", "adduction"}
     with pytest.raises(SystemExit, match="needs holds"):
+        command.main([str(path), "--classes", "rest=normal"])
+    with pytest.raises(SystemExit, match="neither a class number nor a label"):
         command.main([str(path), "--classes", "rest=0"])
