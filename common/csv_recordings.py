@@ -56,14 +56,26 @@ def sample_type_of(data: np.ndarray) -> str:
     return "float64"
 
 
+def _is_number(field: str) -> bool:
+    try:
+        float(field)
+    except ValueError:
+        return False
+    return True
+
+
 def read_table(path: Path) -> np.ndarray:
-    """The numbers of one CSV file (rows, columns); a first line of column names is skipped."""
+    """The numbers of one CSV file (rows, columns); a first line of column names (no field a
+    number) is skipped."""
     try:
         with path.open() as fh:
             first = fh.readline()
+            rest = fh.read(1)
     except (OSError, UnicodeDecodeError) as exc:
         raise RecordingError(f"{path}: cannot read it as text ({exc})") from exc
-    header = bool(re.search(r"[A-DF-Za-df-z_]", first))  # letters other than an exponent's e
+    header = bool(first.strip()) and not any(_is_number(f) for f in first.split(","))
+    if not first.strip() or (header and not rest):
+        raise RecordingError(f"{path} is empty")
     try:
         data = np.loadtxt(path, delimiter=",", ndmin=2, skiprows=int(header))
     except ValueError as exc:

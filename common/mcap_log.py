@@ -99,21 +99,30 @@ class Logged:
     message: Message | None
 
 
-def read_mcap(path: str | Path, topics: list[str] | None = None) -> Iterator[Logged]:
-    """Messages of a file in log-time order; our JSON messages come back validated."""
+def read_mcap(
+    path: str | Path,
+    topics: list[str] | None = None,
+    payloads: bool = True,
+    log_time_order: bool = True,
+) -> Iterator[Logged]:
+    """Messages of a file in log-time order (or in the file's order, each channel still in
+    its own order, when ``log_time_order`` is False: faster); our JSON messages come back
+    validated, with their msgpack payload for republishing unless ``payloads`` is False (then
+    b"")."""
     path = Path(path)
     if not path.is_file():
         raise McapLogError(f"MCAP file {path} does not exist")
     with path.open("rb") as fh:
         try:
             reader = make_reader(fh)
-            for _, channel, m in reader.iter_messages(topics=topics, log_time_order=True):
+            for _, channel, m in reader.iter_messages(topics=topics, log_time_order=log_time_order):
                 encoding = channel.metadata.get("zenoh_encoding", channel.message_encoding)
                 if channel.message_encoding == JSON and encoding.startswith(BASE_ENCODING):
                     cls = schema_for(encoding)
                     msg = cls.model_validate_json(m.data)
                     # older versions come back upgraded, with the current encoding
-                    yield Logged(channel.topic, m.log_time, encoding_of(cls), encode(msg), msg)
+                    payload = encode(msg) if payloads else b""
+                    yield Logged(channel.topic, m.log_time, encoding_of(cls), payload, msg)
                 else:
                     yield Logged(channel.topic, m.log_time, encoding, bytes(m.data), None)
         except (McapError, ValueError, DecodeError, EOFError, struct.error) as exc:

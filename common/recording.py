@@ -161,7 +161,7 @@ def load_mcap_recording(path: Path) -> Recording:
         emg, stamps, glove, glove_t, events = [], [], [], [], []
         layout, rate = meta.get("glove_layout"), meta.get("rate_hz")
         stream: tuple[str, str] | None = None
-        for item in read_mcap(path):
+        for item in read_mcap(path, payloads=False, log_time_order=False):
             msg = item.message
             if isinstance(msg, EmgFrame):
                 rate = rate or msg.rate_hz
@@ -206,7 +206,7 @@ def load_mcap_recording(path: Path) -> Recording:
         emg=np.asarray(emg, sample_type),
         emg_stamp_ns=stamps_a,
         labels=labels,
-        glove_rad=np.asarray(glove, float).reshape(len(glove), -1),
+        glove_rad=np.asarray(glove, float).reshape(len(glove), -1) if glove else np.zeros((0, 0)),
         glove_stamp_ns=np.asarray(glove_t, np.int64),
         rate_hz=float(rate),
         label_names=tuple(names),

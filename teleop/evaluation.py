@@ -49,7 +49,7 @@ from services.decoder.progress import Progress, Steps
 
 METHOD1_CLASSES = ("normal", "spread", "contraction")
 METHOD4_CLASSES = ("power", "precision", "pinch")
-SVM_MAX_SAMPLES = 6000
+SVM_MAX_SAMPLES = 9_000  # rows the SVM learns from (its fit grows with their square)
 BASELINE = "MAV 200 ms + RF"
 BASELINE_PARAMS = LearnerParams(features="mav", feature_window_s=0.2)
 PAPER_CUTOFF_RATIO = 200.0 / 5000.0  # the paper's 200 Hz cut-off at its stated 5 kHz
@@ -260,7 +260,7 @@ def evaluate(
                     if model.choice_.edge_warning:
                         table["notices"].append(f"KRR {tname}: {model.choice_.edge_warning}")
                 scores = [
-                    nrmse(model.predict(p.x)[p.regression], y_of(p)[p.regression]) for p in tests
+                    nrmse(model.predict(p.x[p.regression]), y_of(p)[p.regression]) for p in tests
                 ]
                 rows[rname] = dict(
                     zip(cols, np.mean(scores, axis=0).round(4).tolist(), strict=True)

@@ -24,6 +24,7 @@ from sklearn.ensemble import RandomForestClassifier
 from sklearn.kernel_approximation import Nystroem
 from sklearn.kernel_ridge import KernelRidge
 from sklearn.linear_model import Ridge
+from sklearn.metrics.pairwise import rbf_kernel
 from sklearn.model_selection import KFold
 from sklearn.pipeline import Pipeline, make_pipeline
 from sklearn.preprocessing import StandardScaler
@@ -48,7 +49,7 @@ class LearnerParams:
     n_trees: int = 100
     min_samples_leaf: int = 5
     rotation_augment: bool = True
-    classifier_max_samples: int = 60_000
+    classifier_max_samples: int = 20_000
     krr_max_samples: int = 2000
     krr_cv_samples: int = 1000
     krr_solver: str = "subsample"
@@ -135,7 +136,7 @@ def grow_forest(
     labels: np.ndarray,
     progress: Progress,
     label: str = "random forest",
-    batch: int = 10,
+    batch: int = 25,
 ) -> RandomForestClassifier:
     """Fit ``forest`` ``batch`` trees at a time (warm start: the same trees as one fit),
     reporting the trees grown with an ETA."""
@@ -256,18 +257,26 @@ def search_kernel_ridge(
     steps = Steps("kernel ridge search", len(alphas) * len(gammas) * params.cv_folds, progress)
 
     def score(pairs: list[tuple[float, float]]) -> None:
+        """Mean and standard error over the folds of each pair's RMSE; the kernel of a
+        fold and gamma is computed once for all its alphas."""
+        by_gamma: dict[float, list[float]] = {}
         for a, g in pairs:
-            fold_scores = []
-            for train, test in folds.split(x):
-                model = kernel_ridge(a, g).fit(x[train], y[train])
-                fold_scores.append(np.sqrt(np.mean((model.predict(x[test]) - y[test]) ** 2)))
-                steps.tick()
-            se = (
-                np.std(fold_scores, ddof=1) / np.sqrt(len(fold_scores))
-                if len(fold_scores) > 1
-                else 0.0
-            )
-            scores[(a, g)] = (float(np.mean(fold_scores)), float(se))
+            by_gamma.setdefault(g, []).append(a)
+        fold_scores: dict[tuple[float, float], list[float]] = {p: [] for p in pairs}
+        for train, test in folds.split(x):
+            scaler = StandardScaler().fit(x[train])
+            z_train, z_test = scaler.transform(x[train]), scaler.transform(x[test])
+            for g, alphas_g in by_gamma.items():
+                k_train = rbf_kernel(z_train, gamma=g)
+                k_test = rbf_kernel(z_test, z_train, gamma=g)
+                for a in alphas_g:
+                    model = KernelRidge(alpha=a, kernel="precomputed").fit(k_train, y[train])
+                    error = model.predict(k_test) - y[test]
+                    fold_scores[(a, g)].append(float(np.sqrt(np.mean(error**2))))
+                    steps.tick()
+        for pair, values in fold_scores.items():
+            se = np.std(values, ddof=1) / np.sqrt(len(values)) if len(values) > 1 else 0.0
+            scores[pair] = (float(np.mean(values)), float(se))
 
     score([(a, g) for a in alphas for g in gammas])
     for _ in range(MAX_WIDENINGS):

@@ -96,6 +96,29 @@ def test_beats_a_plain_mav_forest_on_later_real_sessions(libemg_dir, tmp_path):
     assert np.mean(ours) > np.mean(rf_off) + 0.1, (ours, rf_off)
 
 
+@pytest.mark.slow
+def test_time_domain_features_beat_the_mav_baseline_when_the_band_stays(human, tmp_path):
+    """Later sessions of the same synthetic operator, the band not moved: the paper's slow
+    envelope (250 ms group delay) loses to MAV on 200 ms windows at every gesture onset, the
+    LibEMG TD group with the project's forest wins."""
+    paths = []
+    for seed, minutes in ((21, 2.0), (22, 1.0), (23, 1.0)):
+        rec = record_synthetic(human, training_protocol(minutes), seed=seed)
+        rec.glove_rad, rec.glove_stamp_ns = rec.glove_rad[:0], rec.glove_stamp_ns[:0]
+        paths.append(str(rec.save(tmp_path / f"s{seed}.mcap")))
+    rows = {}
+    for features, rotations in (("envelope", "on"), ("td", "off")):
+        out = tmp_path / f"{features}.json"
+        res = run(
+            "--train", paths[0], "--test", *paths[1:], "--features", features,
+            "--rotations", rotations, "--json", str(out),
+        )  # fmt: skip
+        assert res.returncode == 0, res.stderr
+        rows[features] = json.loads(out.read_text())["classification"]["method1"]
+    assert rows["envelope"]["RF"] < rows["envelope"]["MAV 200 ms + RF"]
+    assert rows["td"]["RF"] > rows["td"]["MAV 200 ms + RF"], rows
+
+
 def test_subjects_give_mean_and_sd_and_a_png_report(libemg_dir, tmp_path):
     for name, classes in (("s1", "012"), ("s2", "0124")):
         folder = tmp_path / "subjects" / name

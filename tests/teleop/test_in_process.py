@@ -23,15 +23,18 @@ SMALL = {
     "pose_force": {"n_trees": 30},
     "matrone": {},
     "glove": {},
+    "hybrid+td": {"n_trees": 30, "krr_max_samples": 800, "cv_folds": 3, "features": "td"},
 }
 TRAINING_MINUTES = {"pca": 2.0}  # the demo's session; one minute elsewhere
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(SMALL))
-def test_each_method_grasps_and_lifts_in_process(name, human):
+@pytest.mark.parametrize("variant", sorted(SMALL))
+def test_each_method_grasps_and_lifts_in_process(variant, human):
+    """(hybrid+td: Method 1 on LibEMG's time-domain features instead of the envelope.)"""
+    name = variant.partition("+")[0]
     card = method_card(name)
-    method = method_class(name)(**SMALL[name])
+    method = method_class(name)(**SMALL[variant])
     if card.training_scenario is None:
         method.fit()
     else:
