@@ -216,15 +216,17 @@ class KrrChoice:
 
 
 def _widen(values: list[float], best: float, limits: tuple[float, float]) -> float | None:
-    """A new grid value past the edge ``best`` lies on (same ratio as its neighbour), or None
-    when ``best`` is inside, the axis is a fixed single value, or a limit stops it."""
+    """A new grid value past the edge ``best`` lies on (same ratio as its neighbour, at most
+    to a limit), or None when ``best`` is inside, the axis is a fixed single value, or it is
+    at a limit already."""
     if len(values) < 2 or values[0] < best < values[-1]:
         return None
+    lo, hi = limits
     if best == values[0]:
-        new = values[0] * values[0] / values[1]
-        return new if new >= limits[0] else None
-    new = values[-1] * values[-1] / values[-2]
-    return new if new <= limits[1] else None
+        new = max(values[0] * values[0] / values[1], lo)
+        return new if new < values[0] * (1 - 1e-9) else None
+    new = min(values[-1] * values[-1] / values[-2], hi)
+    return new if new > values[-1] * (1 + 1e-9) else None
 
 
 def _pick(
@@ -304,7 +306,9 @@ def search_kernel_ridge(
         for name, best, values in (("alpha", kept_a, alphas), ("gamma", kept_g, gammas))
         if len(values) > 1 and best in (values[0], values[-1])
     ]
-    warning = "; ".join(edges) + " (a wider grid may fit better)" if edges else None
+    warning = (
+        "; ".join(edges) + " (the search's limit: a wider grid may fit better)" if edges else None
+    )
     means = {k: v[0] for k, v in scores.items()}
     return KrrChoice(kept_a, kept_g, means[(kept_a, kept_g)], means, warning)
 

@@ -86,3 +86,54 @@ def test_a_16_channel_2_khz_stream_decodes_as_well_as_a_myo(human):
     for other in (trigno, counts16):
         assert other[0] <= myo[0] * 1.1, (myo, other)  # nRMSE of sigma, epsilon
         assert other[1] >= myo[1] - 0.03, (myo, other)  # gesture accuracy
+
+
+@pytest.mark.slow
+def test_a_trigno_stream_decodes_over_zenoh_and_other_units_are_refused(
+    router, session, spawn, human, tmp_path
+):
+    """Processes on a real router: a 16-channel 2 kHz stream in volts, every frame decoded;
+    then a 16-channel 2 kHz stream of counts, every frame refused and counted."""
+    from collections import Counter
+
+    from common.codec import decode_any
+    from common.keys import KeySpace
+    from tests.conftest import wait_for
+
+    keys = KeySpace()
+    amp = AMPLIFIERS["trigno16"]
+    rec = record_synthetic(human, training_protocol(1.0), seed=5, amplifier=amp)
+    method = method_class("hybrid")(n_trees=20, krr_max_samples=400, cv_folds=3)
+    model = fit_recording(method, rec, SubspaceMap.for_hand(human)).save(tmp_path / "m.npz")
+    seen: Counter = Counter()
+    frames = []
+    rejected = {}
+
+    def on_emg(sample):
+        seen["emg"] += 1
+        frames.append(decode_any(bytes(sample.payload), str(sample.encoding)))
+
+    def on_status(sample):
+        rejected.update(decode_any(bytes(sample.payload), str(sample.encoding)).counters)
+
+    session.declare_subscriber(keys.emg, on_emg)
+    session.declare_subscriber(keys.subspace, lambda s: seen.update(["subspace"]))
+    session.declare_subscriber(keys.status("decoder"), on_status)
+    lossless = ["--connect", router, "--congestion", "block"]
+    spawn("run", "decoder", "--model", str(model), *lossless)
+    probe = session.declare_publisher(keys.emg)
+    wait_for(lambda: probe.matching_status.matching, 60, "the decoder never subscribed")
+    src = spawn("run", "emg_source", "--amplifier", "trigno16", "--scenario", "grasp", *lossless)
+    assert src.wait(120) == 0
+    wait_for(lambda: seen["subspace"] == seen["emg"] > 100, 60, "the decoder fell behind")
+    assert {(len(f.samples), f.channels, f.sample_type, f.units) for f in frames} == {
+        (20, 16, "float32", "V")
+    }
+    sent = seen["emg"]
+    counts = spawn(
+        "run", "emg_source", "--amplifier", "int16", "--rate-hz", "2000", "--scenario", "grasp",
+        "--minutes", "0.1", *lossless, "--instance", "counts",
+    )  # fmt: skip
+    assert counts.wait(120) == 0
+    wait_for(lambda: rejected.get("rejected", 0) == seen["emg"] - sent > 0, 30, "not refused")
+    assert seen["subspace"] == sent

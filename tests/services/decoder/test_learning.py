@@ -47,3 +47,40 @@ def test_learner_params_from_estimator_params():
     p = LearnerParams.of({"n_trees": 7, "krr_alphas": [0.1, 1.0], "variance": 0.9})
     assert p.n_trees == 7 and p.krr_alphas == (0.1, 1.0) and p.filter_window_s == 0.5
     np.testing.assert_array_equal(evenly_spaced(np.arange(10), 3), [0, 4, 9])
+
+
+def test_kernel_ridge_search_widens_past_an_edge_and_says_when_it_cannot():
+    from services.decoder.learning import ALPHA_LIMITS, search_kernel_ridge
+
+    rng = np.random.default_rng(0)
+    x = rng.uniform(-2, 2, (400, 2))
+    y = np.sin(2 * x[:, :1]) + 0.3 * x[:, 1:] + 0.01 * rng.standard_normal((400, 1))
+    lines = []
+    # the best gamma lies far below this grid: the search walks down to it
+    params = LearnerParams(krr_alphas=(1e-3, 1e-2), krr_gammas=(30.0, 100.0), cv_folds=3)
+    choice = search_kernel_ridge(x, y, params, lines.append)
+    assert choice.gamma < 30.0 and any("widening" in line for line in lines)
+    assert any("kernel ridge search" in line and "ETA" in line for line in lines)
+    gammas = sorted({g for _, g in choice.scores})
+    assert gammas[0] < choice.gamma < gammas[-1]
+    # an axis given one value stays fixed
+    fixed = search_kernel_ridge(x, y, LearnerParams(krr_alphas=(0.1,), krr_gammas=(3.0,)), print)
+    assert set(fixed.scores) == {(0.1, 3.0)} and fixed.edge_warning is None
+    # a nearly noiseless target wants ever less ridge: the search stops at its limit, and says
+    smooth = np.sin(x[:, :1])
+    low = (ALPHA_LIMITS[0] * 10, ALPHA_LIMITS[0] * 100)
+    edge = search_kernel_ridge(x, smooth, LearnerParams(krr_alphas=low, cv_folds=3), print)
+    assert edge.alpha == ALPHA_LIMITS[0] == min(a for a, _ in edge.scores)
+    assert "alpha=1e-08 is at the edge" in edge.edge_warning and "limit" in edge.edge_warning
+
+
+def test_rotations_shift_every_feature_block_alike_and_cap_the_rows():
+    from services.decoder.learning import channel_rotations
+
+    x = np.arange(3 * 16, dtype=float).reshape(3, 16)  # two blocks of 8 channels
+    xs, ys = channel_rotations(x, np.array([0, 1, 2]), 100, channels=8)
+    expected = np.concatenate(
+        [np.roll(x.reshape(3, 2, 8), k, axis=2).reshape(3, 16) for k in range(8)]
+    )
+    assert np.array_equal(xs, expected) and np.array_equal(ys, np.tile([0, 1, 2], 8))
+    assert len(channel_rotations(x, np.array([0, 1, 2]), 10, channels=8)[0]) == 10

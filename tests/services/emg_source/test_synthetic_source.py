@@ -1,5 +1,7 @@
 """The synthetic source's node logic on an in-memory bus, driven by a manual clock."""
 
+import subprocess
+
 import numpy as np
 
 from common.messages import EmgFrame, GestureLabel, GloveFrame, TrackerPose
@@ -10,6 +12,7 @@ from services.emg_source.synthetic_source import (
     SourceSettings,
     SyntheticSource,
 )
+from tests.conftest import teleop
 from tests.memory import KEYS, Rig
 
 
@@ -77,3 +80,30 @@ def test_prompted_gestures_are_performed_and_unknown_ones_rejected(human):
     rig.put(KEYS.gesture, GestureLabel(label="spread", phase="done", **label))
     rig.settle()
     assert rt.stopped
+
+
+def test_offline_session_of_another_amplifier(tmp_path):
+    out = tmp_path / "trigno.mcap"
+    res = subprocess.run(
+        teleop(
+            "run",
+            "emg_source",
+            "--amplifier",
+            "trigno16",
+            "--scenario",
+            "training",
+            "--minutes",
+            "0.1",
+            "--offline",
+            "--save",
+            str(out),
+        ),  # fmt: skip
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr
+    rec = load_recording(out)
+    assert rec.rate_hz == 2000.0 and rec.emg.shape == (12000, 16)
+    assert rec.sample_type == "float32" and rec.units == "V"
+    assert 1e-7 < float(np.abs(rec.emg).mean()) < 1e-3  # volts, not counts
