@@ -93,7 +93,12 @@ def build_parser() -> argparse.ArgumentParser:
         "200 Hz cut-off at 5 kHz, i.e. 8 Hz on a 200 Hz stream)",
     )
     ap.add_argument("--human", default="human_cyberglove22", help="human hand model of the glove")
-    ap.add_argument("--calibration", type=Path, metavar="FILE")
+    ap.add_argument(
+        "--calibration",
+        type=Path,
+        metavar="FILE",
+        help="operator calibration (teleop calibrate) to project the glove into T",
+    )
     ap.add_argument("--json", type=Path, metavar="OUT", help="also write the table as JSON")
     ap.add_argument("--plots", type=Path, metavar="DIR", help="write a PNG report into DIR")
     ap.add_argument(

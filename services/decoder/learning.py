@@ -51,7 +51,7 @@ class LearnerParams:
     rotation_augment: bool = True
     classifier_max_samples: int = 20_000
     krr_max_samples: int = 2000
-    krr_cv_samples: int = 1000
+    krr_cv_samples: int = 700
     krr_solver: str = "subsample"
     nystroem_components: int = 1000
     cv_folds: int = 5

@@ -107,14 +107,14 @@ def test_a_trigno_stream_decodes_over_zenoh_and_other_units_are_refused(
     model = fit_recording(method, rec, SubspaceMap.for_hand(human)).save(tmp_path / "m.npz")
     seen: Counter = Counter()
     frames = []
-    rejected = {}
+    counters: dict[str, int] = {}
 
     def on_emg(sample):
         seen["emg"] += 1
         frames.append(decode_any(bytes(sample.payload), str(sample.encoding)))
 
     def on_status(sample):
-        rejected.update(decode_any(bytes(sample.payload), str(sample.encoding)).counters)
+        counters.update(decode_any(bytes(sample.payload), str(sample.encoding)).counters)
 
     session.declare_subscriber(keys.emg, on_emg)
     session.declare_subscriber(keys.subspace, lambda s: seen.update(["subspace"]))
@@ -125,15 +125,26 @@ def test_a_trigno_stream_decodes_over_zenoh_and_other_units_are_refused(
     wait_for(lambda: probe.matching_status.matching, 60, "the decoder never subscribed")
     src = spawn("run", "emg_source", "--amplifier", "trigno16", "--scenario", "grasp", *lossless)
     assert src.wait(120) == 0
-    wait_for(lambda: seen["subspace"] == seen["emg"] > 100, 60, "the decoder fell behind")
+    # a source's first frames may go before the router has told it of the decoder (#16):
+    # every frame the decoder received is decoded, and nearly all of them arrived
+    wait_for(
+        lambda: seen["subspace"] == counters.get("received", -1) >= 0.95 * seen["emg"] > 100,
+        60,
+        "the decoder to decode what it received",
+    )
+    assert counters["rejected"] == 0
     assert {(len(f.samples), f.channels, f.sample_type, f.units) for f in frames} == {
         (20, 16, "float32", "V")
     }
-    sent = seen["emg"]
+    decoded, received = seen["subspace"], counters["received"]
     counts = spawn(
         "run", "emg_source", "--amplifier", "int16", "--rate-hz", "2000", "--scenario", "grasp",
-        "--minutes", "0.1", *lossless, "--instance", "counts",
+        *lossless, "--instance", "counts",
     )  # fmt: skip
     assert counts.wait(120) == 0
-    wait_for(lambda: rejected.get("rejected", 0) == seen["emg"] - sent > 0, 30, "not refused")
-    assert seen["subspace"] == sent
+    wait_for(
+        lambda: counters["rejected"] == counters["received"] - received > 100,
+        30,
+        "the frames in counts to be refused",
+    )
+    assert seen["subspace"] == decoded
