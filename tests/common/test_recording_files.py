@@ -33,6 +33,7 @@ def test_wrong_and_mixed_column_counts_name_the_file(libemg_dir, tmp_path):
         load_recording(seven)
     rec = load_recording(seven, ReadOptions(csv=CsvFormat(columns=7)))
     assert rec.emg.shape == (50, 7)
+    assert load_recording(seven, ReadOptions(csv=CsvFormat(columns=None))).emg.shape == (50, 7)
     mixed = tmp_path / "mixed"
     mixed.mkdir()
     shutil.copy(libemg_dir / "R_0_C_0_EMG.csv", mixed)

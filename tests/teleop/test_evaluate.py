@@ -235,3 +235,24 @@ def test_one_class_says_it_needs_two(libemg_dir, tmp_path):
         timeout=120,
     )
     assert res.returncode != 0 and "needs at least two classes; found normal" in res.stderr
+
+
+def test_subject_folders_of_train_and_test_recordings(human, tmp_path):
+    for subject, seed in (("anna", 51), ("ben", 61)):
+        folder = tmp_path / subject
+        folder.mkdir()
+        for name, offset in (("train", 0), ("test_1", 1)):
+            rec = record_synthetic(human, training_protocol(minutes=0.5), seed=seed + offset)
+            rec.save(folder / f"{name}.mcap")
+    (tmp_path / "empty").mkdir()
+    out = tmp_path / "t.json"
+    small = ["--set", "n_trees=10", "--set", "krr_max_samples=300", "--set", "cv_folds=3"]
+    res = run(
+        "--subjects", str(tmp_path / "anna"), str(tmp_path / "ben"), "--json", str(out), *small
+    )
+    assert res.returncode == 0, res.stderr
+    table = json.loads(out.read_text())
+    assert set(table["subjects"]) == {"anna", "ben"} and table["n_subjects"] == 2
+    assert set(table["sd"]["regression"]["method1"]["KRR"]) == {"sigma", "epsilon"}
+    res = run("--subjects", str(tmp_path / "empty"))
+    assert res.returncode != 0 and "expected recordings named train* and test*" in res.stderr
