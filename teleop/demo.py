@@ -214,11 +214,8 @@ def run_in_process(args, card: MethodCard, model: Path | None, capture: Capture)
         keys=KeySpace(rig=args.rig),
     )
     try:
-        pipe.tap(pipe.keys.everything, capture.on_payload)
         print(f"[4/4] the operator's {card.demo_scenario} scenario, simulated", flush=True)
-        capture.start()
-        pipe.run()
-        capture.stop()
+        pipe.run_captured(capture)
     finally:
         pipe.close()
 

@@ -22,6 +22,7 @@ from services.mapper.core import HandMapper
 from services.mapper.node import MapperNode
 from services.robot_bridge.node import BridgeNode, BridgeSettings
 from services.robot_bridge.sim import SdhSimulation, SimConfig
+from teleop.demo_report import Capture
 
 ORDER = ("emg_source", "decoder", "mapper", "robot_bridge")  # upstream first, each instant
 
@@ -94,6 +95,13 @@ class InProcessPipeline:
         end = self.clock.now_s + after_source_s
         while self.clock.now_s < end:
             self.step()
+
+    def run_captured(self, capture: Capture) -> None:
+        """:meth:`run`, with every payload of the rig kept in ``capture`` meanwhile."""
+        self.tap(self.keys.everything, capture.on_payload)
+        capture.start()
+        self.run()
+        capture.stop()
 
     def close(self) -> None:
         for rt in self.runtimes.values():

@@ -10,6 +10,7 @@ import pytest
 from common.method_registry import method_card, method_class
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording
+from services.emg_source.forward_model import AMPLIFIERS, Amplifier
 from services.emg_source.scenarios import SCENARIOS
 from services.emg_source.session_file import record_synthetic
 from teleop.demo_report import Capture, summarise
@@ -28,31 +29,39 @@ SMALL = {
 TRAINING_MINUTES = {"pca": 2.0}  # the demo's session; one minute elsewhere
 
 
+def grasp_summary(
+    method, name: str, human, minutes: float, amplifier: Amplifier = AMPLIFIERS["myo"]
+) -> dict:
+    """Train ``method`` (named ``name``) on ``minutes`` of its card's training scenario from
+    the ``amplifier``, run its demo grasp in process and summarise it."""
+    card = method_card(name)
+    if card.training_scenario is None:
+        method.fit()
+    else:
+        script = SCENARIOS[card.training_scenario][0](minutes)
+        rec = record_synthetic(human, script, seed=1, amplifier=amplifier)
+        fit_recording(method, rec, SubspaceMap.for_hand(human))
+    pipe = InProcessPipeline(
+        method, SCENARIOS[card.demo_scenario][0](2.0), human, seed=2, amplifier=amplifier
+    )
+    capture = Capture()
+    try:
+        pipe.run_captured(capture)
+    finally:
+        pipe.close()
+    return summarise(capture, name)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("variant", sorted(SMALL))
 def test_each_method_grasps_and_lifts_in_process(variant, human):
     """(hybrid+td: Method 1 on LibEMG's time-domain features instead of the envelope.)"""
     name = variant.partition("+")[0]
-    card = method_card(name)
     method = method_class(name)(**SMALL[variant])
-    if card.training_scenario is None:
-        method.fit()
-    else:
-        minutes = TRAINING_MINUTES.get(name, 1.0)
-        rec = record_synthetic(human, SCENARIOS[card.training_scenario][0](minutes), seed=1)
-        fit_recording(method, rec, SubspaceMap.for_hand(human))
-    pipe = InProcessPipeline(method, SCENARIOS[card.demo_scenario][0](2.0), human, seed=2)
-    capture = Capture()
-    try:
-        pipe.tap(pipe.keys.everything, capture.on_payload)
-        capture.start()
-        pipe.run()
-    finally:
-        pipe.close()
-    summary = summarise(capture, name)
+    summary = grasp_summary(method, name, human, TRAINING_MINUTES.get(name, 1.0))
     assert summary["success"], summary
     frames = summary["frames"]
-    inputs = frames["published"] if card.input == "emg" else frames["published"] // 2
+    inputs = frames["published"] if method_card(name).input == "emg" else frames["published"] // 2
     assert frames["decoded"] == frames["commands"] == frames["applied"] == inputs > 0
     assert set(summary["rejected"].values()) == {0}
 

@@ -4,14 +4,13 @@ method trains on them and decodes them live, and as well as it decodes a Myo's."
 import numpy as np
 import pytest
 
-from common.method_registry import method_card, method_class
+from common.method_registry import method_class
 from common.subspace import SubspaceMap
-from services.decoder.methods.base import fit_recording, nrmse
+from services.decoder.methods.base import StreamSpec, fit_recording, nrmse
 from services.emg_source.forward_model import AMPLIFIERS
-from services.emg_source.scenarios import SCENARIOS, training_protocol
+from services.emg_source.scenarios import training_protocol
 from services.emg_source.session_file import record_synthetic
-from teleop.demo_report import Capture, summarise
-from teleop.in_process import InProcessPipeline
+from tests.teleop.test_in_process import TRAINING_MINUTES, grasp_summary
 
 SMALL = {
     "hybrid": {"n_trees": 30, "krr_max_samples": 800, "cv_folds": 3},
@@ -19,7 +18,6 @@ SMALL = {
     "pose_force": {"n_trees": 30},
     "matrone": {},
 }
-TRAINING_MINUTES = {"pca": 2.0}  # as the demo trains it (tests/teleop/test_in_process.py)
 
 
 @pytest.mark.slow
@@ -30,25 +28,11 @@ def test_each_emg_method_grasps_from_a_16_channel_2_khz_stream(name, human):
     frame refused, and to a lifted object. Method 2 (pca) is the exception: on this stream
     its hold decodes the spread 0.1 off and the object slips; that it grasps on a Myo stream
     is tested in test_in_process.py."""
-    amp = AMPLIFIERS["trigno16"]
-    card = method_card(name)
     method = method_class(name)(**SMALL[name])
-    script = SCENARIOS[card.training_scenario][0](TRAINING_MINUTES.get(name, 1.0))
-    rec = record_synthetic(human, script, seed=1, amplifier=amp)
-    assert rec.emg.dtype == np.float32 and rec.emg.shape[1] == 16 and rec.rate_hz == 2000.0
-    fit_recording(method, rec, SubspaceMap.for_hand(human))
-    assert method.stream().units == "V" and method.stream().channels == 16
-    pipe = InProcessPipeline(
-        method, SCENARIOS[card.demo_scenario][0](2.0), human, seed=2, amplifier=amp
+    summary = grasp_summary(
+        method, name, human, TRAINING_MINUTES.get(name, 1.0), AMPLIFIERS["trigno16"]
     )
-    capture = Capture()
-    try:
-        pipe.tap(pipe.keys.everything, capture.on_payload)
-        capture.start()
-        pipe.run()
-    finally:
-        pipe.close()
-    summary = summarise(capture, name)
+    assert method.stream() == StreamSpec(16, 2000.0, "V")
     assert summary["success"] or name == "pca", summary
     assert summary["time_to_grasp_s"] is not None, summary
     frames = summary["frames"]
