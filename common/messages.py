@@ -180,6 +180,17 @@ class TaskState(Message):
     hand_closure: float | None = Field(
         default=None, ge=0.0, le=1.0, description="how closed the hand looks: 0 open, 1 closed"
     )
+    finger_gaps_m: list[float] | None = Field(
+        default=None,
+        max_length=16,
+        description="per finger (the hand's finger order), its distance from the object, m",
+    )
+    hand_opening_m: float | None = Field(
+        default=None, ge=0.0, le=2.0, description="the largest distance between fingertips, m"
+    )
+    finger_spread: float | None = Field(
+        default=None, ge=0.0, le=1.0, description="how far the fingers are turned apart, 0..1"
+    )
 
 
 class RobotState(Message):

@@ -3,8 +3,10 @@ synthetic operator read a method's card, never its internals (docs/architecture.
 
 A card names the stream the method decodes, what its training needs, the synthetic sessions it
 is trained on and demonstrated with (emg_source scenarios), and the instructions a person gets
-for using it: which gestures open the robot hand, close it on an object, release it, and the
-wrong gesture a novice may make instead of closing. Gestures are words of :data:`GESTURES`.
+for using it: which gestures open the robot hand, close it on an object and release it, each
+held until the person sees a condition. Gestures are words of :data:`GESTURES`, conditions of
+:data:`UNTIL`; the simulated study operator (services/emg_source/novice.py) knows a method only
+by these.
 """
 
 from __future__ import annotations
@@ -20,43 +22,58 @@ TARGETS = {
     "none": "nothing (no model to train)",
 }
 GESTURES = {
-    "hand open": "the hand relaxed and open",
-    "hand half closed": "fingers half closed, carefully",
-    "hand firm grip": "fingers closed past the object's surface",
+    "hand open": "open your hand, relaxed",
+    "hand close": "close your hand, carefully",
+    "relax": "relax your hand as it is",
     "spread": "the spread gesture: fingers spread wide",
     "contract": "an isometric contraction of the whole hand",
-    "wrist flexion": "the wrist flexed hard, hand open",
-    "wrist extension": "the wrist extended, hand open",
-    "wrist abduction": "the wrist bent to the thumb side",
-    "pose relaxed": "the grasp pose that suits the object, relaxed",
-    "pose contracted": "the grasp pose that suits the object, contracted hard",
-    "other pose relaxed": "another grasp pose than the suitable one, relaxed",
+    "wrist flexion": "flex your wrist, harder and harder",
+    "wrist extension": "extend your wrist, harder and harder",
+    "pose contract": "make the grasp pose that suits the object and contract, harder and harder",
+    "pose relax": "keep the grasp pose that suits the object and relax",
 }
-Step = tuple[str, float]  # (gesture, seconds before the next step; the last lasts until told)
+UNTIL = {
+    "open": "until the robot hand is open wider than the object",
+    "spread": "until the robot's fingers are turned apart as the object needs",
+    "touch": "until the robot's fingers touch the object",
+    "firm": "until the robot's fingers touch the object and stop moving (or a moment)",
+    "free": "until no robot finger is near the object",
+    "moment": "for a moment",
+}
+Step = tuple[str, str]  # (a gesture of GESTURES, until a condition of UNTIL)
 
 
 @dataclass(frozen=True)
 class Instructions:
-    """How an operator is told to work the robot hand with a method, as gesture sequences."""
+    """How a person is told to work the robot hand with a method: for each action, gestures
+    each held until the person sees a condition (a person is told what to watch for, never
+    for how long). After the last step the person holds what it reached."""
 
     open: tuple[Step, ...]
     close: tuple[Step, ...]
     release: tuple[Step, ...]
-    wrong_close: tuple[Step, ...]
 
     def __post_init__(self) -> None:
-        for action in ("open", "close", "release", "wrong_close"):
+        for action in ("open", "close", "release"):
             steps = getattr(self, action)
             if not steps:
                 raise ValueError(f"instructions to {action} are empty")
-            for gesture, seconds in steps:
-                if gesture not in GESTURES:
+            for step in steps:
+                if len(step) != 2 or step[0] not in GESTURES or step[1] not in UNTIL:
                     raise ValueError(
-                        f"unknown gesture {gesture!r} in the instructions to {action}; "
-                        f"known: {', '.join(GESTURES)}"
+                        f"a step of the instructions to {action}, {step!r}, is not (gesture, "
+                        f"until) of gestures {', '.join(GESTURES)} and conditions "
+                        f"{', '.join(UNTIL)}"
                     )
-                if seconds < 0:
-                    raise ValueError(f"a step of {action} lasts {seconds} s")
+
+    def gestures(self) -> list[str]:
+        """Every gesture the instructions use, in order of first use."""
+        steps = self.open + self.close + self.release
+        return list(dict.fromkeys(gesture for gesture, _ in steps))
+
+    def text(self, action: str) -> str:
+        """One action's steps in words, e.g. 'spread until ..., then contract until ...'."""
+        return ", then ".join(f"{g} {UNTIL[u]}" for g, u in getattr(self, action))
 
 
 @dataclass(frozen=True)

@@ -2,13 +2,22 @@
 
 For each operator: a synthetic training session per method and a model trained on it (kept in
 --out/models and reused); then, method by method in an order shuffled per operator, the whole
-pipeline over zenoh on this machine (a launch spec of a router on 127.0.0.1, and per session
+pipeline: over zenoh on this machine (a launch spec of a router on 127.0.0.1, and per session
 emg_source with the novice operator, decoder, mapper and robot_bridge on the pick-and-place rig,
-each under `teleop launch`'s supervisor), in lockstep simulated
-time: as fast as the machine allows. Every object of --objects is picked and placed (or fails
-after the time limit). Writes into --out: trials.csv (every trial), table.md and table.json
-(Table III, the paper's figures beside), times_per_object.png, logs/ and, with --frames,
-pictures of the first trial.
+each under `teleop launch`'s supervisor, in lockstep simulated time), or with --in-process the
+same nodes on an in-memory bus, one process per session (faster). Either way as fast as the
+machine allows. Each session starts with --practice practice trials, then every object of
+--objects is picked and placed (or fails after the time limit).
+
+Every operator follows the same model of a person (services/emg_source/novice.py): it knows a
+method only by its card's instructions, sees the rig late and noisily, and gets better with
+practice; its constants, with their sources, are in operator_model.md. --perturb F reruns the
+study --perturb-runs times with every constant drawn within +-F and reports whether the
+result holds.
+
+Writes into --out: trials.csv (every timed trial), table.md and table.json (Table III and the
+per-category times, the paper's figures beside, a sentence per comparison), times_per_object.png,
+operator_model.md, logs/ and, with --frames, pictures of the first trial.
 """
 
 from __future__ import annotations
@@ -19,6 +28,7 @@ import os
 import sys
 import threading
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import zenoh
@@ -28,15 +38,19 @@ from common.keys import KeySpace
 from common.messages import TaskEvent
 from common.method_registry import method_card
 from common.session import client_config, open_session
-from services.emg_source.techniques import techniques
+from services.emg_source.body import techniques
+from services.emg_source.operator_constants import OperatorModel, constants_table
 from services.robot_bridge.objects import select
 from services.robot_bridge.trial_scoring import TIMEOUT_S
+from teleop.in_process_study import SessionJob
 from teleop.launch import local_supervisor
 from teleop.launch_spec import ServiceSpec, one_machine
 from teleop.processes import exit_on_sigterm, port_free, run_step, teleop_argv, wait_for_port
 from teleop.study_chart import write_chart
 from teleop.study_plan import Session, plan
-from teleop.study_table import ordering, render, small_objects, table, write_csv, write_json
+from teleop.study_report import categories, comparisons, perturbation, render_perturbation
+from teleop.study_runs import run_jobs
+from teleop.study_table import ordering, render, table, write_csv, write_json
 from teleop.supervisor import Supervisor
 
 
@@ -85,6 +99,34 @@ def build_parser() -> argparse.ArgumentParser:
         help="sessions run at the same time (two keep two cores busy: a lockstep session waits "
         "for its slowest service)",
     )
+    ap.add_argument(
+        "--in-process",
+        action="store_true",
+        help="run each session's nodes in one process on an in-memory bus (no router)",
+    )
+    ap.add_argument(
+        "--practice",
+        type=int,
+        default=1,
+        metavar="N",
+        help="practice trials per session before the timed ones (on its first N objects)",
+    )
+    ap.add_argument(
+        "--operator-constants",
+        type=Path,
+        metavar="FILE",
+        help="JSON object of operator constants (name -> typical value) to use instead of the "
+        "defaults; see operator_model.md in --out",
+    )
+    ap.add_argument(
+        "--perturb",
+        type=float,
+        default=0.0,
+        metavar="F",
+        help="also rerun the study with every operator constant drawn within +-F (e.g. 0.3) "
+        "and report whether the ranking and the success counts hold",
+    )
+    ap.add_argument("--perturb-runs", type=int, default=3, metavar="K", help="reruns of --perturb")
     ap.add_argument("--port", type=int, default=7448, help="router port on 127.0.0.1")
     ap.add_argument("--gui", action="store_true", help="open pybullet windows (needs a display)")
     ap.add_argument(
@@ -136,7 +178,8 @@ def _train_operator(args, op: int, methods: list[str], models) -> None:
 
 
 class Progress:
-    """Counts the trials as the bridges report them (TaskEvent on <prefix>/*/task)."""
+    """Counts the trials as they end (over zenoh: TaskEvent on <prefix>/*/task; in process:
+    the sessions' results), with the real-time factor and an ETA."""
 
     def __init__(self, total: int) -> None:
         self.total, self.done, self.sim_s = total, 0, 0.0
@@ -151,12 +194,20 @@ class Progress:
             return
         if not e.done:
             return
+        self.trial(str(sample.key_expr).split("/")[-2], e.object, e.success, e.t_s, e.tries)
+
+    def on_result(self, session: str, result: dict) -> None:
+        """A trial result of an in-process session (pick_place_trials.TrialResult as JSON)."""
+        kind = " (practice)" if result.get("practice") else ""
+        self.trial(session + kind, result["object"], result["success"], result["time_s"],
+                   result["tries"])  # fmt: skip
+
+    def trial(self, rig: str, obj: str, success: bool | None, t_s: float, tries: int) -> None:
         with self.lock:
             self.done += 1
-            self.sim_s += e.t_s
-            rig = str(sample.key_expr).split("/")[-2]
-            result = "placed" if e.success else "FAILED"
-            self.show(f"{rig} {e.object}: {result} in {e.t_s:.1f} s, {e.tries} tries")
+            self.sim_s += t_s
+            result = "placed" if success else "FAILED"
+            self.show(f"{rig} {obj}: {result} in {t_s:.1f} s, {tries} tries")
 
     def show(self, line: str) -> None:
         wall = time.monotonic() - self.started
@@ -174,23 +225,46 @@ class Progress:
             print(f"{line} | {status}", flush=True)
 
 
-def start_session(args, s: Session, endpoint: str, model: Path | None, objects: str) -> Supervisor:
+@dataclass(frozen=True)
+class StudyRun:
+    """One run of every session: where it writes, which operator model it uses."""
+
+    out: Path
+    model: OperatorModel
+    sessions: list[Session]
+    models: dict[tuple[int, str], Path]
+    objects: str  # names separated by commas
+    n_objects: int
+
+    @property
+    def constants_file(self) -> Path:
+        return self.out / "operator_constants.json"
+
+    def experience(self, s: Session, practice: int) -> int:
+        """Trials the operator did before session ``s`` (its earlier methods)."""
+        return s.order * (self.n_objects + practice)
+
+
+def start_session(args, run: StudyRun, s: Session, endpoint: str) -> Supervisor:
     """The four services of one session on rig ``s.name``, a launch spec under a supervisor."""
-    logs = args.out / "logs" / s.name
-    results = args.out / "trials" / f"{s.name}.jsonl"
+    logs = run.out / "logs" / s.name
+    results = run.out / "trials" / f"{s.name}.jsonl"
     results.parent.mkdir(parents=True, exist_ok=True)
     results.unlink(missing_ok=True)
     block = ["--congestion", "block"]
-    bridge = ["--scene", "pick_place", "--objects", objects, "--clock", "sim",
-              "--results", str(results), "--trial-timeout", str(args.trial_timeout)]  # fmt: skip
+    bridge = ["--scene", "pick_place", "--objects", run.objects, "--clock", "sim",
+              "--results", str(results), "--trial-timeout", str(args.trial_timeout),
+              "--practice", str(args.practice)]  # fmt: skip
     if args.gui:
         bridge.append("--gui")
     if args.frames:
-        bridge += ["--frames", str(args.out / "frames" / s.name)]
+        bridge += ["--frames", str(run.out / "frames" / s.name)]
+    model = run.models.get((s.operator, s.method))
     decoder = ["--method", s.method] + (["--model", str(model)] if model else [])
-    seed = str(1000 * args.seed + 500 + s.operator)
     source = ["--scenario", "pick_place", "--technique", s.method, "--clock", "sim",
-              "--operator", str(s.operator), "--seed", seed]  # fmt: skip
+              "--operator", str(s.operator), "--seed", str(session_seed(args, s)),
+              "--operator-constants", str(run.constants_file),
+              "--experience", str(run.experience(s, args.practice))]  # fmt: skip
     services = [
         ServiceSpec(service=name, args=[*block, *extra], restart="never")
         for name, extra in (
@@ -206,69 +280,171 @@ def start_session(args, s: Session, endpoint: str, model: Path | None, objects: 
     return supervisor
 
 
-def read_trials(args, s: Session) -> list[dict]:
-    path = args.out / "trials" / f"{s.name}.jsonl"
-    rows = []
-    for line in path.read_text().splitlines() if path.exists() else []:
-        r = json.loads(line)
-        rows.append(
-            {
-                "operator": s.operator,
-                "method": s.method,
-                "order": s.order,
-                **{k: r[k] for k in ("trial", "object", "task", "success", "tries")},
-                "time_s": round(r["time_s"], 2),
-            }
-        )
-    return rows
+def session_seed(args, s: Session) -> int:
+    return 1000 * args.seed + 500 + s.operator
+
+
+def trial_rows(s: Session, results: list[dict]) -> list[dict]:
+    """The timed trials of session ``s`` (practice trials left out) as rows of trials.csv."""
+    return [
+        {
+            "operator": s.operator,
+            "method": s.method,
+            "order": s.order,
+            **{k: r[k] for k in ("trial", "object", "task", "success", "tries")},
+            "time_s": round(r["time_s"], 2),
+        }
+        for r in results
+        if not r.get("practice", False)
+    ]
+
+
+def read_trials(run: StudyRun, s: Session) -> list[dict]:
+    path = run.out / "trials" / f"{s.name}.jsonl"
+    lines = path.read_text().splitlines() if path.exists() else []
+    return trial_rows(s, [json.loads(line) for line in lines])
 
 
 SESSION_SERVICES = ("robot_bridge", "mapper", "decoder", "emg_source")
 
 
-def run_sessions(args, sessions, models, endpoint, objects, n_objects) -> list[dict]:
-    """Runs --jobs sessions at a time; returns every trial."""
-    pending, running, trials = list(sessions), [], []
-    limit_s = 60 + n_objects * (args.trial_timeout + 10) * 4  # wall: generous, a hung session
+def run_over_zenoh(args, run: StudyRun, progress: Progress) -> list[dict]:
+    """Every session over a router on 127.0.0.1, --jobs at a time; returns the timed trials."""
+    endpoint = f"tcp/127.0.0.1:{args.port}"
+    router = local_supervisor(one_machine(endpoint, []), run.out / "logs")
+    observer = None
     try:
-        _run_all(args, pending, running, trials, models, endpoint, objects, n_objects, limit_s)
+        router.start()
+        if not wait_for_port("127.0.0.1", args.port, 15):
+            log = (run.out / "logs" / "router.log").read_text(errors="replace")
+            raise SystemExit(f"error: the router did not come up:\n{log[-2000:]}")
+        observer = open_session(client_config([endpoint]), 10)
+        sub = observer.declare_subscriber(KeySpace().of_every_rig("task"), progress.on_sample)
+        trials = run_sessions(args, run, endpoint)
+        sub.undeclare()
+    finally:
+        if observer is not None:
+            observer.close()
+        router.shutdown()
+    return trials
+
+
+def run_sessions(args, run: StudyRun, endpoint: str) -> list[dict]:
+    """Runs --jobs sessions at a time; returns every timed trial."""
+    pending, running, trials = list(run.sessions), [], []
+    n_trials = run.n_objects + args.practice
+    limit_s = 60 + n_trials * (args.trial_timeout + 10) * 4  # wall: generous, a hung session
+    try:
+        while pending or running:
+            while pending and len(running) < args.jobs:
+                s = pending.pop(0)
+                running.append((s, start_session(args, run, s, endpoint), time.monotonic()))
+            time.sleep(0.2)
+            for item in list(running):
+                if _session_over(args, run, item, limit_s, trials):
+                    running.remove(item)
     finally:
         for _, supervisor, _ in running:
             supervisor.shutdown()
     return trials
 
 
-def _run_all(args, pending, running, trials, models, endpoint, objects, n_objects, limit_s):
-    while pending or running:
-        while pending and len(running) < args.jobs:
-            s = pending.pop(0)
-            supervisor = start_session(
-                args, s, endpoint, models.get((s.operator, s.method)), objects
-            )
-            running.append((s, supervisor, time.monotonic()))
-        time.sleep(0.2)
-        for item in list(running):
-            s, supervisor, started = item
-            supervisor.poll()
-            crashed = [n for n in SESSION_SERVICES[1:] if supervisor.done(n)]
-            bridge_done = supervisor.done("robot_bridge")
-            if not bridge_done and not crashed and time.monotonic() - started < limit_s:
-                continue
-            running.remove(item)
-            code = supervisor.returncode("robot_bridge") if bridge_done else None
-            supervisor.shutdown()
-            got = read_trials(args, s)
-            trials += got
-            if code != 0 or len(got) < n_objects:
-                why = crashed[0] if crashed else "robot_bridge"
-                log = args.out / "logs" / s.name / f"{why}.log"
-                print(f"\nerror: session {s.name} ended early ({why}); log {log}", flush=True)
-                raise SystemExit(1)
+def _session_over(args, run: StudyRun, item, limit_s: float, trials: list[dict]) -> bool:
+    s, supervisor, started = item
+    supervisor.poll()
+    crashed = [n for n in SESSION_SERVICES[1:] if supervisor.done(n)]
+    bridge_done = supervisor.done("robot_bridge")
+    if not bridge_done and not crashed and time.monotonic() - started < limit_s:
+        return False
+    code = supervisor.returncode("robot_bridge") if bridge_done else None
+    supervisor.shutdown()
+    got = read_trials(run, s)
+    trials += got
+    if code != 0 or len(got) < run.n_objects:
+        why = crashed[0] if crashed else "robot_bridge"
+        log = run.out / "logs" / s.name / f"{why}.log"
+        print(f"\nerror: session {s.name} ended early ({why}); log {log}", flush=True)
+        raise SystemExit(1)
+    return True
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    exit_on_sigterm()
+def run_in_process(args, run: StudyRun, progress: Progress) -> list[dict]:
+    """Every session in a process of its own, --jobs at a time; returns the timed trials."""
+    constants = tuple(sorted(run.model.values.items()))
+    jobs = {
+        s.name: SessionJob(
+            operator=s.operator,
+            method=s.method,
+            objects=run.objects,
+            seed=session_seed(args, s),
+            model=run.models.get((s.operator, s.method)),
+            trial_timeout_s=args.trial_timeout,
+            practice=args.practice,
+            experience=run.experience(s, args.practice),
+            constants=constants,
+        )
+        for s in run.sessions
+    }
+    results = run_jobs(jobs, args.jobs, progress.on_result)
+    by_name = {s.name: s for s in run.sessions}
+    trials = []
+    for s in run.sessions:
+        trials += trial_rows(by_name[s.name], results[s.name])
+    return trials
+
+
+def run_study(args, run: StudyRun) -> list[dict]:
+    run.out.mkdir(parents=True, exist_ok=True)
+    run.model.save(run.constants_file)
+    progress = Progress(len(run.sessions) * (run.n_objects + args.practice))
+    if args.in_process:
+        trials = run_in_process(args, run, progress)
+    else:
+        trials = run_over_zenoh(args, run, progress)
+    print(flush=True)
+    return trials
+
+
+def write_report(args, run: StudyRun, trials: list[dict], wall_s: float, extra: str = "") -> list:
+    """trials.csv, table.md/json, the chart and operator_model.md of one run; returns its rows."""
+    write_csv(trials, run.out / "trials.csv")
+    rows = table(trials)
+    text = render(rows)
+    sim_s = sum(t["time_s"] for t in trials)
+    info = {
+        "operators": sorted({s.operator for s in run.sessions}),
+        "objects": run.objects.split(","),
+        "sessions": [s.__dict__ | {"name": s.name} for s in run.sessions],
+        "practice_trials": args.practice,
+        "wall_time_s": round(wall_s, 1),
+        "simulated_time_s": round(sim_s, 1),
+        "operator_constants": run.model.values,
+    }
+    sentences = comparisons(rows, trials)
+    write_json(rows, run.out / "table.json", {"run": info, "comparisons": sentences})
+    ops = info["operators"]
+    summary = (
+        f"{len(ops)} operators (ids {ops[0]}-{ops[-1]}), {run.n_objects} objects, "
+        f"{len(trials)} timed trials after {args.practice} practice per session, "
+        f"{sim_s:.0f} s simulated in {wall_s / 60:.1f} min"
+    )
+    body = (
+        f"# Pick and place with simulated novices\n\n{text}\n\n{ordering(rows)}\n\n"
+        f"## Per object category\n\n{categories(trials)}\n\n## Against the paper\n\n"
+        + "\n".join(f"* {line}" for line in sentences)
+        + f"\n\n{extra}{summary}\n"
+    )
+    (run.out / "table.md").write_text(body)
+    (run.out / "operator_model.md").write_text(
+        "# The simulated operator's constants\n\n"
+        "Typical values; each operator is drawn around them by the spread shown "
+        "(services/emg_source/operator_constants.py).\n\n" + constants_table(run.model) + "\n"
+    )
+    write_chart(trials, run.out / "times_per_object.png", args.trial_timeout)
+    return rows
+
+
+def _check(args) -> tuple[list[str], list]:
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     known = techniques()
     unknown = [m for m in methods if m not in known]
@@ -278,72 +454,69 @@ def main(argv: list[str] | None = None) -> int:
         )
     if args.operators < 1 or args.jobs < 1 or args.trial_timeout <= 0:
         raise SystemExit("error: --operators, --jobs and --trial-timeout must be positive")
+    if not 0 <= args.perturb < 1 or args.perturb_runs < 1:
+        raise SystemExit("error: --perturb must be in [0, 1) and --perturb-runs positive")
     try:
         objects = select(args.objects)
     except ValueError as exc:
         raise SystemExit(f"error: {exc}") from exc
-    if not port_free("127.0.0.1", args.port):
+    if not 0 <= args.practice <= len(objects):
+        raise SystemExit(f"error: --practice {args.practice}: choose 0 to {len(objects)}")
+    if not args.in_process and not port_free("127.0.0.1", args.port):
         raise SystemExit(f"error: port {args.port} on 127.0.0.1 is in use; pass --port")
     if args.gui and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise SystemExit("error: --gui needs a display (DISPLAY is not set); try --frames")
+    if args.in_process and (args.gui or args.frames):
+        raise SystemExit("error: --gui and --frames need the services (leave out --in-process)")
+    return methods, objects
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    exit_on_sigterm()
+    methods, objects = _check(args)
+    try:
+        model = OperatorModel.load(args.operator_constants) if args.operator_constants else None
+    except ValueError as exc:
+        raise SystemExit(f"error: --operator-constants {exc}") from exc
+    model = model or OperatorModel()
     args.out.mkdir(parents=True, exist_ok=True)
     operators = list(range(args.first_operator, args.first_operator + args.operators))
     sessions = plan(operators, methods, args.seed)
     names = ",".join(o.name for o in objects)
     t0 = time.monotonic()
-    print(f"[1/3] training models for {len(operators)} operators", flush=True)
+    steps = 3 + (args.perturb > 0)
+    print(f"[1/{steps}] training models for {len(operators)} operators", flush=True)
     models = train_models(args, operators, methods)
-    endpoint = f"tcp/127.0.0.1:{args.port}"
-    print(
-        f"[2/3] {len(sessions)} sessions x {len(objects)} objects on a router at {endpoint}",
-        flush=True,
-    )
-    router = local_supervisor(one_machine(endpoint, []), args.out / "logs")
-    observer = None
-    try:
-        router.start()
-        if not wait_for_port("127.0.0.1", args.port, 15):
-            log = (args.out / "logs" / "router.log").read_text(errors="replace")
-            raise SystemExit(f"error: the router did not come up:\n{log[-2000:]}")
-        observer = open_session(client_config([endpoint]), 10)
-        progress = Progress(len(sessions) * len(objects))
-        sub = observer.declare_subscriber(KeySpace().of_every_rig("task"), progress.on_sample)
-        trials = run_sessions(args, sessions, models, endpoint, names, len(objects))
-        sub.undeclare()
-    finally:
-        if observer is not None:
-            observer.close()
-        router.shutdown()
-    print(f"\n[3/3] writing the results into {args.out}", flush=True)
-    write_csv(trials, args.out / "trials.csv")
-    rows = table(trials)
-    text = render(rows)
+    how = "in process" if args.in_process else f"on a router at tcp/127.0.0.1:{args.port}"
+    print(f"[2/{steps}] {len(sessions)} sessions x {len(objects)} objects {how}", flush=True)
+    run = StudyRun(args.out, model, sessions, models, names, len(objects))
+    trials = run_study(args, run)
     wall = time.monotonic() - t0
-    run = {
-        "operators": operators,
-        "objects": [o.name for o in objects],
-        "sessions": [s.__dict__ | {"name": s.name} for s in sessions],
-        "wall_time_s": round(wall, 1),
-        "simulated_time_s": round(sum(t["time_s"] for t in trials), 1),
-    }
-    write_json(rows, args.out / "table.json", {"run": run})
+    extra = ""
+    if args.perturb > 0:
+        print(f"[3/{steps}] {args.perturb_runs} reruns, constants within +-{args.perturb:.0%}")
+        runs = []
+        for k in range(args.perturb_runs):
+            other = StudyRun(args.out / "perturbed" / str(k + 1), model.perturbed(args.perturb, k),
+                             sessions, models, names, len(objects))  # fmt: skip
+            started = time.monotonic()
+            rerun = run_study(args, other)
+            runs.append(write_report(args, other, rerun, time.monotonic() - started))
+        report = perturbation(table(trials), runs, args.perturb)
+        extra = "## Perturbed operator constants\n\n" + render_perturbation(report) + "\n\n"
+        (args.out / "perturbation.json").write_text(json.dumps(report, indent=1))
+    print(f"[{steps}/{steps}] writing the results into {args.out}", flush=True)
+    rows = write_report(args, run, trials, wall, extra)
     command = " ".join(sys.argv[1:] if argv is None else argv)
-    summary = (
-        f"{len(operators)} operators (ids {operators[0]}-{operators[-1]}), {len(objects)} objects, "
-        f"{len(trials)} trials, {run['simulated_time_s']:.0f} s simulated in {wall / 60:.1f} min "
-        f"(`teleop experiment {command}`)"
-    )
-    (args.out / "table.md").write_text(
-        f"# Pick and place with simulated novices\n\n{text}\n\n{ordering(rows)}\n\n"
-        f"{small_objects(rows)}\n\n{summary}\n"
-    )
-    write_chart(trials, args.out / "times_per_object.png", args.trial_timeout)
-    print(text)
+    print(render(rows))
     print(ordering(rows))
-    print(small_objects(rows))
+    print("\n".join(comparisons(rows, trials)))
+    if extra:
+        print(extra.strip())
     print(
-        f"{len(trials)} trials, {run['simulated_time_s']:.0f} s simulated in {wall / 60:.1f} min; "
-        f"see {args.out / 'table.md'}, trials.csv, times_per_object.png"
+        f"{len(trials)} trials in {wall / 60:.1f} min (`teleop experiment {command}`); see "
+        f"{args.out / 'table.md'}, trials.csv, times_per_object.png, operator_model.md"
     )
     return 0
 

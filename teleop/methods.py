@@ -38,8 +38,8 @@ def main(argv: list[str] | None = None) -> int:
         if c.training_scenario:
             print(f"{'':<11} synthetic training: emg_source --scenario {c.training_scenario}")
         if c.instructions is not None:
-            close = ", then ".join(g for g, _ in c.instructions.close)
-            print(f"{'':<11} to close the robot hand on an object: {close}")
+            for action in ("open", "close", "release"):
+                print(f"{'':<11} to {action} the robot hand: {c.instructions.text(action)}")
     return 0
 
 

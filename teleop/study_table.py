@@ -30,6 +30,10 @@ PAPER = {
 }
 PAPER_RATIOS = {"pca": 1.70, "pose_force": 2.05}
 PAPER_SMALL_RATIOS = {"pca": 3.43, "pose_force": 2.33}  # valve, marbles, orange peg, screwdriver
+PAPER_LARGE_RATIOS = {"pca": 1.07, "pose_force": 1.95}  # the other nine objects
+# the earlier study's dataglove mappings (Meeker et al. 2018), as the paper quotes them: the
+# teleoperation subspace 27.5 s, the other mappings between 56.7 and 62.3 s
+PAPER_GLOVE_MAPPINGS_S = (56.7, 62.3)
 SMALL_OBJECTS = ("valve", "marble", "orange_peg", "screwdriver")
 FIELDS = ("operator", "method", "order", "trial", "object", "task", "success", "time_s", "tries")
 

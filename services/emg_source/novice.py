@@ -1,14 +1,14 @@
-"""A simulated novice operator of the pick-and-place study. Pure: no I/O.
+"""A simulated novice of the pick-and-place study: one policy for every method. Pure: no I/O.
 
-It watches the rig (a :class:`SceneView` made from the robot's state, seen ``lookahead`` late),
-plans reaches of its own wrist (minimum-jerk, like a human arm) above the object, down to grasp
-height, up, across to the goal and down, shapes its hand for the object and works the robot
-hand with its method's gestures (services/emg_source/techniques.py). It waits until it sees the
-robot do what it asked (the wrist arrive, two fingers touch, the object come up, the fingers
-let go) and retries when it sees a failure: no contact, the object not lifted, dropped or not
-placed. Human-like errors, drawn per operator (:class:`Traits`): reaction delays, where the
-wrist ends up (motor noise), slow drift of the EMG electrodes' contact, and now and then the
-wrong gesture.
+It sees the rig only through an :class:`~services.emg_source.perception.Observation` (late,
+noisy, no simulator ground truth). For each object it chooses a grasp as a person would, from
+the object's size and shape (:func:`plan_grasp`), and plans minimum-jerk reaches of its wrist:
+above the object, down to grasp height, up, across to the goal and down. It works the robot
+hand by its method's card alone (common/method_card.py): each step's gesture is held until it
+sees the step's condition, then it holds what it reached. It retries when it sees a failure
+(the object pushed away, not lifted, dropped, not let go). Every number is a constant of its
+:class:`~services.emg_source.operator_constants.Traits`; novices start some actions with a wrong
+gesture, and practice over the trials makes them steadier.
 """
 
 from __future__ import annotations
@@ -17,83 +17,64 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from common.messages import RobotState
+from common.method_card import Step
+from services.emg_source.body import Body, instructions
 from services.emg_source.operator import Segment
-from services.emg_source.techniques import Action, technique
+from services.emg_source.operator_constants import Traits
+from services.emg_source.perception import Observation
 
-GRASP_HEIGHT_M = 0.26  # wrist above the surface: fingertips just clear it
-LOW_GRASP_HEIGHT_M = 0.25  # for objects lower than LOW_OBJECT_M: fingertips at the table
-LOW_OBJECT_M = 0.05
-PALM_CLEARANCE_M = 0.09  # wrist above an object's top: the palm clears it
-LIFT_M = 0.10  # how far it lifts an object above where it was grasped
-ARRIVED_M = 0.015  # the robot's wrist counts as there within this distance
-MOVED_M = 0.03  # the object has moved (pushed, knocked over, put back) when this far from aim
-AIM_M = 0.01  # a carried object further than this from the goal: it corrects the aim
-CLEAR_M = 0.28  # wrist above an object's top when passing over it: the fingertips clear it
-HAND_CLOSED = 0.35  # the robot hand looks closed above this closure
 HOME_M = (0.05, -0.15, 0.80)  # where the wrist waits between trials (world frame)
+ARRIVED_M = 0.015  # the robot's wrist counts as there within this distance
+MOVED_M = 0.03  # the object has moved (pushed, knocked over) when this far from the aim
+AIM_M = 0.01  # a carried object further than this from the goal: it corrects the aim
+HELD_M = 0.01  # the object looks lifted when its underside is this far above where it stood
+IN_HAND_M = 0.08  # the object looks between the fingers within this distance of the wrist axis
+# the robot fingers' turn a person wants for each grasp (fingers opposite the thumb, spaced
+# around, facing each other) and its own hand's shape (spread, size, curl) closed in it
+GRASP_SPREAD = {"power": 0.0, "precision": 2.0 / 3.0, "pinch": 1.0}
+CLOSED_HAND = {"power": (0.25, 0.0, 0.35), "precision": (0.6, 0.05, 0.45), "pinch": (0.1, 0.0, 0.5)}
+
+
+def pose_for(width_m: float, height_m: float) -> str:
+    """The grasp a person chooses for an object ``width_m`` wide and ``height_m`` high (m, as
+    it lies): power for a wide one, precision for a flat disc or a small one, pinch for a thin
+    upright one (the grasp taxonomy's power, precision-disk and pinch grasps)."""
+    if width_m >= 0.055:
+        return "precision" if height_m < 0.5 * width_m else "power"
+    return "pinch" if height_m > 2.5 * width_m else "precision"
 
 
 @dataclass(frozen=True)
-class Traits:
-    """What makes one operator differ from another (seconds, metres)."""
+class GraspPlan:
+    """What the operator wants for one object (m, rad)."""
 
-    reaction_s: float  # mean delay from seeing something to acting on it
-    motor_noise_m: float  # sd of where a reach ends, horizontally
-    speed_m_s: float  # mean speed of a reach
-    wrong_gesture_p: float  # chance of the wrong gesture when closing the hand
-    drift_per_min: float  # sd of the electrodes' log-gain change per minute
-    patience_s: float  # how long it waits for the hand before trying again
-
-    @classmethod
-    def for_operator(cls, operator: int) -> Traits:
-        rng = np.random.default_rng([7, operator])
-        return cls(
-            reaction_s=float(rng.uniform(0.25, 0.5)),
-            motor_noise_m=float(rng.uniform(0.003, 0.008)),
-            speed_m_s=float(rng.uniform(0.12, 0.2)),
-            wrong_gesture_p=float(rng.uniform(0.03, 0.12)),
-            drift_per_min=float(rng.uniform(0.02, 0.06)),
-            patience_s=float(rng.uniform(4.0, 6.0)),
-        )
+    grasp: str  # power, precision or pinch
+    spread: float  # how far the robot's fingers should be turned apart, 0..1
+    opening_m: float  # how wide the robot hand should be open before going down
+    closed: tuple[float, float, float]  # its own hand's shape closed on the object
+    surface_z_m: float  # the surface the object stands on
+    grasp_z_m: float  # wrist height for the grasp
+    above_z_m: float  # wrist height above the object
+    yaw_rad: float  # wrist turn about the vertical: fingers across a lying object
 
 
-@dataclass(frozen=True)
-class SceneView:
-    """The rig as the operator sees it (world frame, m)."""
-
-    t_s: float
-    trial: int
-    object_m: np.ndarray
-    extent_m: np.ndarray
-    lying: bool
-    goal_m: np.ndarray  # x, y and the height of the surface it goes on
-    wrist_m: np.ndarray  # the robot's wrist
-    table_z_m: float
-    contacts: int
-    held: bool
-    closure: float  # how closed the robot hand looks, 0 open .. 1 closed
-
-    @classmethod
-    def from_state(cls, msg: RobotState) -> SceneView | None:
-        """None when the state shows no study trial (another scene, or between runs)."""
-        t = msg.task
-        if t is None or t.trial is None or t.object_position_m is None:
-            return None
-        obj = np.array(t.object_position_m)
-        return cls(
-            t_s=msg.stamp_ns / 1e9,
-            trial=t.trial,
-            object_m=obj,
-            extent_m=np.array(t.object_extent_m),
-            lying=bool(t.object_lying),
-            goal_m=np.array(t.goal_position_m),
-            wrist_m=np.array(t.wrist_position_m),
-            table_z_m=float(obj[2] - t.object_height_m),
-            contacts=t.fingers_in_contact,
-            held=t.lifted,
-            closure=t.hand_closure or 0.0,
-        )
+def plan_grasp(obs: Observation, tr: Traits) -> GraspPlan:
+    width, top = float(obs.extent_m[:2].min()), float(obs.extent_m[2])
+    grasp = pose_for(width, top)
+    surface = obs.bottom_z_m
+    low = tr.low_grasp_height_m if top < tr.low_object_m else tr.grasp_height_m
+    grasp_z = surface + max(low, top + tr.palm_clearance_m)
+    along_x = obs.extent_m[0] >= obs.extent_m[1]
+    return GraspPlan(
+        grasp=grasp,
+        spread=GRASP_SPREAD[grasp],
+        opening_m=width + 2 * tr.clearance_m,
+        closed=CLOSED_HAND[grasp],
+        surface_z_m=surface,
+        grasp_z_m=grasp_z,
+        above_z_m=max(grasp_z + 0.12, surface + top + tr.grasp_height_m + 0.02),
+        yaw_rad=np.pi / 2 if obs.lying and along_x else 0.0,
+    )
 
 
 class Reach:
@@ -113,32 +94,57 @@ class Reach:
         return t_s >= self.t0_s + self.duration_s
 
 
+class Sighting:
+    """Whether a condition has been seen for one reaction delay (what a person acts on)."""
+
+    def __init__(self) -> None:
+        self.since: float | None = None
+
+    def saw(self, t_s: float, condition: bool, reaction_s: float) -> bool:
+        if not condition:
+            self.since = None
+            return False
+        if self.since is None:
+            self.since = t_s + reaction_s
+        return t_s >= self.since
+
+    def reset(self) -> None:
+        self.since = None
+
+
 class NoviceOperator:
-    """Decides, at simulated time ``t_s``, what the hand does and where the wrist goes.
+    """Decides, at time ``t_s``, what its hand does and where its wrist goes.
 
-    Call :meth:`update` with the newest view (or None) before generating each chunk; read
-    ``segment`` (the hand's behaviour), :meth:`wrist_path` and ``yaw_rad`` (about the vertical)
-    and ``drift`` (per-channel EMG gain)."""
+    Call :meth:`update` with the newest observation (or None) before generating each chunk;
+    read ``segment`` (the hand's behaviour), :meth:`wrist_path`, ``yaw_rad`` and ``drift``
+    (per-channel EMG gain). ``experience``: trials of the study it did before (any method)."""
 
-    def __init__(self, method: str, traits: Traits, seed: int = 0, channels: int = 8) -> None:
-        self.method, self.traits = method, traits
+    def __init__(
+        self, method: str, traits: Traits, seed: int = 0, channels: int = 8, experience: int = 0
+    ) -> None:
+        self.method, self.card = method, instructions(method)
+        self.novice, self.experience, self.method_trials = traits, experience, 0
+        self.traits = traits.practised(experience, 0)
+        self.body = Body(self.traits)
         self.rng = np.random.default_rng(seed)
         self.drift = np.ones(channels)
         self.reach = Reach(np.array(HOME_M), np.array(HOME_M), 0.0, 1.0)
         self.yaw_rad = 0.0
         self.trial: int | None = None
-        self.phase = "idle"
-        self.steps: list[Action] = []
-        self.step_until = 0.0
-        self.tech = technique(method)
-        self.segment: Segment = self.tech.open[0][0]
+        self.plan: GraspPlan | None = None
+        self.phase, self.phase_started = "idle", 0.0
+        self.steps: list[Step] = []
+        self.step_started = 0.0
+        self.gesture = "hand open"  # the last gesture performed: held after its step
+        self.failed = False  # the last sequence gave up: a condition never came
+        self.wrong: tuple[str, float] | None = None  # a wrong gesture and when it notices
+        self.segment: Segment = self.body.segment("hand open")
         self.aim_xy = np.array(HOME_M[:2])
-        self.grasp_z = self.goal_wrist_z = 0.0
-        self.reopened_at = -np.inf  # when it last opened a hand it saw closed
-        self.wait_until = 0.0
-        self.phase_started = 0.0
-        self.seen_since: float | None = None
+        self.goal_wrist_z = 0.0
         self.attempts = 0
+        self.phase_sight, self.step_sight, self.slip_sight = Sighting(), Sighting(), Sighting()
+        self.seen_speed_rad_s = 0.0
+        self.touch_since: float | None = None  # since when the fingers look touching it
         self.log: list[tuple[float, str]] = []
         self._last_t = 0.0
 
@@ -155,172 +161,243 @@ class NoviceOperator:
         speed = self.traits.speed_m_s * float(self.rng.uniform(0.8, 1.2))
         self.reach = Reach(start, goal, t_s, speed)
 
-    def _perform(self, t_s: float, steps: list[Action]) -> None:
-        self.steps = list(steps)
-        self.step_until = t_s
-        self._next_step(t_s)
-
-    def _next_step(self, t_s: float) -> None:
-        while self.steps and t_s >= self.step_until:
-            seg, dur = self.steps.pop(0)
-            self.segment = seg
-            self.step_until = t_s + dur
+    def _perform(self, t_s: float, steps: tuple[Step, ...], may_err: bool = False) -> None:
+        """Start a card's action; a novice now and then starts it with another gesture."""
+        self.steps, self.step_started, self.failed = list(steps), t_s, False
+        self.step_sight.reset()
+        others = [g for g in self.card.gestures() if g != steps[0][0]]
+        if may_err and others and self.rng.random() < self.traits.wrong_gesture_p:
+            wrong = others[int(self.rng.integers(len(others)))]
+            self.wrong = (wrong, t_s + self.traits.notice_s * float(self.rng.lognormal(0, 0.3)))
+            self.log.append((round(t_s, 2), f"wrong gesture: {wrong}"))
 
     def _react(self) -> float:
         """One reaction delay (s): log-normal around the operator's mean."""
-        return float(self.traits.reaction_s * self.rng.lognormal(0.0, 0.3))
+        return float(self.traits.reaction_s * self.rng.lognormal(0.0, self.traits.reaction_spread))
 
     def _enter(self, t_s: float, phase: str) -> None:
-        self.phase, self.phase_started, self.seen_since = phase, t_s, None
+        self.phase, self.phase_started = phase, t_s
+        self.phase_sight.reset()
+        self.slip_sight.reset()
         self.log.append((round(t_s, 2), phase))
 
-    # -- what it sees ----------------------------------------------------------------------
-    def _saw(self, t_s: float, condition: bool) -> bool:
-        """True once ``condition`` has been seen for one reaction delay."""
-        if not condition:
-            self.seen_since = None
-            return False
-        if self.seen_since is None:
-            self.seen_since = t_s + self._react()
-        return t_s >= self.seen_since
+    def _act(self, obs: Observation | None, t_s: float, dt_s: float) -> None:
+        """The body does the current step (or holds what the last one reached)."""
+        closed = self.plan.closed if self.plan else CLOSED_HAND["power"]
+        if self.plan is not None:
+            self.body.grasp = self.plan.grasp
+        if self.wrong is not None:
+            gesture, notice_at = self.wrong
+            self.segment = self.body.perform(gesture, dt_s, closed)
+            if t_s >= notice_at:
+                self.wrong, self.step_started = None, t_s
+                self.log.append((round(t_s, 2), "noticed the wrong gesture"))
+            return
+        if not self.steps:
+            self.segment = self.body.hold(self.gesture, dt_s)
+            return
+        gesture, until = self.steps[0]
+        self.gesture = gesture
+        self.segment = self.body.perform(gesture, dt_s, closed, self._pace(obs))
+        seen = obs is not None and self._condition(until, obs, t_s)
+        if self.step_sight.saw(t_s, seen, self._react()):
+            self.steps.pop(0)
+            self.step_started = t_s
+            self.step_sight.reset()
+        elif t_s - self.step_started > self.traits.patience_s:
+            self.log.append((round(t_s, 2), f"{gesture}: never saw it {until}"))
+            self.steps, self.failed = [], True
 
-    def update(self, view: SceneView | None, t_s: float) -> None:
+    def _pace(self, obs: Observation | None) -> float:
+        """Slower near the object: the closer the nearest finger looks, the slower."""
+        if obs is None or self.phase != "close":
+            return 1.0
+        tr = self.traits
+        near = float(np.min(obs.gaps_m)) / max(tr.approach_gap_m, 1e-6)
+        return float(np.clip(near, tr.approach_slowdown, 1.0))
+
+    # -- what it sees ----------------------------------------------------------------------
+    def _touching(self, obs: Observation) -> bool:
+        return int(np.sum(obs.gaps_m < self.traits.touch_gap_m)) >= 2
+
+    def _still(self, obs: Observation) -> bool:
+        """The robot's fingers look still (their seen speed, integrated)."""
+        return self.seen_speed_rad_s < self.traits.still_rad_s
+
+    def _condition(self, until: str, obs: Observation, t_s: float) -> bool:
+        tr, plan = self.traits, self.plan
+        assert plan is not None
+        running = t_s - self.step_started
+        if until == "open":
+            stopped = self._still(obs) and running > 2 * tr.moment_s
+            return obs.opening_m >= plan.opening_m or stopped  # or as open as it gets
+        if until == "spread":
+            return abs(obs.spread - plan.spread) < tr.spread_tolerance
+        if until == "touch":
+            return self._touching(obs)
+        if until == "firm":  # touching, and the fingers stopped or a moment has passed
+            held_on = self.touch_since is not None and t_s - self.touch_since >= tr.moment_s
+            return self._touching(obs) and (self._still(obs) or held_on)
+        if until == "free":
+            return bool(np.all(obs.gaps_m > tr.clear_gap_m))
+        return running >= tr.moment_s  # "moment"
+
+    def _held(self, obs: Observation) -> bool:
+        """The object looks lifted off where it stood, in the hand."""
+        assert self.plan is not None
+        up = obs.bottom_z_m > self.plan.surface_z_m + HELD_M
+        return up and not self._escaped(obs)
+
+    def _looks_closed(self, obs: Observation) -> bool:
+        assert self.plan is not None
+        near = bool(np.any(obs.gaps_m < self.traits.clear_gap_m))
+        return near or obs.opening_m < 0.8 * self.plan.opening_m
+
+    def update(self, obs: Observation | None, t_s: float) -> None:
         dt = max(t_s - self._last_t, 0.0)
         self._last_t = t_s
         sd = self.traits.drift_per_min * np.sqrt(dt / 60.0)
         self.drift *= np.exp(sd * self.rng.standard_normal(self.drift.shape))
-        self._next_step(t_s)
-        if view is None:
+        if obs is not None:
+            touching = self._touching(obs)
+            self.touch_since = (self.touch_since or t_s) if touching else None
+            k = min(dt / max(self.traits.motion_integration_s, 1e-3), 1.0)
+            self.seen_speed_rad_s += k * (obs.finger_speed_rad_s - self.seen_speed_rad_s)
+        self._act(obs, t_s, dt)
+        if obs is None:
             return
-        if view.trial != self.trial:  # a new object on the table
-            self.trial, self.attempts = view.trial, 0
-            self._start_reach(t_s + self._react(), view)
+        if obs.trial != self.trial:  # a new object on the table
+            if self.trial is not None:
+                self.method_trials += 1
+            trials = self.experience + self.method_trials
+            self.traits = self.novice.practised(trials, self.method_trials)
+            self.body.traits = self.traits
+            self.trial, self.attempts = obs.trial, 0
+            self._start_reach(t_s + self._react(), obs)
             return
-        getattr(self, f"_phase_{self.phase}")(view, t_s)
-
-    # -- heights of the plan ---------------------------------------------------------------
-    def _grasp_z(self, view: SceneView) -> float:
-        top = float(view.extent_m[2])
-        low = LOW_GRASP_HEIGHT_M if top < LOW_OBJECT_M else GRASP_HEIGHT_M
-        return view.table_z_m + max(low, top + PALM_CLEARANCE_M)
-
-    def _arrived(self, view: SceneView, t_s: float) -> bool:
-        near = float(np.linalg.norm(view.wrist_m - self.reach.end)) < ARRIVED_M
-        return self.reach.done(t_s) and near
-
-    def _moved(self, view: SceneView) -> bool:
-        """The object is no longer where it aimed (pushed, knocked over, put back)."""
-        return float(np.linalg.norm(view.object_m[:2] - self.aim_xy)) > MOVED_M
-
-    def _goal_wrist_xy(self, view: SceneView) -> np.ndarray:
-        """Where the wrist goes so that the object, as it sits in the hand, lands on the goal."""
-        in_hand = view.object_m[:2] - view.wrist_m[:2]
-        return view.goal_m[:2] - in_hand
+        getattr(self, f"_phase_{self.phase}")(obs, t_s)
 
     # -- phases ----------------------------------------------------------------------------
-    def _start_reach(self, t_s: float, view: SceneView) -> None:
+    def _arrived(self, obs: Observation, t_s: float) -> bool:
+        near = float(np.linalg.norm(obs.wrist_m - self.reach.end)) < ARRIVED_M + 2 * (
+            self.traits.position_noise_m
+        )
+        return self.reach.done(t_s) and near
+
+    def _moved(self, obs: Observation) -> bool:
+        """The object is no longer where it aimed (pushed, knocked over, put back)."""
+        return float(np.linalg.norm(obs.object_m[:2] - self.aim_xy)) > MOVED_M
+
+    def _escaped(self, obs: Observation) -> bool:
+        """The object is no longer between the fingers."""
+        return float(np.linalg.norm(obs.object_m[:2] - obs.wrist_m[:2])) > IN_HAND_M
+
+    def _start_reach(self, t_s: float, obs: Observation) -> None:
         self.attempts += 1
-        tech = technique(self.method, float(view.extent_m[:2].min()), float(view.extent_m[2]))
-        self.tech = tech
-        along_x = view.extent_m[0] >= view.extent_m[1]
-        self.yaw_rad = np.pi / 2 if view.lying and along_x else 0.0  # fingers across it
-        self.aim_xy = view.object_m[:2].copy()
-        self.grasp_z = self._grasp_z(view)
-        above = max(self.grasp_z + 0.12, view.table_z_m + float(view.extent_m[2]) + CLEAR_M)
-        self._move(t_s, np.array([*self.aim_xy, above]))
-        self._perform(t_s, tech.open)
-        self.reopened_at = -np.inf
+        self.plan = plan = plan_grasp(obs, self.traits)
+        self.yaw_rad = plan.yaw_rad
+        self.aim_xy = obs.object_m[:2].copy()
+        self._move(t_s, np.array([*self.aim_xy, plan.above_z_m]))
+        self._perform(t_s, self.card.open)
         self._enter(t_s, "reach")
 
-    def _phase_idle(self, view: SceneView, t_s: float) -> None:
+    def _phase_idle(self, obs: Observation, t_s: float) -> None:
         pass
 
-    def _phase_reach(self, view: SceneView, t_s: float) -> None:
-        if not self._arrived(view, t_s):
+    def _phase_reach(self, obs: Observation, t_s: float) -> None:
+        if self.failed:  # the hand did not open as asked: ask again
+            self.log.append((round(t_s, 2), "hand not open: again"))
+            self._perform(t_s, self.card.open)
             return
-        if view.closure > HAND_CLOSED:  # the robot hand is still closed: open it first
-            if not self.steps and t_s - self.reopened_at > self.traits.patience_s:
-                self.reopened_at = t_s
-                self._perform(t_s, self.tech.release)
-                self.log.append((round(t_s, 2), "hand closed: open it"))
+        if self.steps or not self._arrived(obs, t_s):
             return
-        if self._saw(t_s, True):
-            self.aim_xy = view.object_m[:2].copy()  # it looks again before going down
-            self._move(t_s, np.array([*self.aim_xy, self.grasp_z]))
+        if self.phase_sight.saw(t_s, True, self._react()):
+            self.aim_xy = obs.object_m[:2].copy()  # it looks again before going down
+            assert self.plan is not None
+            self._move(t_s, np.array([*self.aim_xy, self.plan.grasp_z_m]))
             self._enter(t_s, "descend")
 
-    def _phase_descend(self, view: SceneView, t_s: float) -> None:
-        if self._moved(view):
-            self._give_up(t_s, view)
-        elif self._saw(t_s, self._arrived(view, t_s)):
-            wrong = self.rng.random() < self.traits.wrong_gesture_p
-            self._perform(t_s, (self.tech.wrong_close if wrong else []) + self.tech.close)
-            if wrong:
-                self.log.append((round(t_s, 2), "wrong gesture"))
+    def _phase_descend(self, obs: Observation, t_s: float) -> None:
+        if self._moved(obs):
+            self._give_up(t_s, obs)
+        elif self.phase_sight.saw(t_s, self._arrived(obs, t_s), self._react()):
+            self._perform(t_s, self.card.close, may_err=True)
             self._enter(t_s, "close")
 
-    def _phase_close(self, view: SceneView, t_s: float) -> None:
-        if self._moved(view) and not view.held:
-            self._give_up(t_s, view)
-        elif not self.steps and self._saw(t_s, view.contacts >= 2):
-            self._move(t_s, self.reach.end + [0, 0, LIFT_M], noise=False)
+    def _phase_close(self, obs: Observation, t_s: float) -> None:
+        if self.failed or self._escaped(obs):
+            self._give_up(t_s, obs)  # it did not close on it, or pushed it out of the hand
+        elif not self.steps and self.wrong is None:
+            self._move(t_s, self.reach.end + [0, 0, self.traits.lift_m], noise=False)
             self._enter(t_s, "lift")
-        elif t_s - self.phase_started > self.traits.patience_s + 3.0:
-            self._give_up(t_s, view)  # the hand did not close on it: open, up, again
 
-    def _phase_lift(self, view: SceneView, t_s: float) -> None:
-        if self._arrived(view, t_s) and self._saw(t_s, view.held):
-            surface = view.goal_m[2]
-            carry_z = self.grasp_z + LIFT_M + max(surface - view.table_z_m, 0.0)
-            self._move(t_s, np.array([self.reach.end[0], self.reach.end[1], carry_z]), False)
-            self.goal_wrist_z = carry_z
+    def _phase_lift(self, obs: Observation, t_s: float) -> None:
+        assert self.plan is not None
+        if self._arrived(obs, t_s) and self.phase_sight.saw(t_s, self._held(obs), self._react()):
+            rise = max(obs.goal_m[2] - self.plan.surface_z_m, 0.0)
+            self.goal_wrist_z = self.plan.grasp_z_m + self.traits.lift_m + rise
+            end = self.reach.end
+            self._move(t_s, np.array([end[0], end[1], self.goal_wrist_z]), noise=False)
             self._enter(t_s, "carry")
-        elif t_s - self.phase_started > self.traits.patience_s and not view.held:
-            self._give_up(t_s, view)  # it stayed on the table or slipped out
+        elif not self._held(obs) and (
+            self.slip_sight.saw(t_s, self._risen(obs), self._react())
+            or t_s - self.phase_started > self.traits.patience_s
+        ):
+            self._give_up(t_s, obs)  # it stayed on the table or slipped out
 
-    def _phase_carry(self, view: SceneView, t_s: float) -> None:
-        if not view.held and t_s - self.phase_started > 1.0:
-            if self._saw(t_s, True):
-                self._give_up(t_s, view)  # dropped it
+    def _risen(self, obs: Observation) -> bool:
+        """The wrist is half way up: the object should have come with it."""
+        assert self.plan is not None
+        return float(obs.wrist_m[2]) > self.plan.grasp_z_m + 0.5 * self.traits.lift_m
+
+    def _goal_wrist_xy(self, obs: Observation) -> np.ndarray:
+        """Where the wrist goes so that the object, as it sits in the hand, lands on the goal."""
+        return obs.goal_m[:2] - (obs.object_m[:2] - obs.wrist_m[:2])
+
+    def _phase_carry(self, obs: Observation, t_s: float) -> None:
+        if not self._held(obs) and t_s - self.phase_started > 1.0:
+            if self.phase_sight.saw(t_s, True, self._react()):
+                self._give_up(t_s, obs)  # dropped it
             return
-        if not self._arrived(view, t_s) or not self._saw(t_s, True):
+        if not self._arrived(obs, t_s) or not self.phase_sight.saw(t_s, True, self._react()):
             return
-        off = self._goal_wrist_xy(view) - view.wrist_m[:2]
-        if float(np.linalg.norm(off)) > AIM_M:  # not above the goal yet: (re)aim
-            self._move(t_s, np.array([*self._goal_wrist_xy(view), self.goal_wrist_z]))
-            self.seen_since = None
+        target = self._goal_wrist_xy(obs)
+        if float(np.linalg.norm(target - obs.wrist_m[:2])) > AIM_M + self.traits.position_noise_m:
+            self._move(t_s, np.array([*target, self.goal_wrist_z]))
+            self.phase_sight.reset()
         else:
-            place_z = self.grasp_z + (view.goal_m[2] - view.table_z_m) + 0.01
-            self._move(t_s, np.array([self.reach.end[0], self.reach.end[1], place_z]), False)
+            assert self.plan is not None
+            place_z = self.plan.grasp_z_m + (obs.goal_m[2] - self.plan.surface_z_m) + 0.01
+            end = self.reach.end
+            self._move(t_s, np.array([end[0], end[1], place_z]), noise=False)
             self._enter(t_s, "lower")
 
-    def _phase_lower(self, view: SceneView, t_s: float) -> None:
-        on_goal = self.reach.done(t_s) and not view.held  # set down before the wrist got there
-        if self._saw(t_s, self._arrived(view, t_s) or on_goal):
-            self._perform(t_s, self.tech.release)
+    def _phase_lower(self, obs: Observation, t_s: float) -> None:
+        set_down = self.reach.done(t_s) and not self._held(obs)
+        if self.phase_sight.saw(t_s, self._arrived(obs, t_s) or set_down, self._react()):
+            self._perform(t_s, self.card.release)
             self._enter(t_s, "release")
 
-    def _phase_release(self, view: SceneView, t_s: float) -> None:
-        if not self.steps and self._saw(t_s, view.contacts == 0):
+    def _phase_release(self, obs: Observation, t_s: float) -> None:
+        if self.failed:
+            self._perform(t_s, self.card.release)  # try again to let go
+        elif not self.steps:
             self._move(t_s, self.reach.end + [0, 0, 0.12], noise=False)
             self._enter(t_s, "retract")
-        elif t_s - self.phase_started > self.traits.patience_s + 3.0:
-            self._perform(t_s, self.tech.release)  # try again to let go
-            self.phase_started = t_s
 
-    def _phase_retract(self, view: SceneView, t_s: float) -> None:
+    def _phase_retract(self, obs: Observation, t_s: float) -> None:
         # the trial ends with the next object; still the same one: it was not placed
         if self.reach.done(t_s) and t_s - self.phase_started > 3.0:
-            self._start_reach(t_s + self._react(), view)
+            self._start_reach(t_s + self._react(), obs)
 
-    def _give_up(self, t_s: float, view: SceneView) -> None:
+    def _give_up(self, t_s: float, obs: Observation) -> None:
         self.log.append((round(t_s, 2), "try again"))
-        closed = view.contacts > 0 or view.closure > HAND_CLOSED
-        self._perform(t_s, self.tech.release if closed else self.tech.open)
+        self.wrong = None
+        self._perform(t_s, self.card.release if self._looks_closed(obs) else self.card.open)
         up = self.reach.at(np.array([t_s]))[0] + [0, 0, 0.1]
         self._move(t_s, up, noise=False)
         self._enter(t_s, "back_off")
 
-    def _phase_back_off(self, view: SceneView, t_s: float) -> None:
-        if self.reach.done(t_s) and self._saw(t_s, view.contacts == 0):
-            self._start_reach(t_s, view)
+    def _phase_back_off(self, obs: Observation, t_s: float) -> None:
+        if self.reach.done(t_s) and not self.steps:
+            self._start_reach(t_s, obs)

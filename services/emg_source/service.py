@@ -17,16 +17,17 @@ from common.method_registry import method_names
 from common.recording import RecordingError
 from common.recording_files import ReadOptions, add_reading_args, read_recording
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
+from services.emg_source.body import instructions
 from services.emg_source.cyberglove_source import CyberGloveSource
 from services.emg_source.forward_model import AMPLIFIERS
 from services.emg_source.myo_source import MyoSource
 from services.emg_source.operator import SyntheticOperator
+from services.emg_source.operator_constants import OperatorModel
 from services.emg_source.replay import ReplaySource
 from services.emg_source.scenarios import SCENARIOS
 from services.emg_source.session_file import record_synthetic
 from services.emg_source.study_source import StudySource
 from services.emg_source.synthetic_source import SourceSettings, SyntheticSource
-from services.emg_source.techniques import technique
 
 log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
@@ -104,8 +105,22 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=0.1,
         metavar="S",
-        help="pick_place: how late the operator sees the robot (sim clock: how far the "
-        "source runs ahead of the newest robot state)",
+        help="pick_place, sim clock: how far the source runs ahead of the newest robot state "
+        "(part of the operator's visual delay, which its constants set)",
+    )
+    g.add_argument(
+        "--operator-constants",
+        type=Path,
+        metavar="FILE",
+        help="pick_place: a JSON object of operator constants (name -> typical value) to use "
+        "instead of the defaults (services/emg_source/operator_constants.py)",
+    )
+    g.add_argument(
+        "--experience",
+        type=int,
+        default=0,
+        metavar="N",
+        help="pick_place: trials of the study the operator did before this session (practice)",
     )
     g.add_argument(
         "--offline",
@@ -159,9 +174,17 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit("error: --lookahead must be positive (seconds)")
     if args.scenario == "pick_place":
         try:
-            technique(args.technique)
+            instructions(args.technique)
         except ValueError as exc:
             raise SystemExit(f"error: --technique: {exc}") from exc
+        if args.experience < 0:
+            raise SystemExit("error: --experience must be >= 0 trials")
+        try:
+            args.model = (
+                OperatorModel.load(args.operator_constants) if args.operator_constants else None
+            )
+        except ValueError as exc:
+            raise SystemExit(f"error: --operator-constants {exc}") from exc
     if args.clock == "sim" and args.scenario != "pick_place":
         raise SystemExit("error: --clock sim needs --scenario pick_place (the robot sets the pace)")
     try:
@@ -216,8 +239,9 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
     )
     if args.scenario == "pick_place":
         src: SyntheticSource = StudySource(
-            rt, op, settings, args.technique, args.clock == "sim", args.lookahead
-        )
+            rt, op, settings, args.technique, args.clock == "sim", args.lookahead,
+            args.model, args.experience,
+        )  # fmt: skip
     else:
         src = SyntheticSource(rt, op, settings)
     period = 0.05 if args.clock == "sim" else args.samples_per_frame / args.rate_hz

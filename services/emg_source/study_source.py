@@ -15,8 +15,10 @@ import numpy as np
 
 from common.messages import RobotState
 from common.runtime import ServiceRuntime
-from services.emg_source.novice import NoviceOperator, SceneView, Traits
+from services.emg_source.novice import NoviceOperator
 from services.emg_source.operator import SyntheticOperator
+from services.emg_source.operator_constants import OperatorModel, Traits
+from services.emg_source.perception import Perception
 from services.emg_source.synthetic_source import SourceSettings, SyntheticSource
 
 log = logging.getLogger("emg_source")
@@ -39,16 +41,22 @@ class StudySource(SyntheticSource):
         technique: str,
         sim_clock: bool = False,
         lookahead_s: float = 0.1,
+        model: OperatorModel | None = None,
+        experience: int = 0,
     ):
         """``technique``: the method whose instructions the novice follows; ``sim_clock``: stamp
-        in simulated time, ``lookahead_s`` ahead of the newest robot state."""
+        in simulated time, ``lookahead_s`` ahead of the newest robot state (part of its visual
+        delay); ``model``: the operator constants; ``experience``: trials done before."""
         super().__init__(rt, op, settings)
+        traits = Traits.for_operator(settings.operator, model)
         self.policy = NoviceOperator(
-            technique, Traits.for_operator(settings.operator), settings.seed, op.emg.drift.shape[0]
+            technique, traits, settings.seed, op.emg.drift.shape[0], experience
         )
+        rng = np.random.default_rng([settings.seed, 3])
+        delay = traits.visual_delay_s - (lookahead_s if sim_clock else 0.0)
+        self.perception = Perception(traits, rng, delay)
         self.sim_clock = sim_clock
         self.lookahead_s = lookahead_s
-        self.view: SceneView | None = None
         self.seen_s: float | None = None
         self.started = False
         self.logged = 0
@@ -58,9 +66,7 @@ class StudySource(SyntheticSource):
         rt.info["technique"] = technique
 
     def on_state(self, msg: RobotState) -> None:
-        view = SceneView.from_state(msg)
-        if view is not None:
-            self.view = view
+        self.perception.add(msg)
         self.seen_s = msg.stamp_ns / 1e9
         if self.sim_clock:
             self.tick()
@@ -84,12 +90,18 @@ class StudySource(SyntheticSource):
             if not self._publish_frame():
                 return
 
+    def _states_clock(self, t_s: float) -> float:
+        """The robot states' time at the operator's time ``t_s`` (s since the first sample)."""
+        if self.sim_clock or self.t0_ns is None:
+            return t_s
+        return (self.t0_ns + t_s * 1e9) / 1e9
+
     def _refill(self) -> None:
         fs = self.rate_hz
         n = max(self.k, round(fs * DECISION_S))
         n -= n % self.k
         t = self.op.sample / fs
-        self.policy.update(self.view, t)
+        self.policy.update(self.perception.see(self._states_clock(t)), t)
         self.op.act(self.policy.segment)
         self.op.emg.drift = self.policy.drift
         self.palm_xyzw = yaw_palm_down_xyzw(self.policy.yaw_rad)

@@ -14,7 +14,7 @@ from services.robot_bridge.frames import FrameSaver
 from services.robot_bridge.lockstep import CommandTimeline
 from services.robot_bridge.pick_place_scene import PickPlaceScene
 from services.robot_bridge.pick_place_trials import PickPlaceTrials
-from services.robot_bridge.sdh_hand import SDH, closure
+from services.robot_bridge.sdh_hand import SDH, closure, finger_spread
 from services.robot_bridge.sim import SdhSimulation
 
 
@@ -171,6 +171,9 @@ class BridgeNode:
         if self.trials is not None and self.trials.current is not None:
             view = {"trial": self.trials.index, "object": self.trials.current.name}
             view.update(self.sim.view())  # type: ignore[union-attr]
+            view["finger_spread"] = finger_spread(
+                dict(zip(SDH.joint_names, pos.tolist(), strict=True))
+            )
         task = TaskState(
             object_height_m=self.sim.object_height_m(),
             fingers_in_contact=len(self.sim.fingers_touching_object()),

@@ -147,7 +147,8 @@ class PickPlaceScene:
 
     def view(self) -> dict:
         """What an operator watching the rig sees: the object (position, bounding box, whether
-        it lies along x), where it should go (x, y, height of the surface) and the wrist (m)."""
+        it lies along x), where it should go (x, y, height of the surface), the wrist, each
+        finger's distance from the object and how wide the hand is open (m)."""
         assert self.spec is not None and self.object is not None
         lo, hi = self.p.getAABB(self.object)
         x, y = self.layout.stack_base_xy_m
@@ -160,6 +161,8 @@ class PickPlaceScene:
             "object_lying": self.spec.lying,
             "goal_position_m": [x, y, surface],
             "wrist_position_m": self.arm.wrist_pose()[0].tolist(),
+            "finger_gaps_m": self.hand.finger_gaps_m(self.object),
+            "hand_opening_m": self.hand.opening_m(),
         }
 
     def camera_image(self, width: int = 320, height: int = 240) -> np.ndarray:

@@ -2,7 +2,8 @@
 
 Each trial loads its object (a stacking cup goes on the cup of the trial before, if that was
 a cup), scores it by the paper's rules and ends when the object is placed or four minutes
-have passed; then the next object is loaded.
+have passed; then the next object is loaded. With ``practice`` N the run starts with N
+practice trials on the first N objects, marked as such in their results.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ class TrialResult:
     time_s: float
     tries: int
     events: list[tuple[float, str]] = field(default_factory=list)
+    practice: bool = False
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -41,11 +43,18 @@ class TrialEvent:
 
 class PickPlaceTrials:
     def __init__(
-        self, scene: PickPlaceScene, objects: list[ObjectSpec], timeout_s: float = TIMEOUT_S
+        self,
+        scene: PickPlaceScene,
+        objects: list[ObjectSpec],
+        timeout_s: float = TIMEOUT_S,
+        practice: int = 0,
     ) -> None:
         if not objects:
             raise ValueError("no objects to pick and place")
-        self.scene, self.objects, self.timeout_s = scene, objects, timeout_s
+        if not 0 <= practice <= len(objects):
+            raise ValueError(f"{practice} practice trials: choose 0 to {len(objects)}")
+        self.practice = practice
+        self.scene, self.objects, self.timeout_s = scene, objects[:practice] + objects, timeout_s
         self.results: list[TrialResult] = []
         self.index = -1
         self.scorer = TrialScorer(timeout_s=timeout_s)
@@ -65,7 +74,7 @@ class PickPlaceTrials:
         if self.finished:
             return None
         spec = self.objects[self.index]
-        before = self.objects[self.index - 1] if self.index > 0 else None
+        before = self.objects[self.index - 1] if self.index > self.practice else None
         base = (
             before
             if spec.task == "stack" and before is not None and before.task == "stack"
@@ -102,6 +111,7 @@ class PickPlaceTrials:
                     float(self.scorer.time_s),
                     self.scorer.tries,
                     [(e.t_s, e.kind) for e in self.scorer.events],
+                    practice=self.index < self.practice,
                 )
             )
             nxt = self.start_next()

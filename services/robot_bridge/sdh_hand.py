@@ -22,6 +22,12 @@ def closure(positions_rad: dict[str, float]) -> float:
     return float(np.clip(np.mean(flex) / (np.pi / 2), 0.0, 1.0))
 
 
+def finger_spread(positions_rad: dict[str, float]) -> float:
+    """How far the fingers look turned apart: the knuckle's angle over its range, 0..1."""
+    lo, hi = SDH.lower_rad[0], SDH.upper_rad[0]
+    return float(np.clip((positions_rad[SDH.joint_names[0]] - lo) / (hi - lo), 0.0, 1.0))
+
+
 class SdhHand:
     """Drives the hand joints of ``body`` (found by name) in the pybullet client ``p``."""
 
@@ -89,6 +95,22 @@ class SdhHand:
         """Stall flags from the mean joint velocity since ``before_rad`` (positions dt_s ago)."""
         pos, _, eff = self.joint_state()
         self.stalled = self.stall.update(pos, (pos - before_rad) / dt_s, eff, self.targets, dt_s)
+
+    def finger_gaps_m(self, other: int, reach_m: float = 0.15) -> list[float]:
+        """Per finger (FINGERS order), the smallest distance between its links and body
+        ``other`` (m, 0 when touching; ``reach_m`` when further): what an onlooker sees."""
+        gaps = dict.fromkeys(FINGERS, reach_m)
+        for c in self.p.getClosestPoints(self.body, other, reach_m):
+            finger = self.link_finger.get(c[3])
+            if finger is not None:
+                gaps[finger] = min(gaps[finger], max(float(c[8]), 0.0))
+        return [gaps[f] for f in FINGERS]
+
+    def opening_m(self) -> float:
+        """The largest distance between two fingertips (m): how wide the hand looks open."""
+        tips = [max(i for i, f in self.link_finger.items() if f == finger) for finger in FINGERS]
+        pos = np.array([s[0] for s in self.p.getLinkStates(self.body, tips)])
+        return float(np.max(np.linalg.norm(pos[:, None] - pos[None], axis=-1)))
 
     def fingers_touching(self, other: int) -> set[str]:
         contacts = self.p.getContactPoints(self.body, other)

@@ -68,6 +68,13 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--trial-timeout", type=float, default=TIMEOUT_S, metavar="S", help="pick_place: per object"
     )
+    ap.add_argument(
+        "--practice",
+        type=int,
+        default=0,
+        metavar="N",
+        help="pick_place: first N practice trials on the first N objects (marked in the results)",
+    )
     ap.add_argument("--results", type=Path, metavar="FILE", help="pick_place: append trial results")
     ap.add_argument(
         "--clock",
@@ -133,7 +140,10 @@ def main(argv: list[str] | None = None) -> int:
         sim: SdhSimulation | PickPlaceScene = PickPlaceScene(
             Layout(timestep_s=args.timestep), gui=args.gui
         )
-        trials = PickPlaceTrials(sim, objects, args.trial_timeout)
+        try:
+            trials = PickPlaceTrials(sim, objects, args.trial_timeout, args.practice)
+        except ValueError as exc:
+            raise SystemExit(f"error: --practice: {exc}") from exc
     else:
         sim = SdhSimulation(SimConfig(timestep_s=args.timestep, gui=args.gui))
     settings = BridgeSettings(

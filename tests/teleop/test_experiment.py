@@ -1,7 +1,8 @@
 """`teleop experiment` end to end, short: one simulated novice picks and places the can with
 the dataglove (no model to train) and with Method 1 (trained on its own synthetic session),
 each through emg_source, decoder, mapper and robot_bridge over a real router, in lockstep
-simulated time; the table, the chart and the CSV are written."""
+simulated time; the table, the chart and the CSV are written. In process, with its operator
+constants perturbed: the reruns and whether the result holds are reported."""
 
 import csv
 import json
@@ -33,12 +34,36 @@ def test_a_short_study_runs_end_to_end(tmp_path):
     table = json.loads((out / "table.json").read_text())
     assert [m["method"] for m in table["methods"]] == [r["method"] for r in rows]
     assert "in the paper" in table["ordering"]
-    assert "37.6 +- 3.8" in (out / "table.md").read_text()
+    text = (out / "table.md").read_text()
+    assert "37.6 +- 3.8" in text and "## Per object category" in text
+    assert "the paper" in text and "| reaction_s |" in (out / "operator_model.md").read_text()
+    assert "practice" in (out / "trials" / "o0_glove.jsonl").read_text()
     assert (out / "times_per_object.png").stat().st_size > 1000
     assert any((out / "frames").rglob("*.png"))
     for service in ("emg_source", "decoder", "mapper", "robot_bridge"):
         log = (out / "logs" / "o0_hybrid" / f"{service}.log").read_text()
         assert "rejected': 0" in log and "errors': 0" in log, log[-2000:]
+
+
+@pytest.mark.slow
+def test_an_in_process_study_reports_whether_it_holds_under_perturbation(tmp_path):
+    out = tmp_path / "study"
+    argv = teleop(
+        "experiment", "--in-process", "--operators", "1", "--methods", "glove",
+        "--objects", "can", "--trial-timeout", "40", "--practice", "0", "--out", str(out),
+        "--perturb", "0.3", "--perturb-runs", "2",
+    )  # fmt: skip
+    run = subprocess.run(argv, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    report = json.loads((out / "perturbation.json").read_text())
+    assert report["runs"] == 2 and report["ranking"] == ["glove"] and report["ranking_holds"]
+    assert "Perturbed operator constants" in (out / "table.md").read_text()
+    for k in ("1", "2"):
+        values = json.loads((out / "perturbed" / k / "operator_constants.json").read_text())
+        base = json.loads((out / "operator_constants.json").read_text())
+        ratios = [values[c] / base[c] for c in base if base[c]]
+        assert all(0.7 <= r <= 1.3 for r in ratios) and max(ratios) > 1.05
+    assert len(list(csv.DictReader((out / "trials.csv").open()))) == 1
 
 
 @pytest.mark.parametrize(
@@ -49,6 +74,10 @@ def test_a_short_study_runs_end_to_end(tmp_path):
         (["--objects", "can,anvil"], "unknown objects ['anvil']"),
         (["--operators", "0"], "must be positive"),
         (["--gui"], "--gui needs a display"),
+        (["--perturb", "1.5"], "--perturb must be in [0, 1)"),
+        (["--objects", "can", "--practice", "3"], "--practice 3: choose 0 to 1"),
+        (["--in-process", "--frames"], "--gui and --frames need the services"),
+        (["--operator-constants", "/nonexistent.json"], "not a JSON file"),
     ],
 )
 def test_bad_arguments_say_what_is_wrong(tmp_path, args, message):

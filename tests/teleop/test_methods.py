@@ -10,8 +10,8 @@ def test_lists_every_method_with_its_card(capsys):
     text = capsys.readouterr().out
     for name in ("hybrid", "pca", "matrone", "pose_force", "glove"):
         assert f"\n{name} " in f"\n{text}"
-    assert "spread, then hand open, then contract" in text
+    assert "to close the robot hand: spread until the robot's fingers are turned" in text
     assert methods.main(["--json"]) == 0
     cards = {c["name"]: c for c in json.loads(capsys.readouterr().out)}
     assert cards["hybrid"]["training_scenario"] == "training"
-    assert cards["pose_force"]["instructions"]["close"] == [["pose relaxed", 0.0]]
+    assert cards["pose_force"]["instructions"]["close"] == [["pose relax", "firm"]]

@@ -33,7 +33,6 @@ from services.decoder.packed_models import PackedForest, PackedKernelRidge
 from services.decoder.state_machine import HybridStateMachine, StateMachineConfig
 
 _L = LearnerParams()
-_OPEN = ("hand open", 0.0)
 CARD = MethodCard(
     name="hybrid",
     title="Method 1 (hybrid)",
@@ -44,11 +43,9 @@ CARD = MethodCard(
     training_scenario="training",
     demo_scenario="grasp",
     instructions=Instructions(
-        open=(_OPEN,),
-        close=(("spread", 1.4), ("hand open", 1.0), ("contract", 1.2), _OPEN),
-        release=(("contract", 1.2), _OPEN),
-        # a contraction first: it sees the hand close, contracts again to undo it
-        wrong_close=(("contract", 1.2), ("hand open", 1.0), ("contract", 1.2), ("hand open", 1.0)),
+        open=(("hand open", "open"),),
+        close=(("spread", "spread"), ("contract", "moment"), ("relax", "firm")),
+        release=(("contract", "moment"), ("relax", "free")),
     ),
 )
 

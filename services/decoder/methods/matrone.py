@@ -55,10 +55,9 @@ CARD = MethodCard(
     training_scenario="wrist",
     demo_scenario="wrist_grasp",
     instructions=Instructions(
-        open=(("wrist extension", 0.0),),
-        close=(("wrist flexion", 0.0),),
-        release=(("wrist extension", 0.0),),
-        wrong_close=(("wrist abduction", 1.5),),
+        open=(("wrist extension", "open"),),
+        close=(("wrist flexion", "firm"),),
+        release=(("wrist extension", "free"),),
     ),
 )
 

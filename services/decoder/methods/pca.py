@@ -33,12 +33,11 @@ from services.decoder.methods.base import Decoded, DecoderMethod, estimator_para
 from services.decoder.packed_models import PackedKernelRidge
 
 _L = LearnerParams()
-# the robot hand follows the operator's: open it; close it with care, then firmly
+# the robot hand follows the operator's: open it, close it on the object, open it
 NATURAL_HAND = Instructions(
-    open=(("hand open", 0.0),),
-    close=(("hand half closed", 0.8), ("hand firm grip", 0.0)),
-    release=(("hand open", 0.0),),
-    wrong_close=(("hand half closed", 1.5),),
+    open=(("hand open", "open"),),
+    close=(("hand close", "firm"),),
+    release=(("hand open", "free"),),
 )
 CARD = MethodCard(
     name="pca",

@@ -53,10 +53,9 @@ CARD = MethodCard(
     training_scenario="pose_training",
     demo_scenario="pose_grasp",
     instructions=Instructions(
-        open=(("pose contracted", 0.0),),
-        close=(("pose relaxed", 0.0),),
-        release=(("pose contracted", 0.0),),
-        wrong_close=(("other pose relaxed", 1.5),),
+        open=(("pose contract", "open"),),
+        close=(("pose relax", "firm"),),
+        release=(("pose contract", "free"),),
     ),
 )
 

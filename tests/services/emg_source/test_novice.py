@@ -1,28 +1,30 @@
-"""The simulated novice: what it sees, how it plans and moves, how it works the hand with each
-method, its errors and its retries (pure: views are made up here; the rig and the pipeline
-drive it in tests/teleop/test_experiment.py)."""
+"""The simulated novice: one policy for every method. It plans, reaches, works the robot hand
+by its method's card (each gesture held until it sees the step's condition), makes and notices
+errors and retries. Observations are made up here; the rig and the pipeline drive it in
+tests/teleop/test_study_outcomes.py."""
 
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from common.messages import RobotState, TaskState
-from services.emg_source.novice import HOME_M, NoviceOperator, Reach, SceneView, Traits
-from services.emg_source.techniques import pose_for, technique, techniques
+from services.emg_source.body import instructions, techniques
+from services.emg_source.novice import HOME_M, NoviceOperator, Reach, pose_for
+from services.emg_source.operator_constants import Traits
+from services.emg_source.perception import Observation
 
 TABLE = 0.4
+CAN = np.array([0.066, 0.066, 0.12])
 
 
-def view(t_s: float, wrist, trial=0, contacts=0, held=False, obj=None, closure=0.0):
-    """The can at the start, or ``obj``; with ``held`` it rides 3 cm off the wrist's axis."""
+def look(t_s, wrist, trial=0, gaps=0.08, opening=0.25, spread=0.0, obj=None, extent=CAN):
+    """The can standing at the start (or ``obj``), the fingers ``gaps`` (m) from it."""
     wrist = np.asarray(wrist, float)
-    if obj is None:
-        obj = wrist + [0.03, 0.0, -0.2] if held else (0.05, -0.15, TABLE + 0.06)
-    return SceneView(
-        t_s=t_s, trial=trial, object_m=np.array(obj), extent_m=np.array([0.066, 0.066, 0.12]),
-        lying=False, goal_m=np.array([0.05, 0.15, TABLE]), wrist_m=wrist, table_z_m=TABLE,
-        contacts=contacts, held=held, closure=closure,
+    obj = np.array((0.05, -0.15, TABLE + 0.06) if obj is None else obj, float)
+    return Observation(
+        t_s=t_s, trial=trial, object_m=obj, extent_m=np.asarray(extent, float), lying=False,
+        goal_m=np.array([0.05, 0.15, TABLE]), wrist_m=wrist, gaps_m=np.full(3, gaps),
+        opening_m=opening, spread=spread, finger_speed_rad_s=0.0,
     )  # fmt: skip
 
 
@@ -31,20 +33,15 @@ def steady(traits: Traits) -> Traits:
 
 
 def follow(op: NoviceOperator, until_phase: str, t_s: float, **kw) -> float:
-    """Let the robot's wrist follow the operator's exactly until it reaches ``until_phase``."""
-    for _ in range(3000):
+    """The robot's wrist follows the operator's exactly until it reaches ``until_phase``."""
+    for _ in range(5000):
         wrist = op.wrist_path(np.array([t_s]))[0]
-        op.update(view(t_s, wrist, **kw), t_s)
+        extra = {k: (v(op, wrist) if callable(v) else v) for k, v in kw.items()}
+        op.update(look(t_s, wrist, **extra), t_s)
         if op.phase == until_phase:
             return t_s
         t_s += 0.02
     raise AssertionError(f"stuck in {op.phase}: {op.log}")
-
-
-def test_operators_differ_and_are_reproducible():
-    a, b = Traits.for_operator(0), Traits.for_operator(1)
-    assert a == Traits.for_operator(0) and a != b
-    assert 0.2 < a.reaction_s < 0.6 and 0 < a.wrong_gesture_p < 0.2
 
 
 def test_a_reach_is_minimum_jerk_from_start_to_end():
@@ -55,90 +52,120 @@ def test_a_reach_is_minimum_jerk_from_start_to_end():
     assert not r.done(2.0) and r.done(3.4)
 
 
-def test_it_sees_the_rig_in_the_robot_state():
-    task = TaskState(
-        object_height_m=0.06, fingers_in_contact=2, lifted=False, trial=3, object="can",
-        object_position_m=[0.05, -0.15, 0.46], object_extent_m=[0.066, 0.066, 0.12],
-        object_lying=False, goal_position_m=[0.05, 0.15, 0.4], wrist_position_m=[0, 0, 0.8],
-    )  # fmt: skip
-    state = RobotState(
-        seq=0, stamp_ns=2_500_000_000, joint_names=[], positions_rad=[], velocities_rad_s=[],
-        efforts_nm=[], finger_names=[], stalled=[], task=task, commands_applied=0,
-        published_ns=0,
-    )  # fmt: skip
-    v = SceneView.from_state(state)
-    assert v.t_s == 2.5 and v.trial == 3 and v.contacts == 2
-    assert v.table_z_m == pytest.approx(0.4)
-    assert SceneView.from_state(state.model_copy(update={"task": None})) is None
-
-
-def test_it_reaches_above_the_object_descends_and_closes_when_it_sees_the_wrist_there():
+def test_it_reaches_above_the_object_descends_and_closes_its_own_hand():
     op = NoviceOperator("pca", steady(Traits.for_operator(0)), seed=1)
-    op.update(view(0.0, HOME_M), 0.0)
+    op.update(look(0.0, HOME_M), 0.0)
     assert op.phase == "reach"
     above = op.reach.end
     assert above[:2] == pytest.approx([0.05, -0.15]) and above[2] > TABLE + 0.26
     t = follow(op, "descend", 0.0)
     assert t > 0.3  # it needs a reach and a reaction delay
-    assert op.reach.end[2] == pytest.approx(TABLE + 0.26)
+    assert op.reach.end[2] == pytest.approx(TABLE + 0.26)  # the fingertips just clear the table
+    open_size = op.body.latent[1]
+    t = follow(op, "close", t)
     follow(op, "close", t)
-    assert op.segment.latent[1] < technique("pca").open[0][0].latent[1]  # closing the hand
+    for _ in range(50):
+        t += 0.02
+        op.update(look(t, op.reach.end), t)
+    assert op.segment.kind == "hold" and op.segment.latent[1] < open_size  # closing
 
 
-def test_it_lifts_only_once_two_fingers_touch_and_carries_to_the_goal():
+def test_it_lifts_once_it_sees_the_fingers_touch_and_carries_to_the_goal():
     op = NoviceOperator("glove", steady(Traits.for_operator(2)), seed=2)
     t = follow(op, "close", 0.0)
-    t = follow(op, "lift", t, contacts=2)
-    t = follow(op, "carry", t, contacts=3, held=True)
-    t = follow(op, "lower", t, contacts=3, held=True)
-    # the object sits 3 cm off the wrist in x: the wrist aims so that the object is on the goal
-    assert op.reach.end[:2] == pytest.approx([0.02, 0.15], abs=0.011)
-    follow(op, "release", t, contacts=3, held=True)
+    t = follow(op, "lift", t, gaps=0.0)
+    assert op.reach.end[2] > op.plan.grasp_z_m
+
+    below = op.plan.grasp_z_m - (TABLE + 0.06)
+
+    def lifted(o, wrist):  # the can rides with the wrist, 3 cm off its axis in x
+        return wrist + [0.03, 0.0, -below + 0.02]
+
+    t = follow(op, "carry", t, gaps=0.0, obj=lifted)
+    t = follow(op, "lower", t, gaps=0.0, obj=lifted)
+    assert op.reach.end[:2] == pytest.approx([0.02, 0.15], abs=0.015)  # the can on the goal
+    follow(op, "release", t, gaps=0.0, obj=lifted)
 
 
-def test_it_opens_a_hand_it_sees_closed_before_going_down():
+def test_method_1_spreads_until_the_fingers_look_turned_then_contracts():
     op = NoviceOperator("hybrid", steady(Traits.for_operator(0)), seed=7)
-    t = follow(op, "reach", 0.0)
-    for _ in range(500):
-        op.update(view(t, op.reach.end, closure=0.8), t)
+    marble, small = (0.05, -0.15, TABLE + 0.012), (0.024, 0.024, 0.024)
+    t = follow(op, "close", 0.0, obj=marble, extent=small)
+    assert op.plan.grasp == "precision" and op.plan.spread == pytest.approx(2 / 3)
+    for _ in range(100):  # the fingers have not turned yet: it keeps spreading
         t += 0.02
-    assert op.phase == "reach" and "hand closed: open it" in [w for _, w in op.log]
-    assert op.segment.kind == "hold"  # the release contraction is over, it waits
-    follow(op, "descend", t)  # opened: it goes on
+        op.update(look(t, op.reach.end, obj=marble, extent=small, spread=0.1), t)
+    assert op.segment.kind == "spread"
+    for _ in range(100):  # now they look turned as wanted: it contracts
+        t += 0.02
+        op.update(look(t, op.reach.end, obj=marble, extent=small, spread=0.65), t)
+    assert op.segment.kind == "contraction"
 
 
-def test_an_object_knocked_away_means_it_backs_off_and_aims_again():
-    op = NoviceOperator("pca", steady(Traits.for_operator(1)), seed=8)
-    t = follow(op, "descend", 0.0)
-    op.update(view(t, HOME_M, obj=(0.12, -0.10, TABLE + 0.06)), t)
-    assert op.phase == "back_off"
-    t = follow(op, "reach", t, obj=(0.12, -0.10, TABLE + 0.06))
-    assert op.reach.end[:2] == pytest.approx([0.12, -0.10])
+def test_method_4_contracts_harder_until_the_hand_looks_open_then_holds_it():
+    op = NoviceOperator("pose_force", steady(Traits.for_operator(0)), seed=4)
+    t = 0.0
+    for _ in range(40):
+        op.update(look(t, op.reach.at(np.array([t]))[0], opening=0.05), t)
+        t += 0.02
+    rising = op.segment.effort
+    assert op.segment.kind == "grip" and op.segment.grasp == "power" and rising > 0.2
+    for _ in range(60):  # the hand looks open: it holds that effort, and tires
+        op.update(look(t, op.reach.at(np.array([t]))[0], opening=0.2), t)
+        t += 0.02
+    held = op.segment.effort
+    assert not op.steps and held == pytest.approx(op.body.effort * (1 - op.body.fatigue))
+    assert op.body.fatigue > 0
 
 
-def test_no_contact_for_too_long_means_it_opens_and_tries_again():
+def test_a_step_it_never_sees_done_makes_it_try_again():
     traits = steady(Traits.for_operator(0))
     op = NoviceOperator("hybrid", traits, seed=3)
     t = follow(op, "close", 0.0)
-    t = follow(op, "back_off", t, contacts=0)
-    assert ("try again" in [what for _, what in op.log]) and t > traits.patience_s
+    t = follow(op, "back_off", t)  # the fingers never turn: it gives up after its patience
+    assert any("never saw it" in what for _, what in op.log) and t > traits.patience_s
     follow(op, "reach", t)
     assert op.attempts == 2
 
 
-def test_a_new_object_starts_a_new_reach():
-    op = NoviceOperator("pose_force", steady(Traits.for_operator(0)), seed=4)
+def test_an_object_pushed_out_of_the_hand_means_it_backs_off_and_aims_again():
+    op = NoviceOperator("pca", steady(Traits.for_operator(1)), seed=8)
     t = follow(op, "close", 0.0)
-    op.update(view(t, HOME_M, trial=1, obj=(0.0, -0.2, TABLE + 0.02)), t)
+    away = (0.16, -0.10, TABLE + 0.06)
+    op.update(look(t, op.reach.end, obj=away), t)
+    assert op.phase == "back_off"
+    t = follow(op, "reach", t, obj=away)
+    assert op.reach.end[:2] == pytest.approx([0.16, -0.10])
+
+
+def test_an_object_left_on_the_table_while_the_hand_rises_is_tried_again():
+    op = NoviceOperator("glove", steady(Traits.for_operator(0)), seed=9)
+    t = follow(op, "lift", 0.0, gaps=0.0)
+    follow(op, "back_off", t, gaps=0.1)  # the can stays where it stood
+    assert op.attempts == 1 and "try again" in [w for _, w in op.log]
+
+
+def test_a_new_object_starts_a_new_reach_with_more_practice():
+    op = NoviceOperator("pose_force", Traits.for_operator(0), seed=4, experience=13)
+    first = op.traits
+    t = follow(op, "close", 0.0)
+    op.update(look(t, HOME_M, trial=1, obj=(0.0, -0.2, TABLE + 0.02)), t)
     assert op.phase == "reach" and op.trial == 1 and op.attempts == 1
-    assert op.reach.end[:2] == pytest.approx([0.0, -0.2])
+    assert op.reach.end[:2] == pytest.approx([0.0, -0.2], abs=0.03)
+    assert op.traits.wrong_gesture_p < first.wrong_gesture_p  # one more trial of this method
+    assert first.motor_noise_m < op.novice.motor_noise_m  # 13 trials of the study before
 
 
-def test_a_clumsy_operator_makes_the_wrong_gesture_first():
+def test_a_clumsy_operator_starts_with_a_wrong_gesture_and_notices():
     op = NoviceOperator("hybrid", replace(Traits.for_operator(0), wrong_gesture_p=1.0), seed=5)
-    follow(op, "close", 0.0)
-    assert "wrong gesture" in [what for _, what in op.log]
-    assert op.segment.kind == "contraction"  # the right order is spread, then contraction
+    t = follow(op, "close", 0.0)
+    wrong = [w for _, w in op.log if w.startswith("wrong gesture")]
+    assert wrong and wrong[0].split(": ")[1] in ("hand open", "contract", "relax")
+    follow(op, "close", t + 0.02)
+    for _ in range(200):
+        t += 0.02
+        op.update(look(t, op.reach.end), t)
+    assert "noticed the wrong gesture" in [w for _, w in op.log]
 
 
 def test_the_electrodes_drift_slowly():
@@ -150,21 +177,20 @@ def test_the_electrodes_drift_slowly():
 
 
 @pytest.mark.parametrize("method", ["hybrid", "pca", "matrone", "pose_force", "glove"])
-def test_every_method_has_its_gestures(method):
+def test_every_method_has_instructions_with_conditions_not_durations(method):
     assert method in techniques()
-    tech = technique(method, 0.03)
-    assert tech.open and tech.close and tech.release and tech.wrong_close
+    card = instructions(method)
+    for steps in (card.open, card.close, card.release):
+        assert steps and all(isinstance(until, str) for _, until in steps)
 
 
-def test_the_operator_follows_the_card_and_knows_no_method_without_one():
-    hybrid = technique("hybrid")
-    assert [seg.kind for seg, _ in hybrid.close] == ["spread", "hold", "contraction", "hold"]
-    assert [s for _, s in hybrid.close] == [1.4, 1.0, 1.2, 0.0]
+def test_a_method_without_instructions_is_refused():
     with pytest.raises(ValueError, match="no instructions for method"):
-        technique("tests.services.decoder.methods.plugin_example:ConstantMethod")
+        instructions("tests.services.decoder.methods.plugin_example:ConstantMethod")
 
 
-def test_method_4_poses_follow_the_object():
-    assert pose_for(0.07, 0.12) == "power"  # a can
+def test_the_grasp_follows_the_object_as_a_person_chooses():
+    assert pose_for(0.066, 0.12) == "power"  # a can
+    assert pose_for(0.08, 0.03) == "precision"  # the valve: a flat disc
     assert pose_for(0.024, 0.024) == "precision"  # a marble
     assert pose_for(0.024, 0.09) == "pinch"  # an orange peg

@@ -48,8 +48,12 @@ def test_every_installed_method_has_a_card_the_tools_can_use():
 
 
 def test_a_card_refuses_words_no_operator_knows():
-    with pytest.raises(ValueError, match="unknown gesture 'wiggle'"):
-        Instructions(open=(("wiggle", 0.0),), close=(), release=(), wrong_close=())
+    with pytest.raises(ValueError, match="'wiggle'"):
+        Instructions(open=(("wiggle", "open"),), close=(("contract", "firm"),), release=())
+    with pytest.raises(ValueError, match="is not \\(gesture, until\\)"):
+        Instructions(open=(("spread", 1.4),), close=(("contract", "firm"),), release=())
+    with pytest.raises(ValueError, match="instructions to release are empty"):
+        Instructions(open=(("spread", "spread"),), close=(("contract", "firm"),), release=())
     with pytest.raises(ValueError, match="input 'eeg'"):
         MethodCard(name="x", title="x", summary="x", input="eeg")
 

@@ -1,0 +1,250 @@
+"""Every constant of the simulated study operator, in one place, with its meaning and source.
+
+The operator model (services/emg_source/novice.py, perception.py) reads its numbers from a
+:class:`Traits`, drawn per operator from :data:`CONSTANTS`: each constant has a typical value,
+how much operators differ around it (``between``: a relative half-width, the draw is uniform in
+value * (1 +- between)), its unit, its meaning and where the number comes from. "chosen" means
+no measurement backs it: it is a plausible value, and ``teleop experiment --perturb`` shows
+whether the study's result depends on it. Nothing here is a method's parameter: the operator
+knows a method only by its card's instructions (common/method_card.py).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Constant:
+    value: float
+    unit: str
+    meaning: str
+    source: str
+    between: float = 0.0  # operators differ by +- this fraction of the value
+
+
+CONSTANTS: dict[str, Constant] = {
+    # -- perception ---------------------------------------------------------------------------
+    "visual_delay_s": Constant(
+        0.1, "s", "how late the operator sees the rig (visual processing latency)",
+        "order of the visual latency to cortex, ~100 ms (chosen within 70-150 ms)", 0.2),
+    "reaction_s": Constant(
+        0.375, "s", "mean delay from seeing a condition to acting on it (log-normal draws)",
+        "visual choice reaction times of 0.25-0.5 s (Hick-Hyman range)", 0.33),
+    "reaction_spread": Constant(
+        0.3, "log units", "sd of log reaction time around its mean", "chosen"),
+    "position_noise_m": Constant(
+        0.004, "m", "sd of a seen position (object, wrist) per look",
+        "chosen: depth judgement at ~1 m is a few mm", 0.25),
+    "gap_noise_m": Constant(
+        0.003, "m", "sd of a seen finger-object gap or hand opening, plus gap_weber of it",
+        "chosen", 0.25),
+    "gap_weber": Constant(
+        0.1, "1", "Weber fraction of a seen distance",
+        "length discrimination ~3-10 % (chosen 10 %)"),
+    "touch_gap_m": Constant(
+        0.006, "m", "a finger looks touching the object when its seen gap is below this",
+        "chosen"),
+    "clear_gap_m": Constant(
+        0.015, "m", "the fingers look free of the object when every seen gap exceeds this",
+        "chosen"),
+    "spread_noise": Constant(0.05, "0..1", "sd of the seen turn of the fingers", "chosen"),
+    "spread_tolerance": Constant(
+        0.15, "0..1", "the fingers look turned as wanted within this fraction of their range",
+        "chosen"),
+    "still_rad_s": Constant(
+        0.3, "rad/s", "the robot's fingers look still below this (integrated) speed",
+        "chosen: about 2 cm/s at the fingertips"),
+    "motion_integration_s": Constant(
+        0.2, "s", "time over which it integrates seen motion",
+        "temporal integration of motion perception, 0.1-0.3 s (Burr 1981)"),
+    "speed_noise": Constant(
+        0.3, "1", "relative sd of a seen finger speed", "chosen"),
+    # -- the plan -----------------------------------------------------------------------------
+    "clearance_m": Constant(
+        0.03, "m", "how much wider than the object it wants the hand open before going down",
+        "chosen: grip aperture exceeds object size by 2-3 cm in human reaches (Jeannerod 1984)"),
+    "grasp_height_m": Constant(
+        0.26, "m", "wrist above the surface for a grasp: the SDH's fingertips just clear it",
+        "the SDH's finger length (DESIGN.md section 3) and the wrist frame"),
+    "low_grasp_height_m": Constant(
+        0.25, "m", "wrist above the surface for an object lower than low_object_m: the fingertips "
+        "at the table", "the SDH's finger length"),
+    "low_object_m": Constant(0.05, "m", "see low_grasp_height_m", "chosen"),
+    "palm_clearance_m": Constant(
+        0.09, "m", "wrist above an object's top when grasping a tall object", "SDH palm depth"),
+    "lift_m": Constant(0.10, "m", "how far it lifts an object", "chosen"),
+    # -- action -------------------------------------------------------------------------------
+    "speed_m_s": Constant(
+        0.16, "m/s", "mean wrist speed of a reach (minimum-jerk profile)",
+        "chosen: careful teleoperated reaches (Flash & Hogan 1985 give the profile)", 0.25),
+    "motor_noise_m": Constant(
+        0.0055, "m", "sd of where a reach ends, horizontally",
+        "endpoint scatter of a few mm for slow reaches (Harris & Wolpert 1998)", 0.45),
+    "hand_close_rate_per_s": Constant(
+        1.2, "latent/s", "how fast it closes or opens its own hand (of the hand's range)",
+        "grip closure in a reach-to-grasp takes 0.3-0.6 s (Jeannerod 1984); chosen slower", 0.2),
+    "approach_gap_m": Constant(
+        0.02, "m", "within this seen gap it slows its closing down (visually guided grasp)",
+        "the deceleration phase of grasping (Jeannerod 1984); distance chosen"),
+    "approach_slowdown": Constant(
+        0.25, "1", "its closing speed near the object, as a fraction of the free speed", "chosen"),
+    "effort_ramp_per_s": Constant(
+        0.6, "MVC/s", "how fast it raises or lowers a graded contraction", "chosen", 0.2),
+    "max_effort": Constant(0.9, "MVC", "the strongest contraction it makes", "chosen"),
+    "moment_s": Constant(0.5, "s", "'a moment' in an instruction", "chosen"),
+    "patience_s": Constant(
+        5.0, "s", "how long it waits for what it asked for before trying otherwise", "chosen",
+        0.2),
+    "wrong_gesture_p": Constant(
+        0.075, "1", "chance that a novice starts an action with another gesture of the card",
+        "chosen", 0.6),
+    "notice_s": Constant(
+        1.0, "s", "how long a wrong gesture goes on before it notices", "chosen", 0.3),
+    "drift_per_min": Constant(
+        0.04, "log-gain/min", "sd of the electrodes' contact drift", "chosen", 0.5),
+    # -- fatigue and practice -----------------------------------------------------------------
+    "fatigue_per_s": Constant(
+        0.01, "1/s", "strength lost per second of full contraction",
+        "chosen: Rohmert's endurance curve (~1 min at 50 % MVC) gives this order"),
+    "recovery_per_s": Constant(0.02, "1/s", "strength regained per second at rest", "chosen"),
+    "practice_exponent": Constant(
+        0.3, "1", "power law of practice: errors, delays and scatter scale by (1 + trials)^-b",
+        "Newell & Rosenbloom 1981 (exponents 0.2-0.5)"),
+    "practice_floor": Constant(
+        0.5, "1", "practice improves them to no less than this fraction", "chosen"),
+}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Traits:
+    """One operator's constants (names and units: :data:`CONSTANTS`)."""
+
+    visual_delay_s: float
+    reaction_s: float
+    reaction_spread: float
+    position_noise_m: float
+    gap_noise_m: float
+    gap_weber: float
+    touch_gap_m: float
+    clear_gap_m: float
+    spread_noise: float
+    spread_tolerance: float
+    still_rad_s: float
+    motion_integration_s: float
+    speed_noise: float
+    clearance_m: float
+    grasp_height_m: float
+    low_grasp_height_m: float
+    low_object_m: float
+    palm_clearance_m: float
+    lift_m: float
+    speed_m_s: float
+    motor_noise_m: float
+    hand_close_rate_per_s: float
+    approach_gap_m: float
+    approach_slowdown: float
+    effort_ramp_per_s: float
+    max_effort: float
+    moment_s: float
+    patience_s: float
+    wrong_gesture_p: float
+    notice_s: float
+    drift_per_min: float
+    fatigue_per_s: float
+    recovery_per_s: float
+    practice_exponent: float
+    practice_floor: float
+
+    @classmethod
+    def for_operator(cls, operator: int, model: OperatorModel | None = None) -> Traits:
+        """Operator ``operator``'s draw (reproducible) around ``model``'s typical values."""
+        return (model or OperatorModel()).traits(operator)
+
+    def practised(self, task_trials: int, method_trials: int) -> Traits:
+        """After ``task_trials`` trials of the study and ``method_trials`` with this method:
+        reach scatter improves with the task, errors and delays with the method."""
+
+        def factor(n: int) -> float:
+            return max(self.practice_floor, (1.0 + n) ** -self.practice_exponent)
+
+        task, method = factor(task_trials), factor(method_trials)
+        return replace(
+            self,
+            motor_noise_m=self.motor_noise_m * task,
+            reaction_s=self.reaction_s * method,
+            notice_s=self.notice_s * method,
+            wrong_gesture_p=self.wrong_gesture_p * method,
+        )
+
+
+if {f.name for f in fields(Traits)} != set(CONSTANTS):
+    raise RuntimeError("Traits and CONSTANTS name different constants")
+
+
+class OperatorModel:
+    """Typical values of every constant (default: :data:`CONSTANTS`), from which operators
+    are drawn."""
+
+    def __init__(self, values: dict[str, float] | None = None) -> None:
+        self.values = {k: c.value for k, c in CONSTANTS.items()}
+        unknown = set(values or {}) - set(CONSTANTS)
+        if unknown:
+            raise ValueError(f"unknown operator constants {sorted(unknown)}")
+        for k, v in (values or {}).items():
+            if not np.isfinite(v) or v < 0:
+                raise ValueError(f"operator constant {k} = {v}: must be finite and >= 0")
+            self.values[k] = float(v)
+
+    def traits(self, operator: int) -> Traits:
+        rng = np.random.default_rng([7, operator])
+        drawn = {}
+        for name, c in CONSTANTS.items():
+            u = rng.uniform(-1.0, 1.0)  # drawn for every constant: draws do not shift
+            drawn[name] = self.values[name] * (1.0 + c.between * u)
+        return Traits(**drawn)
+
+    def perturbed(self, fraction: float, seed: int) -> OperatorModel:
+        """Every typical value scaled by a factor drawn uniformly in 1 +- ``fraction``."""
+        if not 0 <= fraction < 1:
+            raise ValueError(f"a perturbation of {fraction} is not in [0, 1)")
+        rng = np.random.default_rng([11, seed])
+        return OperatorModel(
+            {k: v * rng.uniform(1 - fraction, 1 + fraction) for k, v in self.values.items()}
+        )
+
+    def save(self, path: Path) -> None:
+        path.write_text(json.dumps(self.values, indent=1) + "\n")
+
+    @classmethod
+    def load(cls, path: Path) -> OperatorModel:
+        """Values from a JSON object of name -> number (unnamed constants keep their default)."""
+        try:
+            values = json.loads(Path(path).read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise ValueError(f"{path}: not a JSON file of operator constants ({exc})") from exc
+        if not isinstance(values, dict) or not all(
+            isinstance(v, int | float) for v in values.values()
+        ):
+            raise ValueError(f"{path}: expected a JSON object of name -> number")
+        return cls(values)
+
+
+def constants_table(model: OperatorModel | None = None) -> str:
+    """The constants as a Markdown table (value, between-operator spread, unit, meaning,
+    source)."""
+    values = (model or OperatorModel()).values
+    lines = [
+        "| constant | value | operators differ by | unit | meaning | source |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, c in CONSTANTS.items():
+        spread = f"+-{c.between:.0%}" if c.between else "-"
+        lines.append(
+            f"| {name} | {values[name]:.4g} | {spread} | {c.unit} | {c.meaning} | {c.source} |"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,105 @@
+"""One session of the pick-and-place study in one process: the novice's emg_source, the
+decoder, the mapper and the robot bridge on the study rig, their nodes on an in-memory bus in
+simulated time (a manual clock that jumps from one due task to the next), as
+teleop/in_process.py runs the demo. The same node logic as the services run over zenoh, without
+the lockstep's round trips: `teleop experiment --in-process` runs its sessions this way.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from common.bus import MemoryBus, MemoryNetwork
+from common.clock import ManualClock
+from common.hand_model import load_hand
+from common.keys import KeySpace
+from common.method_registry import method_card, method_class
+from common.runtime import ServiceRuntime
+from services.decoder.methods.base import DecoderMethod, load_method
+from services.decoder.service import attach
+from services.emg_source.operator import SyntheticOperator
+from services.emg_source.operator_constants import OperatorModel
+from services.emg_source.study_source import StudySource
+from services.emg_source.synthetic_source import SourceSettings
+from services.mapper.core import HandMapper
+from services.mapper.node import MapperNode
+from services.robot_bridge.node import BridgeNode, BridgeSettings
+from services.robot_bridge.objects import select
+from services.robot_bridge.pick_place_scene import PickPlaceScene
+from services.robot_bridge.pick_place_trials import PickPlaceTrials, TrialResult
+
+ORDER = ("emg_source", "decoder", "mapper", "robot_bridge")  # upstream first, each instant
+
+
+@dataclass(frozen=True)
+class SessionJob:
+    """One operator using one method on the objects (names separated by commas)."""
+
+    operator: int
+    method: str
+    objects: str
+    seed: int
+    model: Path | None = None  # the trained model (None: a method that learns nothing)
+    trial_timeout_s: float = 240.0
+    practice: int = 0
+    experience: int = 0  # trials of the study the operator did before this session
+    constants: tuple[tuple[str, float], ...] | None = None  # operator model values
+    human: str = "human_cyberglove22"
+
+
+def build_method(job: SessionJob) -> DecoderMethod:
+    if method_card(job.method).targets == "none":
+        return method_class(job.method)().fit()
+    if job.model is None:
+        raise ValueError(f"method {job.method} needs a trained model")
+    return load_method(job.model, job.method)
+
+
+def run_session(
+    job: SessionJob,
+    on_trial: Callable[[TrialResult], None] | None = None,
+    method: DecoderMethod | None = None,
+) -> list[TrialResult]:
+    """Every trial of ``job`` (``method``: the decoder to use instead of ``job.model``)."""
+    net, clock, keys = MemoryNetwork(), ManualClock(), KeySpace()
+    rts = {
+        name: ServiceRuntime(name, MemoryBus(net), keys, instance=f"{name}-0", clock=clock)
+        for name in ORDER
+    }
+    scene = PickPlaceScene()
+    objects = select(job.objects)
+    trials = PickPlaceTrials(scene, objects, job.trial_timeout_s, job.practice)
+    BridgeNode(rts["robot_bridge"], scene, BridgeSettings(), trials).start()
+    hand = load_hand("schunk_sdh")
+    MapperNode(rts["mapper"], HandMapper(hand), hand.name)
+    method = method or build_method(job)
+    attach(rts["decoder"], method, method.stepper())
+    settings = SourceSettings(operator=job.operator, seed=job.seed)
+    op = SyntheticOperator(load_hand(job.human), None, job.operator, job.seed, settings.rate_hz)
+    model = OperatorModel(dict(job.constants)) if job.constants else None
+    source = StudySource(
+        rts["emg_source"], op, settings, job.method, model=model, experience=job.experience
+    )
+    rts["emg_source"].every(settings.samples_per_frame / settings.rate_hz, source.tick)
+    limit_s = clock.now_s + len(trials.objects) * (job.trial_timeout_s + 30.0)
+    reported = 0
+    try:
+        while not trials.finished and clock.now_s < limit_s:
+            clock.now_s = min(rt.next_due_s() for rt in rts.values())
+            for rt in rts.values():
+                rt.run_due()
+                while sum(r.process() for r in rts.values()):
+                    pass
+            if on_trial is not None:
+                for result in trials.results[reported:]:
+                    on_trial(result)
+            reported = len(trials.results)
+    finally:
+        for rt in rts.values():
+            rt.close()
+        scene.close()
+    if not trials.finished:
+        raise RuntimeError(f"session o{job.operator}_{job.method} did not finish its trials")
+    return trials.results

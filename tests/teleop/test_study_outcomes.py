@@ -1,0 +1,48 @@
+"""The simulated study earns its result: the same operator model, given a method that works
+and one that does not, tells them apart. In-process sessions (teleop/in_process_study.py) on
+the real rig: pybullet, the four nodes, the novice seeing only what a person sees."""
+
+import numpy as np
+import pytest
+
+from common.hand_model import load_hand
+from common.subspace import SubspaceMap
+from services.decoder.methods.base import fit_recording
+from services.decoder.methods.hybrid import HybridMethod
+from services.emg_source.scenarios import SCENARIOS
+from services.emg_source.session_file import record_synthetic
+from teleop.in_process_study import SessionJob, run_session
+
+OBJECTS = "can,cup_large,wood_block"
+NOISE = "tests.teleop.noise_method:NoiseMethod"
+
+
+def session(name: str, decoder=None) -> list:
+    job = SessionJob(operator=0, method=name, objects=OBJECTS, seed=500, trial_timeout_s=60.0)
+    return run_session(job, method=decoder)
+
+
+def summary(results) -> tuple[int, float]:
+    return sum(r.success for r in results), float(np.mean([r.time_s for r in results]))
+
+
+@pytest.fixture(scope="module")
+def glove():
+    return summary(session("glove"))
+
+
+@pytest.mark.slow
+def test_a_decoder_that_outputs_noise_loses_clearly(glove):
+    placed, mean_s = summary(session(NOISE))
+    assert glove[0] >= 2 and placed <= glove[0] - 2, (glove, placed)
+    assert mean_s > 1.5 * glove[1], (glove, mean_s)
+
+
+@pytest.mark.slow
+def test_the_glove_on_a_calibrated_operator_beats_method_1(glove):
+    human = load_hand("human_cyberglove22")
+    rec = record_synthetic(human, SCENARIOS["training"][0](1.0), operator=0, seed=1)
+    method = HybridMethod(n_trees=30)
+    fit_recording(method, rec, SubspaceMap.for_hand(human))
+    placed, mean_s = summary(session("hybrid", method))
+    assert glove[0] >= placed and glove[1] < mean_s, (glove, placed, mean_s)
