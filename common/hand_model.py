@@ -67,6 +67,11 @@ class HandFile(BaseModel):
         default_factory=dict,
         description="robot: our joint name -> the joint's name in the robot's ROS description",
     )
+    human_joints: dict[str, dict[str, str]] = Field(
+        default_factory=dict,
+        description="robot: per human hand model, the human joint each robot joint follows in "
+        "a joint-to-joint mapping (a dataglove baseline)",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> HandFile:
@@ -83,6 +88,10 @@ class HandFile(BaseModel):
         unknown = set(self.ros_joint_names) - set(names)
         if unknown:
             raise ValueError(f"ros_joint_names names unknown joints {sorted(unknown)}")
+        for human, pairs in self.human_joints.items():
+            unknown = set(pairs) - set(names)
+            if unknown:
+                raise ValueError(f"human_joints {human} names unknown joints {sorted(unknown)}")
         n = len(names)
         for axis, members in self.axes.items():
             unknown = set(members) - set(names)
@@ -122,6 +131,7 @@ class HandModel:
     fingers: dict[str, tuple[str, ...]] = field(default_factory=dict)  # finger -> its joints
     firmware_axes: dict[str, tuple[str, ...]] = field(default_factory=dict)  # firmware -> order
     ros_joint_names: dict[str, str] = field(default_factory=dict)  # ours -> the ROS name
+    human_joints: dict[str, dict[str, str]] = field(default_factory=dict)  # human -> ours -> its
 
     @property
     def dof(self) -> int:
@@ -199,4 +209,5 @@ def model_from_spec(spec: HandFile) -> HandModel:
         fingers={f: tuple(js) for f, js in spec.fingers.items()},
         firmware_axes={k: tuple(v) for k, v in spec.firmware_axes.items()},
         ros_joint_names=dict(spec.ros_joint_names),
+        human_joints={h: dict(p) for h, p in spec.human_joints.items()},
     )

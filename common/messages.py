@@ -125,10 +125,24 @@ class SubspacePoint(Message):
     source_seq: int = Field(ge=0, description="seq of the EMG frame this was decoded from")
     source_stamp_ns: int = Field(description="stamp of that EMG frame, carried through")
     published_ns: int
+    robot_hand: str | None = Field(
+        default=None, description="the robot hand model whose joints joints_rad holds"
+    )
+    joints_rad: list[float] | None = Field(
+        default=None,
+        max_length=64,
+        description="a posture of robot_hand (its model's joint order), rad, from a method that "
+        "maps into the robot's joints directly (the dataglove baselines); the mapper commands it "
+        "instead of mapping psi, which then holds that posture seen in T",
+    )
 
     @model_validator(mode="after")
     def _check(self) -> SubspacePoint:
         _finite(self.psi, "psi")
+        if (self.robot_hand is None) != (self.joints_rad is None):
+            raise ValueError("robot_hand and joints_rad come together")
+        if self.joints_rad is not None:
+            _finite(self.joints_rad, "joints_rad")
         return self
 
 

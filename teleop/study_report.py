@@ -6,8 +6,10 @@ Pure: trials (dicts as in trials.csv) and table rows in, text and dicts out."""
 from __future__ import annotations
 
 from teleop.study_table import (
+    GLOVE_BASELINES,
     METHOD_LABELS,
     PAPER,
+    PAPER_GLOVE_MAPPINGS_S,
     PAPER_LARGE_RATIOS,
     PAPER_RATIOS,
     PAPER_SMALL_RATIOS,
@@ -108,6 +110,23 @@ def comparisons(rows: list[Row], trials: list[dict]) -> list[str]:
             f"{PAPER['glove']['time_s'][0]} s against 37.6 s): {_verdict(g < h)} that the glove "
             "is faster."
         )
+    lo, hi = PAPER_GLOVE_MAPPINGS_S
+    for m in (b for b in GLOVE_BASELINES if b in by):
+        t = by[m].time_s[0]
+        if "glove" in by:
+            g = by["glove"].time_s[0]
+            out.append(
+                f"{_label(m)} takes {t:.1f} s against the subspace glove's {g:.1f} s (paper "
+                f"{lo}-{hi} s against 27.5 s): {_verdict(g < t)} that the subspace mapping is "
+                "faster."
+            )
+        if "hybrid" in by:
+            h = by["hybrid"].time_s[0]
+            out.append(
+                f"Method 1 ({h:.1f} s) against {_label(m)} ({t:.1f} s) (paper 37.6 s against "
+                f"{lo}-{hi} s): {_verdict(h < t)} that EMG Method 1 beats the other dataglove "
+                "mappings."
+            )
     return out
 
 

@@ -20,6 +20,7 @@ METHOD_LABELS = {
     "matrone": "Method 3 (matrone)",
     "pose_force": "Method 4 (pose_force)",
     "glove": "dataglove (reference)",
+    "joint_map": "dataglove joint-to-joint",
 }
 # Table III of the paper (mean +- SE over five novices) and its text
 PAPER = {
@@ -34,6 +35,7 @@ PAPER_LARGE_RATIOS = {"pca": 1.07, "pose_force": 1.95}  # the other nine objects
 # the earlier study's dataglove mappings (Meeker et al. 2018), as the paper quotes them: the
 # teleoperation subspace 27.5 s, the other mappings between 56.7 and 62.3 s
 PAPER_GLOVE_MAPPINGS_S = (56.7, 62.3)
+GLOVE_BASELINES = ("joint_map",)  # the other dataglove mappings implemented here
 SMALL_OBJECTS = ("valve", "marble", "orange_peg", "screwdriver")
 FIELDS = ("operator", "method", "order", "trial", "object", "task", "success", "time_s", "tries")
 
@@ -100,9 +102,11 @@ def table(trials: list[dict]) -> list[Row]:
     return rows
 
 
-def _pm(v: tuple[float | None, float | None], digits: int = 1) -> str:
+def _pm(v: tuple, digits: int = 1) -> str:
     if v[0] is None:
         return "-"
+    if isinstance(v[0], str):
+        return v[0]
     return f"{v[0]:.{digits}f}" + ("" if v[1] is None else f" +- {v[1]:.{digits}f}")
 
 
@@ -115,6 +119,9 @@ def render(rows: list[Row]) -> str:
     ]
     for r in rows:
         p = PAPER.get(r.method, {})
+        if r.method in GLOVE_BASELINES:
+            lo, hi = PAPER_GLOVE_MAPPINGS_S
+            p = {"time_s": (f"{lo}-{hi}", None)}
         ratio = "-" if r.ratio_to_hybrid is None else f"{r.ratio_to_hybrid:.2f}x"
         paper_ratio = PAPER_RATIOS.get(r.method, 1.0 if r.method == "hybrid" else None)
         lines.append(

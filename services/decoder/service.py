@@ -145,6 +145,8 @@ class Output:
                 source_seq=source_seq,
                 source_stamp_ns=source_stamp_ns,
                 published_ns=self.rt.clock.time_ns(),
+                robot_hand=decoded.robot_hand,
+                joints_rad=None if decoded.joints_rad is None else decoded.joints_rad.tolist(),
             )
         )
         self.seq += 1

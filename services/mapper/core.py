@@ -32,3 +32,14 @@ class HandMapper:
         if np.any(np.abs(psi) > self.psi_bound):
             raise PsiOutOfRange(f"psi {psi.round(3)} lies outside +-{self.psi_bound}: refused")
         return self.map.from_subspace(psi)
+
+    def joints_given(self, hand: str, q_rad: np.ndarray) -> np.ndarray:
+        """A posture another stage mapped for hand model ``hand`` (rad), within the limits."""
+        q = np.asarray(q_rad, float)
+        if hand != self.map.model.name:
+            raise PsiOutOfRange(
+                f"joints for hand {hand!r}, this mapper drives {self.map.model.name!r}"
+            )
+        if q.shape != (self.map.model.dof,) or not np.all(np.isfinite(q)):
+            raise PsiOutOfRange(f"{q.size} joint angles for {hand}, which has {self.map.model.dof}")
+        return self.map.model.clip(q)

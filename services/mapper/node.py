@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from common.messages import HandCommand, RobotState, SubspacePoint, TrackerPose
 from common.runtime import Rejected, ServiceRuntime
 from services.mapper.core import HandMapper, PsiOutOfRange
 
 
 class MapperNode:
-    """psi in, a command for the hand model's joints out; the latest wrist pose rides along.
+    """psi in (or a posture of the hand's joints, from a method that maps to them directly), a
+    command for the hand model's joints out; the latest wrist pose rides along.
     Checks the robot's joints in its first state message against the hand model's."""
 
     def __init__(self, rt: ServiceRuntime, mapper: HandMapper, hand_name: str):
@@ -42,7 +45,10 @@ class MapperNode:
     def on_psi(self, msg: SubspacePoint) -> None:
         self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
         try:
-            q = self.mapper.joints_for(msg.psi)
+            if msg.joints_rad is not None:
+                q = self.mapper.joints_given(msg.robot_hand or "", np.asarray(msg.joints_rad))
+            else:
+                q = self.mapper.joints_for(msg.psi)
         except PsiOutOfRange as exc:
             raise Rejected(str(exc)) from exc
         self.out.put(

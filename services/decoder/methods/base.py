@@ -41,6 +41,8 @@ class Decoded:
     psi: np.ndarray  # (3,) alpha, sigma, epsilon
     mode: str
     gesture: str
+    joints_rad: np.ndarray | None = None  # a robot posture, for methods that map to joints
+    robot_hand: str | None = None  # the robot hand model of joints_rad
 
 
 @dataclass(frozen=True)

@@ -66,3 +66,17 @@ def test_the_robot_it_was_made_for_is_accepted():
     rig.put(KEYS.state, robot_state(hand))
     rig.settle()
     assert not rt.stopped and rt.exit_code == 0 and rt.info["robot"] == "joints match"
+
+
+def test_a_posture_of_its_own_hand_is_commanded_within_limits_another_refused():
+    rig, rt, hand = mapper("schunk_sdh")
+    out = rig.tap(KEYS.command)
+    wanted = [0.3, -0.5, 0.4, -0.5, 0.4, -0.5, 9.0]  # the last beyond its limit
+    rig.put(KEYS.subspace, psi(0, (0.1, 0.2, 0.3)).model_copy(
+        update={"robot_hand": "schunk_sdh", "joints_rad": wanted}))  # fmt: skip
+    rig.put(KEYS.subspace, psi(1, (0.1, 0.2, 0.3)).model_copy(
+        update={"robot_hand": "barrett_bh8_282", "joints_rad": [0.0] * 8}))  # fmt: skip
+    rig.settle()
+    (cmd,) = out.of(HandCommand)
+    np.testing.assert_allclose(cmd.positions_rad, hand.clip(np.array(wanted)))
+    assert cmd.positions_rad[-1] == hand.upper_rad[-1] and rt.counters["rejected"] == 1
