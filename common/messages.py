@@ -117,6 +117,8 @@ class SubspacePoint(Message):
     """A point psi = (alpha, sigma, epsilon) in the normalised teleoperation subspace T."""
 
     SCHEMA: ClassVar[str] = "SubspacePoint"
+    VERSION: ClassVar[int] = 2  # 2: robot_hand, joints_rad
+    MIN_VERSION: ClassVar[int] = 1
     seq: int = Field(ge=0)
     psi: list[float] = Field(min_length=3, max_length=3, description="alpha, sigma, epsilon")
     mode: DecoderMode
@@ -211,6 +213,8 @@ class RobotState(Message):
     """Measured hand joint state with per-finger stall flags."""
 
     SCHEMA: ClassVar[str] = "RobotState"
+    VERSION: ClassVar[int] = 2  # 2: the task's finger gaps, hand opening and finger spread
+    MIN_VERSION: ClassVar[int] = 1
     seq: int = Field(ge=0)
     stamp_ns: int = Field(
         description="wall clock, ns; under --clock sim the simulation time since its start, ns"

@@ -21,7 +21,7 @@ def test_round_trip_keeps_every_field():
     msg = frame()
     assert decode(encode(msg), encoding_of(EmgFrame), EmgFrame) == msg
     assert encoding_of(EmgFrame) == "application/msgpack;EmgFrame/2"
-    assert parse_encoding(encoding_of(SubspacePoint)) == ("SubspacePoint", 1)
+    assert parse_encoding(encoding_of(SubspacePoint)) == ("SubspacePoint", 2)
 
 
 def test_version_1_emg_frames_still_decode_as_myo_counts():
@@ -93,3 +93,11 @@ def test_rejects_nan_psi():
     good["psi"] = [float("nan"), 0, 0]
     with pytest.raises(DecodeError, match="NaN"):
         decode(msgpack.packb(good), encoding_of(SubspacePoint), SubspacePoint)
+
+
+def test_version_1_psi_still_decodes_without_a_robot_posture():
+    old = {"seq": 0, "psi": [0.1, 0.2, 0.3], "mode": "normal", "gesture": "none",
+           "method": "hybrid", "source_seq": 0, "source_stamp_ns": 0,
+           "published_ns": 0}  # fmt: skip
+    msg = decode(msgpack.packb(old), "application/msgpack;SubspacePoint/1", SubspacePoint)
+    assert msg.joints_rad is None and msg.robot_hand is None
