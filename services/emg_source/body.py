@@ -14,7 +14,6 @@ from services.emg_source.operator import GRASP_SHAPES, Segment
 from services.emg_source.operator_constants import Traits
 from services.emg_source.scenarios import OPEN_HAND
 
-RELAXED_EFFORT = 0.05  # a relaxed forearm still shows a little activity
 GRADED = {
     "wrist flexion": ("wrist", "flexion", +1.0),
     "wrist extension": ("wrist", "extension", +1.0),
@@ -53,7 +52,7 @@ class Body:
     def __init__(self, traits: Traits) -> None:
         self.traits = traits
         self.latent = np.array(OPEN_HAND, float)  # own hand: spread, size, curl in 0..1
-        self.effort = RELAXED_EFFORT  # of the graded gesture, 0..1 of MVC (as intended)
+        self.effort = traits.relaxed_effort  # of the graded gesture, 0..1 of MVC (as intended)
         self.graded: str | None = None  # the graded gesture the effort belongs to
         self.fatigue = 0.0  # strength lost, 0..1
         self.grasp = "power"  # the grasp pose it makes for "pose ..." gestures
@@ -76,9 +75,9 @@ class Body:
             previous = GRADED.get(self.graded or "")
             same_grip = previous is not None and previous[0] == kind == "grip"
             if self.graded != gesture and not same_grip:
-                self.effort = RELAXED_EFFORT  # another muscle group starts from rest
+                self.effort = tr.relaxed_effort  # another muscle group starts from rest
             step = sign * tr.effort_ramp_per_s * dt_s * pace
-            self.effort = float(np.clip(self.effort + step, RELAXED_EFFORT, tr.max_effort))
+            self.effort = float(np.clip(self.effort + step, tr.relaxed_effort, tr.max_effort))
             self.graded = gesture
             if kind == "grip":
                 self.latent = np.array(GRASP_SHAPES[self.grasp], float)
@@ -117,10 +116,10 @@ class Body:
         self.latent = self.latent + np.clip(gap, -step, step)
 
     def _rest(self, dt_s: float) -> None:
-        self.effort, self.graded = RELAXED_EFFORT, None
+        self.effort, self.graded = self.traits.relaxed_effort, None
         self._tire(dt_s)
 
     def _tire(self, dt_s: float) -> None:
         tr, e = self.traits, self.effort
         change = tr.fatigue_per_s * e - tr.recovery_per_s * (1.0 - e)
-        self.fatigue = float(np.clip(self.fatigue + change * dt_s, 0.0, 0.8))
+        self.fatigue = float(np.clip(self.fatigue + change * dt_s, 0.0, tr.max_fatigue))

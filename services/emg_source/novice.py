@@ -20,28 +20,20 @@ import numpy as np
 from common.method_card import Step
 from services.emg_source.body import Body, instructions
 from services.emg_source.operator import Segment
-from services.emg_source.operator_constants import Traits
+from services.emg_source.operator_constants import CLOSED_HAND, GRASP_SPREAD, Traits
 from services.emg_source.perception import Observation
 
 HOME_M = (0.05, -0.15, 0.80)  # where the wrist waits between trials (world frame)
-ARRIVED_M = 0.015  # the robot's wrist counts as there within this distance
-MOVED_M = 0.03  # the object has moved (pushed, knocked over) when this far from the aim
-AIM_M = 0.01  # a carried object further than this from the goal: it corrects the aim
-HELD_M = 0.01  # the object looks lifted when its underside is this far above where it stood
-IN_HAND_M = 0.08  # the object looks between the fingers within this distance of the wrist axis
-# the robot fingers' turn a person wants for each grasp (fingers opposite the thumb, spaced
-# around, facing each other) and its own hand's shape (spread, size, curl) closed in it
-GRASP_SPREAD = {"power": 0.0, "precision": 2.0 / 3.0, "pinch": 1.0}
-CLOSED_HAND = {"power": (0.25, 0.0, 0.35), "precision": (0.6, 0.05, 0.45), "pinch": (0.1, 0.0, 0.5)}
 
 
-def pose_for(width_m: float, height_m: float) -> str:
+def pose_for(width_m: float, height_m: float, tr: Traits | None = None) -> str:
     """The grasp a person chooses for an object ``width_m`` wide and ``height_m`` high (m, as
     it lies): power for a wide one, precision for a flat disc or a small one, pinch for a thin
     upright one (the grasp taxonomy's power, precision-disk and pinch grasps)."""
-    if width_m >= 0.055:
-        return "precision" if height_m < 0.5 * width_m else "power"
-    return "pinch" if height_m > 2.5 * width_m else "precision"
+    tr = tr or Traits.for_operator(0)
+    if width_m >= tr.wide_object_m:
+        return "precision" if height_m < tr.flat_ratio * width_m else "power"
+    return "pinch" if height_m > tr.thin_ratio * width_m else "precision"
 
 
 @dataclass(frozen=True)
@@ -60,7 +52,7 @@ class GraspPlan:
 
 def plan_grasp(obs: Observation, tr: Traits) -> GraspPlan:
     width, top = float(obs.extent_m[:2].min()), float(obs.extent_m[2])
-    grasp = pose_for(width, top)
+    grasp = pose_for(width, top, tr)
     surface = obs.bottom_z_m
     low = tr.low_grasp_height_m if top < tr.low_object_m else tr.grasp_height_m
     grasp_z = surface + max(low, top + tr.palm_clearance_m)
@@ -72,7 +64,7 @@ def plan_grasp(obs: Observation, tr: Traits) -> GraspPlan:
         closed=CLOSED_HAND[grasp],
         surface_z_m=surface,
         grasp_z_m=grasp_z,
-        above_z_m=max(grasp_z + 0.12, surface + top + tr.grasp_height_m + 0.02),
+        above_z_m=max(grasp_z, surface + top + tr.grasp_height_m) + tr.approach_height_m,
         yaw_rad=np.pi / 2 if obs.lying and along_x else 0.0,
     )
 
@@ -80,9 +72,11 @@ def plan_grasp(obs: Observation, tr: Traits) -> GraspPlan:
 class Reach:
     """A minimum-jerk move of the wrist from ``start`` to ``end`` (m) beginning at ``t0_s``."""
 
-    def __init__(self, start: np.ndarray, end: np.ndarray, t0_s: float, speed_m_s: float):
+    def __init__(
+        self, start: np.ndarray, end: np.ndarray, t0_s: float, speed_m_s: float, min_s: float = 0.3
+    ):
         self.start, self.end, self.t0_s = start, end, t0_s
-        self.duration_s = 0.3 + float(np.linalg.norm(end - start)) / speed_m_s
+        self.duration_s = min_s + float(np.linalg.norm(end - start)) / speed_m_s
 
     def at(self, t_s: np.ndarray) -> np.ndarray:
         """Positions (len(t_s), 3) at the times ``t_s`` (s)."""
@@ -153,13 +147,16 @@ class NoviceOperator:
         return self.reach.at(t_s)
 
     def _move(self, t_s: float, target: np.ndarray, noise: bool = True) -> None:
+        tr = self.traits
         goal = np.asarray(target, float).copy()
         if noise:
-            goal[:2] += self.traits.motor_noise_m * self.rng.standard_normal(2)
-            goal[2] += 0.3 * self.traits.motor_noise_m * self.rng.standard_normal()
+            goal[:2] += tr.motor_noise_m * self.rng.standard_normal(2)
+            goal[2] += tr.vertical_noise * tr.motor_noise_m * self.rng.standard_normal()
         start = self.reach.at(np.array([t_s]))[0]
-        speed = self.traits.speed_m_s * float(self.rng.uniform(0.8, 1.2))
-        self.reach = Reach(start, goal, t_s, speed)
+        speed = tr.speed_m_s * float(
+            self.rng.uniform(1 - tr.speed_variation, 1 + tr.speed_variation)
+        )
+        self.reach = Reach(start, goal, t_s, speed, tr.reach_min_s)
 
     def _perform(self, t_s: float, steps: tuple[Step, ...], may_err: bool = False) -> None:
         """Start a card's action; a novice now and then starts it with another gesture."""
@@ -168,7 +165,9 @@ class NoviceOperator:
         others = [g for g in self.card.gestures() if g != steps[0][0]]
         if may_err and others and self.rng.random() < self.traits.wrong_gesture_p:
             wrong = others[int(self.rng.integers(len(others)))]
-            self.wrong = (wrong, t_s + self.traits.notice_s * float(self.rng.lognormal(0, 0.3)))
+            tr = self.traits
+            notice = tr.notice_s * float(self.rng.lognormal(0.0, tr.notice_spread))
+            self.wrong = (wrong, t_s + notice)
             self.log.append((round(t_s, 2), f"wrong gesture: {wrong}"))
 
     def _react(self) -> float:
@@ -245,13 +244,13 @@ class NoviceOperator:
     def _held(self, obs: Observation) -> bool:
         """The object looks lifted off where it stood, in the hand."""
         assert self.plan is not None
-        up = obs.bottom_z_m > self.plan.surface_z_m + HELD_M
+        up = obs.bottom_z_m > self.plan.surface_z_m + self.traits.held_m
         return up and not self._escaped(obs)
 
     def _looks_closed(self, obs: Observation) -> bool:
         assert self.plan is not None
         near = bool(np.any(obs.gaps_m < self.traits.clear_gap_m))
-        return near or obs.opening_m < 0.8 * self.plan.opening_m
+        return near or obs.opening_m < self.traits.closed_look * self.plan.opening_m
 
     def update(self, obs: Observation | None, t_s: float) -> None:
         dt = max(t_s - self._last_t, 0.0)
@@ -279,18 +278,19 @@ class NoviceOperator:
 
     # -- phases ----------------------------------------------------------------------------
     def _arrived(self, obs: Observation, t_s: float) -> bool:
-        near = float(np.linalg.norm(obs.wrist_m - self.reach.end)) < ARRIVED_M + 2 * (
-            self.traits.position_noise_m
+        tr = self.traits
+        near = float(np.linalg.norm(obs.wrist_m - self.reach.end)) < tr.arrived_m + 2 * (
+            tr.position_noise_m
         )
         return self.reach.done(t_s) and near
 
     def _moved(self, obs: Observation) -> bool:
         """The object is no longer where it aimed (pushed, knocked over, put back)."""
-        return float(np.linalg.norm(obs.object_m[:2] - self.aim_xy)) > MOVED_M
+        return float(np.linalg.norm(obs.object_m[:2] - self.aim_xy)) > self.traits.moved_m
 
     def _escaped(self, obs: Observation) -> bool:
         """The object is no longer between the fingers."""
-        return float(np.linalg.norm(obs.object_m[:2] - obs.wrist_m[:2])) > IN_HAND_M
+        return float(np.linalg.norm(obs.object_m[:2] - obs.wrist_m[:2])) > self.traits.in_hand_m
 
     def _start_reach(self, t_s: float, obs: Observation) -> None:
         self.attempts += 1
@@ -355,19 +355,21 @@ class NoviceOperator:
         return obs.goal_m[:2] - (obs.object_m[:2] - obs.wrist_m[:2])
 
     def _phase_carry(self, obs: Observation, t_s: float) -> None:
-        if not self._held(obs) and t_s - self.phase_started > 1.0:
+        if not self._held(obs) and t_s - self.phase_started > self.traits.settle_s:
             if self.phase_sight.saw(t_s, True, self._react()):
                 self._give_up(t_s, obs)  # dropped it
             return
         if not self._arrived(obs, t_s) or not self.phase_sight.saw(t_s, True, self._react()):
             return
         target = self._goal_wrist_xy(obs)
-        if float(np.linalg.norm(target - obs.wrist_m[:2])) > AIM_M + self.traits.position_noise_m:
+        tr = self.traits
+        if float(np.linalg.norm(target - obs.wrist_m[:2])) > tr.aim_m + tr.position_noise_m:
             self._move(t_s, np.array([*target, self.goal_wrist_z]))
             self.phase_sight.reset()
         else:
             assert self.plan is not None
-            place_z = self.plan.grasp_z_m + (obs.goal_m[2] - self.plan.surface_z_m) + 0.01
+            rise = obs.goal_m[2] - self.plan.surface_z_m
+            place_z = self.plan.grasp_z_m + rise + tr.place_gap_m
             end = self.reach.end
             self._move(t_s, np.array([end[0], end[1], place_z]), noise=False)
             self._enter(t_s, "lower")
@@ -382,19 +384,19 @@ class NoviceOperator:
         if self.failed:
             self._perform(t_s, self.card.release)  # try again to let go
         elif not self.steps:
-            self._move(t_s, self.reach.end + [0, 0, 0.12], noise=False)
+            self._move(t_s, self.reach.end + [0, 0, self.traits.approach_height_m], noise=False)
             self._enter(t_s, "retract")
 
     def _phase_retract(self, obs: Observation, t_s: float) -> None:
         # the trial ends with the next object; still the same one: it was not placed
-        if self.reach.done(t_s) and t_s - self.phase_started > 3.0:
+        if self.reach.done(t_s) and t_s - self.phase_started > self.traits.recheck_s:
             self._start_reach(t_s + self._react(), obs)
 
     def _give_up(self, t_s: float, obs: Observation) -> None:
         self.log.append((round(t_s, 2), "try again"))
         self.wrong = None
         self._perform(t_s, self.card.release if self._looks_closed(obs) else self.card.open)
-        up = self.reach.at(np.array([t_s]))[0] + [0, 0, 0.1]
+        up = self.reach.at(np.array([t_s]))[0] + [0, 0, self.traits.back_off_m]
         self._move(t_s, up, noise=False)
         self._enter(t_s, "back_off")
 

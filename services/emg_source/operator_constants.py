@@ -78,10 +78,47 @@ CONSTANTS: dict[str, Constant] = {
     "palm_clearance_m": Constant(
         0.09, "m", "wrist above an object's top when grasping a tall object", "SDH palm depth"),
     "lift_m": Constant(0.10, "m", "how far it lifts an object", "chosen"),
+    "approach_height_m": Constant(
+        0.12, "m", "how far above the grasp height it brings the wrist before going down, and "
+        "how far it retracts after letting go", "chosen"),
+    "back_off_m": Constant(0.10, "m", "how far it raises the wrist to try again", "chosen"),
+    "place_gap_m": Constant(
+        0.01, "m", "how far above the goal surface it holds the object when letting go",
+        "chosen"),
+    "wide_object_m": Constant(
+        0.055, "m", "objects at least this wide get a power grasp (a flat one a precision disc)",
+        "chosen, after grasp taxonomies (Feix et al. 2016)"),
+    "flat_ratio": Constant(
+        0.5, "1", "a wide object lower than this fraction of its width counts as flat",
+        "chosen"),
+    "thin_ratio": Constant(
+        2.5, "1", "a narrow object taller than this many widths gets a pinch", "chosen"),
+    "arrived_m": Constant(
+        0.015, "m", "the robot's wrist looks there within this distance (plus twice the "
+        "position noise)", "chosen"),
+    "moved_m": Constant(
+        0.03, "m", "the object looks moved (pushed, knocked over) this far from where it aimed",
+        "chosen"),
+    "aim_m": Constant(
+        0.01, "m", "a carried object further than this from the goal (plus the position noise): "
+        "it aims again", "chosen"),
+    "held_m": Constant(
+        0.01, "m", "the object looks lifted when its underside is this far above where it stood",
+        "chosen"),
+    "in_hand_m": Constant(
+        0.08, "m", "the object looks between the fingers within this distance of the wrist axis",
+        "chosen: the SDH's span"),
+    "closed_look": Constant(
+        0.8, "1", "the hand looks closed below this fraction of the opening it wants", "chosen"),
     # -- action -------------------------------------------------------------------------------
     "speed_m_s": Constant(
         0.16, "m/s", "mean wrist speed of a reach (minimum-jerk profile)",
         "chosen: careful teleoperated reaches (Flash & Hogan 1985 give the profile)", 0.25),
+    "speed_variation": Constant(
+        0.2, "1", "each reach's speed varies uniformly by +- this fraction", "chosen"),
+    "reach_min_s": Constant(0.3, "s", "the shortest reach, however short the way", "chosen"),
+    "vertical_noise": Constant(
+        0.3, "1", "vertical endpoint scatter as a fraction of the horizontal", "chosen"),
     "motor_noise_m": Constant(
         0.0055, "m", "sd of where a reach ends, horizontally",
         "endpoint scatter of a few mm for slow reaches (Harris & Wolpert 1998)", 0.45),
@@ -105,6 +142,16 @@ CONSTANTS: dict[str, Constant] = {
         "chosen", 0.6),
     "notice_s": Constant(
         1.0, "s", "how long a wrong gesture goes on before it notices", "chosen", 0.3),
+    "notice_spread": Constant(
+        0.3, "log units", "sd of log noticing time around notice_s", "chosen"),
+    "settle_s": Constant(
+        1.0, "s", "after lifting, how long before it judges whether the object came along",
+        "chosen"),
+    "recheck_s": Constant(
+        3.0, "s", "after letting go, how long it waits to see whether the trial ended",
+        "chosen"),
+    "relaxed_effort": Constant(
+        0.05, "MVC", "activity of a relaxed forearm", "chosen: rest EMG of a few % MVC"),
     "drift_per_min": Constant(
         0.04, "log-gain/min", "sd of the electrodes' contact drift", "chosen", 0.5),
     # -- fatigue and practice -----------------------------------------------------------------
@@ -112,12 +159,21 @@ CONSTANTS: dict[str, Constant] = {
         0.01, "1/s", "strength lost per second of full contraction",
         "chosen: Rohmert's endurance curve (~1 min at 50 % MVC) gives this order"),
     "recovery_per_s": Constant(0.02, "1/s", "strength regained per second at rest", "chosen"),
+    "max_fatigue": Constant(0.8, "1", "the most strength it loses", "chosen"),
     "practice_exponent": Constant(
         0.3, "1", "power law of practice: errors, delays and scatter scale by (1 + trials)^-b",
         "Newell & Rosenbloom 1981 (exponents 0.2-0.5)"),
     "practice_floor": Constant(
         0.5, "1", "practice improves them to no less than this fraction", "chosen"),
 }  # fmt: skip
+
+
+# The grasps a person chooses (novice.py's plan) and what it wants of each: how far the robot's
+# fingers should be turned apart (0..1: opposite the thumb, spaced around, facing each other;
+# chosen from the SDH's shapes) and its own hand's shape closed in it (latent spread, size,
+# curl; chosen). Not perturbed: they name shapes, not amounts.
+GRASP_SPREAD = {"power": 0.0, "precision": 2.0 / 3.0, "pinch": 1.0}
+CLOSED_HAND = {"power": (0.25, 0.0, 0.35), "precision": (0.6, 0.05, 0.45), "pinch": (0.1, 0.0, 0.5)}
 
 
 @dataclass(frozen=True)
@@ -143,7 +199,22 @@ class Traits:
     low_object_m: float
     palm_clearance_m: float
     lift_m: float
+    approach_height_m: float
+    back_off_m: float
+    place_gap_m: float
+    wide_object_m: float
+    flat_ratio: float
+    thin_ratio: float
+    arrived_m: float
+    moved_m: float
+    aim_m: float
+    held_m: float
+    in_hand_m: float
+    closed_look: float
     speed_m_s: float
+    speed_variation: float
+    reach_min_s: float
+    vertical_noise: float
     motor_noise_m: float
     hand_close_rate_per_s: float
     approach_gap_m: float
@@ -154,9 +225,14 @@ class Traits:
     patience_s: float
     wrong_gesture_p: float
     notice_s: float
+    notice_spread: float
+    settle_s: float
+    recheck_s: float
+    relaxed_effort: float
     drift_per_min: float
     fatigue_per_s: float
     recovery_per_s: float
+    max_fatigue: float
     practice_exponent: float
     practice_floor: float
 
@@ -247,4 +323,8 @@ def constants_table(model: OperatorModel | None = None) -> str:
         lines.append(
             f"| {name} | {values[name]:.4g} | {spread} | {c.unit} | {c.meaning} | {c.source} |"
         )
+    lines += ["", "| grasp | robot finger spread wanted | own hand closed (spread, size, curl) |"]
+    lines.append("|---|---|---|")
+    for grasp, spread in GRASP_SPREAD.items():
+        lines.append(f"| {grasp} | {spread:.2f} | {CLOSED_HAND[grasp]} |")
     return "\n".join(lines)

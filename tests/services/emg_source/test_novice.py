@@ -87,7 +87,7 @@ def test_it_lifts_once_it_sees_the_fingers_touch_and_carries_to_the_goal():
     follow(op, "release", t, gaps=0.0, obj=lifted)
 
 
-def test_method_1_spreads_until_the_fingers_look_turned_then_contracts():
+def test_method_1_spreads_until_the_fingers_look_turned_then_contracts_and_waits():
     op = NoviceOperator("hybrid", steady(Traits.for_operator(0)), seed=7)
     marble, small = (0.05, -0.15, TABLE + 0.012), (0.024, 0.024, 0.024)
     t = follow(op, "close", 0.0, obj=marble, extent=small)
@@ -96,10 +96,13 @@ def test_method_1_spreads_until_the_fingers_look_turned_then_contracts():
         t += 0.02
         op.update(look(t, op.reach.end, obj=marble, extent=small, spread=0.1), t)
     assert op.segment.kind == "spread"
-    for _ in range(100):  # now they look turned as wanted: it contracts
+    kinds = []
+    for _ in range(100):  # now they look turned as wanted: it contracts a moment and relaxes
         t += 0.02
         op.update(look(t, op.reach.end, obj=marble, extent=small, spread=0.65), t)
-    assert op.segment.kind == "contraction"
+        kinds.append(op.segment.kind)
+    assert kinds[0] == "spread" and "contraction" in kinds and kinds[-1] == "hold"
+    assert op.steps == [("relax", "firm")]
 
 
 def test_method_4_contracts_harder_until_the_hand_looks_open_then_holds_it():
