@@ -72,7 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--methods",
         default="hybrid,pca,pose_force",
         help=f"methods separated by commas, of: {', '.join(techniques())} (glove: the "
-        "dataglove reference)",
+        "dataglove reference; joint_map: an earlier dataglove mapping, joint to joint)",
     )
     ap.add_argument(
         "--objects", default="all", help="all, the first N, or names separated by commas"
