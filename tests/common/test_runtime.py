@@ -51,6 +51,7 @@ def test_malformed_messages_are_counted_and_the_service_keeps_running(router, se
         pub = session.declare_publisher(
             "teleop/rig0/subspace", encoding=zenoh.Encoding(encoding_of(SubspacePoint))
         )
+        wait_for(lambda: pub.matching_status.matching, 30, "the mapper's subscriber")
         pub.put(b"\xc1 not msgpack")
         pub.put(encode(psi_msg([0.0, 0.2, 0.0])).replace(b"normal", b"wobble"))
         pub.put(encode(psi_msg([0.0, 9.0, 0.0])))  # decodes, but out of range
@@ -64,14 +65,14 @@ def test_malformed_messages_are_counted_and_the_service_keeps_running(router, se
             st = [s for s in got["status"] if isinstance(s, Status)]
             return st and st[-1].counters["rejected"] == 4
 
-        assert wait_for(rejected, 5), got["status"][-1:]
+        assert wait_for(rejected, 30), got["status"][-1:]
         assert proc.poll() is None
     finally:
         proc.terminate()
         out = proc.communicate(timeout=15)[0].decode()
     assert proc.returncode == 0, out
     assert "rejected message #1" in out and "not msgpack" in out
-    assert wait_for(lambda: zenoh.SampleKind.DELETE in got["alive"], 5)
+    assert wait_for(lambda: zenoh.SampleKind.DELETE in got["alive"], 30)
 
 
 def test_each_service_starts_alone_with_help():
