@@ -16,6 +16,7 @@ from teleop.study_table import (
     SMALL_OBJECTS,
     Row,
     mean_se,
+    table,
 )
 
 
@@ -35,7 +36,7 @@ def _mean(trials: list[dict], method: str, small: bool | None) -> float | None:
 def categories(trials: list[dict]) -> str:
     """Markdown: mean time per method on the small objects (valve, marble, orange peg,
     screwdriver) and on the others, the ratio to Method 1's, the paper's ratio beside."""
-    methods = list(dict.fromkeys(t["method"] for t in trials))
+    methods = [r.method for r in table(trials)]
     lines = [
         "| method | small objects (s) | / Method 1 | paper | other objects (s) | / Method 1 "
         "| paper |",

@@ -77,8 +77,11 @@ def _mean_time(trials: list[dict], method: str, objects=None) -> float | None:
 
 
 def table(trials: list[dict]) -> list[Row]:
-    """One row per method, in the order they first appear."""
-    methods = list(dict.fromkeys(t["method"] for t in trials))
+    """One row per method: the paper's methods in its order, then any other in the order they
+    first appear."""
+    seen = list(dict.fromkeys(t["method"] for t in trials))
+    methods = sorted(seen, key=lambda m: (list(METHOD_LABELS).index(m) if m in METHOD_LABELS
+                                         else len(METHOD_LABELS), seen.index(m)))  # fmt: skip
     base = _mean_time(trials, "hybrid")
     base_small = _mean_time(trials, "hybrid", SMALL_OBJECTS)
     rows = []

@@ -32,7 +32,7 @@ def test_a_short_study_runs_end_to_end(tmp_path):
         if r["success"] == "True":
             assert int(r["tries"]) >= 1
     table = json.loads((out / "table.json").read_text())
-    assert [m["method"] for m in table["methods"]] == [r["method"] for r in rows]
+    assert [m["method"] for m in table["methods"]] == ["hybrid", "glove"]  # the paper's order
     assert "in the paper" in table["ordering"]
     text = (out / "table.md").read_text()
     assert "37.6 +- 3.8" in text and "## Per object category" in text
