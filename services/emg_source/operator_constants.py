@@ -25,6 +25,7 @@ class Constant:
     meaning: str
     source: str
     between: float = 0.0  # operators differ by +- this fraction of the value
+    rig: bool = False  # a fact of the rig (the SDH's geometry), not of the person: not perturbed
 
 
 CONSTANTS: dict[str, Constant] = {
@@ -70,13 +71,14 @@ CONSTANTS: dict[str, Constant] = {
         "chosen: grip aperture exceeds object size by 2-3 cm in human reaches (Jeannerod 1984)"),
     "grasp_height_m": Constant(
         0.26, "m", "wrist above the surface for a grasp: the SDH's fingertips just clear it",
-        "the SDH's finger length (DESIGN.md section 3) and the wrist frame"),
+        "the SDH's finger length (DESIGN.md section 3) and the wrist frame", rig=True),
     "low_grasp_height_m": Constant(
         0.25, "m", "wrist above the surface for an object lower than low_object_m: the fingertips "
-        "at the table", "the SDH's finger length"),
+        "at the table", "the SDH's finger length", rig=True),
     "low_object_m": Constant(0.05, "m", "see low_grasp_height_m", "chosen"),
     "palm_clearance_m": Constant(
-        0.09, "m", "wrist above an object's top when grasping a tall object", "SDH palm depth"),
+        0.09, "m", "wrist above an object's top when grasping a tall object", "SDH palm depth",
+        rig=True),
     "lift_m": Constant(0.10, "m", "how far it lifts an object", "chosen"),
     "approach_height_m": Constant(
         0.12, "m", "how far above the grasp height it brings the wrist before going down, and "
@@ -285,12 +287,14 @@ class OperatorModel:
         return Traits(**drawn)
 
     def perturbed(self, fraction: float, seed: int) -> OperatorModel:
-        """Every typical value scaled by a factor drawn uniformly in 1 +- ``fraction``."""
+        """Every typical value of the person (not the rig's geometry) scaled by a factor drawn
+        uniformly in 1 +- ``fraction``."""
         if not 0 <= fraction < 1:
             raise ValueError(f"a perturbation of {fraction} is not in [0, 1)")
         rng = np.random.default_rng([11, seed])
+        factors = {k: rng.uniform(1 - fraction, 1 + fraction) for k in self.values}
         return OperatorModel(
-            {k: v * rng.uniform(1 - fraction, 1 + fraction) for k, v in self.values.items()}
+            {k: v * (1.0 if CONSTANTS[k].rig else factors[k]) for k, v in self.values.items()}
         )
 
     def save(self, path: Path) -> None:
@@ -320,8 +324,9 @@ def constants_table(model: OperatorModel | None = None) -> str:
     ]
     for name, c in CONSTANTS.items():
         spread = f"+-{c.between:.0%}" if c.between else "-"
+        source = c.source + (" (the rig's: never perturbed)" if c.rig else "")
         lines.append(
-            f"| {name} | {values[name]:.4g} | {spread} | {c.unit} | {c.meaning} | {c.source} |"
+            f"| {name} | {values[name]:.4g} | {spread} | {c.unit} | {c.meaning} | {source} |"
         )
     lines += ["", "| grasp | robot finger spread wanted | own hand closed (spread, size, curl) |"]
     lines.append("|---|---|---|")

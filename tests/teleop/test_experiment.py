@@ -63,6 +63,7 @@ def test_an_in_process_study_reports_whether_it_holds_under_perturbation(tmp_pat
         base = json.loads((out / "operator_constants.json").read_text())
         ratios = [values[c] / base[c] for c in base if base[c]]
         assert all(0.7 <= r <= 1.3 for r in ratios) and max(ratios) > 1.05
+        assert values["grasp_height_m"] == base["grasp_height_m"]  # the rig's, not perturbed
     assert len(list(csv.DictReader((out / "trials.csv").open()))) == 1
 
 

@@ -34,8 +34,10 @@ def test_operators_differ_within_their_spread_and_are_reproducible():
 def test_a_perturbed_model_moves_every_constant_within_the_fraction():
     base = OperatorModel()
     other = base.perturbed(0.3, seed=1)
-    ratios = [other.values[k] / base.values[k] for k in CONSTANTS]
+    ratios = [other.values[k] / base.values[k] for k in CONSTANTS if not CONSTANTS[k].rig]
     assert all(0.7 <= r <= 1.3 for r in ratios) and len(set(ratios)) == len(ratios)
+    rig = [k for k, c in CONSTANTS.items() if c.rig]
+    assert "grasp_height_m" in rig and all(other.values[k] == base.values[k] for k in rig)
     assert other.values == base.perturbed(0.3, seed=1).values
     assert other.traits(0) != base.traits(0)
     with pytest.raises(ValueError, match="not in"):
