@@ -27,6 +27,16 @@ from teleop.demo_report import Capture
 ORDER = ("emg_source", "decoder", "mapper", "robot_bridge")  # upstream first, each instant
 
 
+def step_runtimes(clock: ManualClock, runtimes: dict[str, ServiceRuntime]) -> None:
+    """Jump ``clock`` to the next due task; run what is due, then every message it caused,
+    until no runtime has any left."""
+    clock.now_s = min(rt.next_due_s() for rt in runtimes.values())
+    for rt in runtimes.values():
+        rt.run_due()
+        while sum(r.process() for r in runtimes.values()):
+            pass
+
+
 class InProcessPipeline:
     """emg_source (a synthetic operator) -> decoder -> mapper -> robot_bridge (pybullet)."""
 
@@ -78,14 +88,7 @@ class InProcessPipeline:
     def step(self) -> None:
         """Jump the clock to the next due task; run what is due, then every message it
         caused, until no runtime has any left."""
-        self.clock.now_s = min(rt.next_due_s() for rt in self.runtimes.values())
-        for rt in self.runtimes.values():
-            rt.run_due()
-            self._quiesce()
-
-    def _quiesce(self) -> None:
-        while sum(rt.process() for rt in self.runtimes.values()):
-            pass
+        step_runtimes(self.clock, self.runtimes)
 
     def run(self, after_source_s: float = 1.0, limit_s: float = 600.0) -> None:
         """Until the operator's scenario is over and ``after_source_s`` more (simulated s)."""

@@ -29,8 +29,7 @@ from services.robot_bridge.node import BridgeNode, BridgeSettings
 from services.robot_bridge.objects import select
 from services.robot_bridge.pick_place_scene import PickPlaceScene
 from services.robot_bridge.pick_place_trials import PickPlaceTrials, TrialResult
-
-ORDER = ("emg_source", "decoder", "mapper", "robot_bridge")  # upstream first, each instant
+from teleop.in_process import ORDER, step_runtimes
 
 
 @dataclass(frozen=True)
@@ -87,11 +86,7 @@ def run_session(
     reported = 0
     try:
         while not trials.finished and clock.now_s < limit_s:
-            clock.now_s = min(rt.next_due_s() for rt in rts.values())
-            for rt in rts.values():
-                rt.run_due()
-                while sum(r.process() for r in rts.values()):
-                    pass
+            step_runtimes(clock, rts)
             if on_trial is not None:
                 for result in trials.results[reported:]:
                     on_trial(result)
