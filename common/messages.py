@@ -199,7 +199,7 @@ class TaskState(Message):
     finger_gaps_m: list[float] | None = Field(
         default=None,
         max_length=16,
-        description="per finger (the hand's finger order), its distance from the object, m",
+        description="per finger (the hand's finger order), its tip's distance from the object, m",
     )
     hand_opening_m: float | None = Field(
         default=None, ge=0.0, le=2.0, description="the largest distance between fingertips, m"

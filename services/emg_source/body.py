@@ -58,17 +58,26 @@ class Body:
         self.grasp = "power"  # the grasp pose it makes for "pose ..." gestures
 
     def perform(
-        self, gesture: str, dt_s: float, closed: tuple[float, float, float], pace: float = 1.0
+        self,
+        gesture: str,
+        dt_s: float,
+        closed: tuple[float, float, float],
+        pace: float = 1.0,
+        spread_error: float | None = None,
     ) -> Segment:
         """Do ``gesture`` for ``dt_s`` more seconds; ``closed``: its own hand's shape when
         closed on this object; ``pace``: the fraction of its speed it moves at (it slows down
-        near the object)."""
+        near the object); ``spread_error``: how much further the robot's fingers should be
+        turned apart (0..1 of their range, as seen): its own spread then follows that instead
+        of the shape's."""
         tr = self.traits
-        if gesture == "hand open":
-            self._towards(np.array(OPEN_HAND), dt_s)
-            self._rest(dt_s)
-        elif gesture == "hand close":
-            self._towards(np.array(closed), dt_s * pace)
+        if gesture in ("hand open", "hand close"):
+            target = np.array(OPEN_HAND if gesture == "hand open" else closed, float)
+            if spread_error is not None:
+                turn = tr.spread_gain_per_s * spread_error * dt_s
+                target[0] = self.latent[0] + turn
+            self._towards(target, dt_s * (pace if gesture == "hand close" else 1.0))
+            self.latent[0] = float(np.clip(self.latent[0], 0.0, 1.0))
             self._rest(dt_s)
         elif gesture in GRADED:
             kind, _, sign = GRADED[gesture]

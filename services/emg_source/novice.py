@@ -197,7 +197,8 @@ class NoviceOperator:
             return
         gesture, until = self.steps[0]
         self.gesture = gesture
-        self.segment = self.body.perform(gesture, dt_s, closed, self._pace(obs))
+        turn = self._spread_error(obs)
+        self.segment = self.body.perform(gesture, dt_s, closed, self._pace(obs), turn)
         seen = obs is not None and self._condition(until, obs, t_s)
         if self.step_sight.saw(t_s, seen, self._react()):
             self.steps.pop(0)
@@ -206,6 +207,14 @@ class NoviceOperator:
         elif t_s - self.step_started > self.traits.patience_s:
             self.log.append((round(t_s, 2), f"{gesture}: never saw it {until}"))
             self.steps, self.failed = [], True
+
+    def _spread_error(self, obs: Observation | None) -> float | None:
+        """How much further apart it wants the robot's fingers (0 within the tolerance);
+        None before it has a plan and a sight of the hand."""
+        if obs is None or self.plan is None:
+            return None
+        error = self.plan.spread - obs.spread
+        return error if abs(error) > self.traits.spread_tolerance else 0.0
 
     def _pace(self, obs: Observation | None) -> float:
         """Slower near the object: the closer the nearest finger looks, the slower."""
@@ -234,9 +243,12 @@ class NoviceOperator:
             return abs(obs.spread - plan.spread) < tr.spread_tolerance
         if until == "touch":
             return self._touching(obs)
-        if until == "firm":  # touching, and the fingers stopped or a moment has passed
-            held_on = self.touch_since is not None and t_s - self.touch_since >= tr.moment_s
-            return self._touching(obs) and (self._still(obs) or held_on)
+        if until == "firm":  # closing a moment, touching, and the fingers stopped or a
+            # moment of touching has passed (since this step began: not a touch from before)
+            since = max(self.touch_since or t_s, self.step_started)
+            held_on = t_s - since >= tr.moment_s
+            closing = running >= tr.moment_s
+            return closing and self._touching(obs) and (self._still(obs) or held_on)
         if until == "free":
             return bool(np.all(obs.gaps_m > tr.clear_gap_m))
         return running >= tr.moment_s  # "moment"
@@ -289,8 +301,10 @@ class NoviceOperator:
         return float(np.linalg.norm(obs.object_m[:2] - self.aim_xy)) > self.traits.moved_m
 
     def _escaped(self, obs: Observation) -> bool:
-        """The object is no longer between the fingers."""
-        return float(np.linalg.norm(obs.object_m[:2] - obs.wrist_m[:2])) > self.traits.in_hand_m
+        """The object is no longer between the fingers: no part of it within their span of
+        the wrist axis."""
+        off = float(np.linalg.norm(obs.object_m[:2] - obs.wrist_m[:2]))
+        return off > self.traits.in_hand_m + 0.5 * float(np.max(obs.extent_m[:2]))
 
     def _start_reach(self, t_s: float, obs: Observation) -> None:
         self.attempts += 1

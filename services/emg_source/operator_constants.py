@@ -127,6 +127,9 @@ CONSTANTS: dict[str, Constant] = {
     "hand_close_rate_per_s": Constant(
         1.2, "latent/s", "how fast it closes or opens its own hand (of the hand's range)",
         "grip closure in a reach-to-grasp takes 0.3-0.6 s (Jeannerod 1984); chosen slower", 0.2),
+    "spread_gain_per_s": Constant(
+        2.0, "latent/s", "how fast it turns its own fingers apart per unit of the robot's seen "
+        "spread error (beyond spread_tolerance), with its own hand", "chosen", 0.2),
     "approach_gap_m": Constant(
         0.02, "m", "within this seen gap it slows its closing down (visually guided grasp)",
         "the deceleration phase of grasping (Jeannerod 1984); distance chosen"),
@@ -219,6 +222,7 @@ class Traits:
     vertical_noise: float
     motor_noise_m: float
     hand_close_rate_per_s: float
+    spread_gain_per_s: float
     approach_gap_m: float
     approach_slowdown: float
     effort_ramp_per_s: float

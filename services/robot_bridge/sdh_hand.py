@@ -36,12 +36,14 @@ class SdhHand:
         self.joint_index = {
             p.getJointInfo(body, i)[1].decode(): i for i in range(p.getNumJoints(body))
         }
-        self.link_finger = {}
+        self.link_finger, self.tip_finger = {}, {}
         for i in range(p.getNumJoints(body)):
             link = p.getJointInfo(body, i)[12].decode()
             for finger in FINGERS:
                 if link.startswith(finger + "_"):
                     self.link_finger[i] = finger
+                    if link.endswith("_distal"):
+                        self.tip_finger[i] = finger
             p.changeDynamics(body, i, lateralFriction=friction, frictionAnchor=1)
         self._idx = [self.joint_index[n] for n in HAND_JOINTS]
         self.force_limits = np.array([p.getJointInfo(body, i)[10] for i in self._idx])
@@ -97,11 +99,12 @@ class SdhHand:
         self.stalled = self.stall.update(pos, (pos - before_rad) / dt_s, eff, self.targets, dt_s)
 
     def finger_gaps_m(self, other: int, reach_m: float = 0.15) -> list[float]:
-        """Per finger (FINGERS order), the smallest distance between its links and body
-        ``other`` (m, 0 when touching; ``reach_m`` when further): what an onlooker sees."""
+        """Per finger (FINGERS order), the smallest distance between its distal phalanx and
+        body ``other`` (m, 0 when touching; ``reach_m`` when further): an onlooker judges a
+        grip by the fingertips (a tall object may touch the knuckles before any closing)."""
         gaps = dict.fromkeys(FINGERS, reach_m)
         for c in self.p.getClosestPoints(self.body, other, reach_m):
-            finger = self.link_finger.get(c[3])
+            finger = self.tip_finger.get(c[3])
             if finger is not None:
                 gaps[finger] = min(gaps[finger], max(float(c[8]), 0.0))
         return [gaps[f] for f in FINGERS]
