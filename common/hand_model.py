@@ -5,7 +5,8 @@ size, curl) the joints that drive it with sign +1 or -1. The matrix A is built f
 rule in docs/architecture.md (the subspace). A human model may carry the five calibration poses
 instead of an origin; its origin is then the ``distal_extended`` pose. A robot model may name
 the joints of each finger (the bridge's stall flags), its joints in a firmware's axis order
-(``firmware_axes``, e.g. the SDH2's) and their names in ROS (``ros_joint_names``).
+(``firmware_axes``, e.g. the SDH2's) and their names in ROS (``ros_joint_names``). Any model
+may give each finger's kinematic chain to its fingertip (``fingertips``, hand_kinematics.py).
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from common.hand_kinematics import ChainStep
 
 AXES = ("spread", "size", "curl")
 CALIBRATION_POSES = ("l_shape", "spread", "fist", "curl", "distal_extended")
@@ -40,6 +43,18 @@ class JointSpec(BaseModel):
 class CalibrationSpec(BaseModel):
     model_config = ConfigDict(extra="forbid")
     poses: dict[Literal[CALIBRATION_POSES], list[float]]  # type: ignore[valid-type]
+
+
+class ChainStepSpec(BaseModel):
+    """One step of a finger chain: a move (m), or a turn about a local axis by ``angle`` (the
+    file's units) plus ``sign`` times ``joint``."""
+
+    model_config = ConfigDict(extra="forbid")
+    move_m: list[float] | None = Field(default=None, min_length=3, max_length=3)
+    axis: Literal["x", "y", "z"] = "z"
+    angle: float = 0.0
+    joint: str | None = None
+    sign: Literal[-1, 1] = 1
 
 
 class HandFile(BaseModel):
@@ -72,6 +87,15 @@ class HandFile(BaseModel):
         description="robot: per human hand model, the human joint each robot joint follows in "
         "a joint-to-joint mapping (a dataglove baseline)",
     )
+    fingertips: dict[str, list[ChainStepSpec]] = Field(
+        default_factory=dict,
+        description="per finger, the chain from the palm frame to its fingertip (kinematics)",
+    )
+    human_fingers: dict[str, dict[str, str]] = Field(
+        default_factory=dict,
+        description="robot: per human hand model, the human finger each robot finger follows "
+        "in a fingertip mapping (a dataglove baseline)",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> HandFile:
@@ -92,6 +116,14 @@ class HandFile(BaseModel):
             unknown = set(pairs) - set(names)
             if unknown:
                 raise ValueError(f"human_joints {human} names unknown joints {sorted(unknown)}")
+        for finger, steps in self.fingertips.items():
+            unknown = {st.joint for st in steps if st.joint is not None} - set(names)
+            if unknown:
+                raise ValueError(f"fingertips {finger} names unknown joints {sorted(unknown)}")
+        for human, fingers in self.human_fingers.items():
+            unknown = set(fingers) - set(self.fingertips)
+            if unknown:
+                raise ValueError(f"human_fingers {human} names fingers without a chain {unknown}")
         n = len(names)
         for axis, members in self.axes.items():
             unknown = set(members) - set(names)
@@ -132,6 +164,8 @@ class HandModel:
     firmware_axes: dict[str, tuple[str, ...]] = field(default_factory=dict)  # firmware -> order
     ros_joint_names: dict[str, str] = field(default_factory=dict)  # ours -> the ROS name
     human_joints: dict[str, dict[str, str]] = field(default_factory=dict)  # human -> ours -> its
+    fingertips: dict[str, tuple[ChainStep, ...]] = field(default_factory=dict)  # finger -> chain
+    human_fingers: dict[str, dict[str, str]] = field(default_factory=dict)  # human -> ours -> its
 
     @property
     def dof(self) -> int:
@@ -210,4 +244,16 @@ def model_from_spec(spec: HandFile) -> HandModel:
         firmware_axes={k: tuple(v) for k, v in spec.firmware_axes.items()},
         ros_joint_names=dict(spec.ros_joint_names),
         human_joints={h: dict(p) for h, p in spec.human_joints.items()},
+        fingertips={
+            f: tuple(_chain_step(st, names, scale) for st in steps)
+            for f, steps in spec.fingertips.items()
+        },
+        human_fingers={h: dict(p) for h, p in spec.human_fingers.items()},
     )
+
+
+def _chain_step(spec: ChainStepSpec, names: list[str], scale: float) -> ChainStep:
+    if spec.move_m is not None:
+        return ChainStep(move_m=(spec.move_m[0], spec.move_m[1], spec.move_m[2]))
+    joint = names.index(spec.joint) if spec.joint is not None else -1
+    return ChainStep(axis=spec.axis, angle_rad=spec.angle * scale, joint=joint, sign=spec.sign)

@@ -72,7 +72,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--methods",
         default="hybrid,pca,pose_force",
         help=f"methods separated by commas, of: {', '.join(techniques())} (glove: the "
-        "dataglove reference; joint_map: an earlier dataglove mapping, joint to joint)",
+        "dataglove reference; joint_map, fingertip_map: the earlier dataglove mappings, joint to "
+        "joint and fingertip to fingertip)",
     )
     ap.add_argument(
         "--objects", default="all", help="all, the first N, or names separated by commas"

@@ -21,6 +21,7 @@ METHOD_LABELS = {
     "pose_force": "Method 4 (pose_force)",
     "glove": "dataglove (reference)",
     "joint_map": "dataglove joint-to-joint",
+    "fingertip_map": "dataglove fingertip",
 }
 # Table III of the paper (mean +- SE over five novices) and its text
 PAPER = {
@@ -35,7 +36,7 @@ PAPER_LARGE_RATIOS = {"pca": 1.07, "pose_force": 1.95}  # the other nine objects
 # the earlier study's dataglove mappings (Meeker et al. 2018), as the paper quotes them: the
 # teleoperation subspace 27.5 s, the other mappings between 56.7 and 62.3 s
 PAPER_GLOVE_MAPPINGS_S = (56.7, 62.3)
-GLOVE_BASELINES = ("joint_map",)  # the other dataglove mappings implemented here
+GLOVE_BASELINES = ("joint_map", "fingertip_map")  # the other dataglove mappings implemented here
 SMALL_OBJECTS = ("valve", "marble", "orange_peg", "screwdriver")
 FIELDS = ("operator", "method", "order", "trial", "object", "task", "success", "time_s", "tries")
 

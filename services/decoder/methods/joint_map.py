@@ -6,24 +6,19 @@ fingers 1 and 2 follow the index and middle fingers, its thumb the thumb, its kn
 index-middle abduction): the human joint's range maps linearly onto the robot joint's, in the
 direction that moves both the same way along their shared axis of T (spread, size or curl).
 Joints without a counterpart get no say, and the finger spread follows one small human
-abduction: what makes such mappings hard for a non-anthropomorphic hand. It learns nothing;
-``fit`` only builds the correspondence. The decoder publishes the robot posture
-(``joints_rad``) and, as psi, that posture seen in T. Meeker et al. 2018 name their baselines
-joint-to-joint and fingertip mappings without this project's having their exact form; this is
-the common range-to-range form of a joint mapping.
+abduction: what makes such mappings hard for a non-anthropomorphic hand. It learns nothing
+(glove_mapping.py). Meeker et al. 2018 name their baselines joint-to-joint and fingertip
+mappings without this project's having their exact form; this is the common range-to-range
+form of a joint mapping (fingertip_map.py is the other).
 """
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
-from common.calibration import human_map
-from common.hand_model import HandModel, load_hand
+from common.hand_model import HandModel
 from common.method_card import MethodCard
-from common.subspace import SubspaceMap
-from services.decoder.methods.base import Decoded, DecoderMethod, StreamSpec, estimator_params
+from services.decoder.methods.glove_mapping import GloveToRobotMapping
 from services.decoder.methods.pca import NATURAL_HAND
 
 CARD = MethodCard(
@@ -59,64 +54,18 @@ def correspondence(human: HandModel, robot: HandModel) -> tuple[np.ndarray, np.n
     return np.array(index), np.array(sign)
 
 
-class JointMapMethod(DecoderMethod):
-    """Joint-to-joint mapping. Fitted: ``human_``, ``robot_``, ``index_``, ``sign_``."""
+class JointMapMethod(GloveToRobotMapping):
+    """Joint-to-joint mapping. Fitted: ``index_``, ``sign_`` (see :func:`correspondence`)."""
 
     card = CARD
 
-    def __init__(self, human="human_cyberglove22", robot="schunk_sdh", calibration=None):
-        self.human = human
-        self.robot = robot
-        self.calibration = calibration
-
-    def fit(self, X=None, y=None, **_: Any) -> JointMapMethod:
-        self.human_ = human_map(load_hand(self.human), self.calibration).model
-        self.robot_ = load_hand(self.robot)
+    def build(self) -> None:
         self.index_, self.sign_ = correspondence(self.human_, self.robot_)
-        self.robot_map_ = SubspaceMap.for_hand(self.robot_)
-        return self
 
-    @property
-    def layout(self) -> str:
-        """The glove layout (human model name) this method reads."""
-        return self.human_.name
-
-    def stream(self) -> StreamSpec:
-        return StreamSpec(channels=self.human_.dof, rate_hz=None)
-
-    def joints(self, angles_rad: np.ndarray) -> np.ndarray:
-        """Robot joint angles (rad) for one glove reading (J,) rad."""
+    def joints(self, angles_rad: np.ndarray, previous_rad: np.ndarray | None = None) -> np.ndarray:
         h, r = self.human_, self.robot_
         q_h = np.reshape(angles_rad, -1)[self.index_]
         lo, hi = h.lower_rad[self.index_], h.upper_rad[self.index_]
         f = np.clip((q_h - lo) / (hi - lo), 0.0, 1.0)
         f = np.where(self.sign_ > 0, f, 1.0 - f)
         return r.clip(r.lower_rad + f * (r.upper_rad - r.lower_rad))
-
-    def stepper(self, **_: Any) -> JointMapStepper:
-        if not hasattr(self, "index_"):
-            self.fit()
-        return JointMapStepper(self)
-
-    def predict(self, X, samples_per_frame=1):
-        return super().predict(X, samples_per_frame)
-
-    def to_arrays(self):
-        return {}, {}
-
-    @classmethod
-    def from_arrays(cls, arrays, header):
-        return cls(**estimator_params(cls, header)).fit()
-
-
-class JointMapStepper:
-    """One glove reading (J,) or (1, J) rad per step -> the robot posture and its psi."""
-
-    def __init__(self, method: JointMapMethod) -> None:
-        self.method = method
-
-    def step(self, angles: np.ndarray, stalled: bool = False) -> Decoded:
-        m = self.method
-        q = m.joints(np.asarray(angles, float))
-        psi = m.robot_map_.to_subspace(q)
-        return Decoded(psi, "normal", "none", joints_rad=q, robot_hand=m.robot_.name)
