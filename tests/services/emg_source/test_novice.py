@@ -179,6 +179,43 @@ def test_the_electrodes_drift_slowly():
     assert 0.0 < change.mean() < 0.2
 
 
+def test_a_touch_from_before_it_closed_is_not_yet_a_firm_grip():
+    """A tall object may touch the fingers as the hand comes down: the grip is judged on
+    what happens after it starts closing."""
+    traits = replace(steady(Traits.for_operator(0)), moment_s=2.0)
+    op = NoviceOperator("glove", traits, seed=10)
+    t = follow(op, "descend", 0.0, gaps=0.0)
+    t = follow(op, "close", t, gaps=0.0)
+    started = t
+    t = follow(op, "lift", t, gaps=0.0)
+    assert t - started >= traits.moment_s
+
+
+def test_it_turns_its_own_fingers_apart_until_the_robots_look_as_wanted():
+    marble = np.full(3, 0.024)
+    op = NoviceOperator("glove", steady(Traits.for_operator(0)), seed=11)
+    op.update(look(0.0, HOME_M, extent=marble), 0.0)
+    assert op.plan.grasp == "precision" and op.plan.spread > 0.5
+    own = op.body.latent[0]
+    for k in range(1, 25):  # the robot's fingers look too little turned: it spreads its own
+        op.update(look(0.02 * k, HOME_M, extent=marble, spread=0.1), 0.02 * k)
+    assert op.body.latent[0] > own + 0.2
+    turned = op.body.latent[0]
+    for k in range(25, 50):  # as wanted: it keeps its hand as it is
+        op.update(look(0.02 * k, HOME_M, extent=marble, spread=op.plan.spread), 0.02 * k)
+    assert op.body.latent[0] == pytest.approx(turned)
+
+
+def test_a_large_object_held_off_the_fingers_axis_still_looks_held():
+    op = NoviceOperator("glove", steady(Traits.for_operator(0)), seed=12)
+    op.update(look(0.0, HOME_M), 0.0)
+    wrist = np.array([0.0, 0.0, 0.7])
+    sponge, marble = np.array([0.09, 0.06, 0.04]), np.full(3, 0.024)
+    off = (0.1, 0.0, 0.5)  # 10 cm from the wrist's axis
+    assert not op._escaped(look(1.0, wrist, obj=off, extent=sponge))
+    assert op._escaped(look(1.0, wrist, obj=off, extent=marble))
+
+
 @pytest.mark.parametrize("method", ["hybrid", "pca", "matrone", "pose_force", "glove"])
 def test_every_method_has_instructions_with_conditions_not_durations(method):
     assert method in techniques()

@@ -6,7 +6,7 @@ import pytest
 from common import scene
 from common.hand_model import load_hand
 from common.subspace import SubspaceMap
-from services.robot_bridge.sim import HAND_JOINTS, SdhSimulation
+from services.robot_bridge.sim import FINGERS, HAND_JOINTS, SdhSimulation
 
 SDH = SubspaceMap.for_hand(load_hand("sdh"))
 
@@ -57,3 +57,23 @@ def test_closing_on_the_object_stalls_the_fingers_and_lifts_it(sim):
 def test_unknown_joint_is_refused(sim):
     with pytest.raises(ValueError, match="unknown hand joints"):
         sim.set_hand_targets({"index_mcp": 0.1})
+
+
+def test_finger_gaps_are_the_fingertips_distances_not_the_knuckles(sim):
+    """A ball against finger 1's proximal link is no touch of finger 1 (a tall object may
+    touch the knuckles before the hand closes); against its distal link it is."""
+    p, hand = sim.p, sim.hand
+    link = {p.getJointInfo(hand, i)[12].decode(): i for i in range(p.getNumJoints(hand))}
+    radius = 0.01
+    ball = p.createMultiBody(0, p.createCollisionShape(p.GEOM_SPHERE, radius=radius))
+
+    def gaps_with_ball_at(link_name: str) -> list[float]:
+        state = p.getLinkState(hand, link[link_name], computeForwardKinematics=1)
+        rot = np.reshape(p.getMatrixFromQuaternion(state[5]), (3, 3))
+        side = rot @ [0.0, 0.0, 0.04] + rot @ [radius + 0.011, 0.0, 0.0]  # beside the link
+        p.resetBasePositionAndOrientation(ball, np.array(state[4]) + side, [0, 0, 0, 1])
+        return sim.fingers.finger_gaps_m(ball)
+
+    f1 = list(FINGERS).index("f1")
+    assert gaps_with_ball_at("f1_proximal")[f1] > 0.02
+    assert gaps_with_ball_at("f1_distal")[f1] < 0.003
