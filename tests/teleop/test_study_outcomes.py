@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from common.hand_model import load_hand
+from common.method_registry import method_card, method_class
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording
-from services.decoder.methods.hybrid import HybridMethod
 from services.emg_source.scenarios import SCENARIOS
 from services.emg_source.session_file import record_synthetic
 from teleop.in_process_study import SessionJob, run_session
@@ -39,10 +39,12 @@ def test_a_decoder_that_outputs_noise_loses_clearly(glove):
 
 
 @pytest.mark.slow
-def test_the_glove_on_a_calibrated_operator_beats_method_1(glove):
+@pytest.mark.parametrize("name", ["hybrid", "pca", "pose_force"])
+def test_the_glove_on_a_calibrated_operator_beats_each_emg_method(glove, name):
+    """Trained as the study trains them: a 2-minute synthetic session of the method's own."""
     human = load_hand("human_cyberglove22")
-    rec = record_synthetic(human, SCENARIOS["training"][0](1.0), operator=0, seed=1)
-    method = HybridMethod(n_trees=30)
-    fit_recording(method, rec, SubspaceMap.for_hand(human))
-    placed, mean_s = summary(session("hybrid", method))
+    scenario = SCENARIOS[method_card(name).training_scenario][0](2.0)
+    rec = record_synthetic(human, scenario, operator=0, seed=1)
+    method = fit_recording(method_class(name)(), rec, SubspaceMap.for_hand(human))
+    placed, mean_s = summary(session(name, method))
     assert glove[0] >= placed and glove[1] < mean_s, (glove, placed, mean_s)
