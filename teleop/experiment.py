@@ -496,6 +496,7 @@ def main(argv: list[str] | None = None) -> int:
     wall = time.monotonic() - t0
     extra = ""
     if args.perturb > 0:
+        write_report(args, run, trials, wall)  # kept should the reruns be stopped
         print(f"[3/{steps}] {args.perturb_runs} reruns, constants within +-{args.perturb:.0%}")
         runs = []
         for k in range(args.perturb_runs):
