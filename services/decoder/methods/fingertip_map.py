@@ -70,13 +70,15 @@ def fit_tip_map(human: HandModel, robot: HandModel, pairs: dict[str, str]) -> np
 
 
 class FingertipMapMethod(GloveToRobotMapping):
-    """Fingertip mapping. Fitted: ``pairs_``, ``map_`` (the affine map of fit_tip_map)."""
+    """Fingertip mapping. Fitted: ``pairs_``, ``map_`` (the affine map of fit_tip_map),
+    ``probe_`` (the postures' offsets of one Jacobian, rad)."""
 
     card = CARD
 
     def build(self) -> None:
         self.pairs_ = finger_pairs(self.human_, self.robot_)
         self.map_ = fit_tip_map(self.human_, self.robot_, self.pairs_)
+        self.probe_ = np.vstack([np.zeros(self.robot_.dof), STEP_RAD * np.eye(self.robot_.dof)])
 
     def tip_targets(self, angles_rad: np.ndarray) -> np.ndarray:
         """Where the robot fingertips should be, side by side in ``pairs_`` order (3F,) m,
@@ -87,9 +89,8 @@ class FingertipMapMethod(GloveToRobotMapping):
     def joints(self, angles_rad: np.ndarray, previous_rad: np.ndarray | None = None) -> np.ndarray:
         want, fingers, r = self.tip_targets(angles_rad), list(self.pairs_), self.robot_
         q = r.origin_rad if previous_rad is None else np.asarray(previous_rad, float)
-        probe = np.vstack([np.zeros(r.dof), STEP_RAD * np.eye(r.dof)])
         for _ in range(ITERATIONS):
-            tips = fingertip_positions(r.fingertips, q + probe)
+            tips = fingertip_positions(r.fingertips, q + self.probe_)
             at = np.concatenate([tips[f] for f in fingers], axis=-1)  # (1 + N, 3F) m
             jac = ((at[1:] - at[0]) / STEP_RAD).T  # (3F, N) m/rad
             gram = jac @ jac.T + DAMPING_M**2 * np.eye(len(want))

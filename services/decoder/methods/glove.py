@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from common.calibration import human_map
-from common.hand_model import load_hand
+from common.hand_model import HandModel, load_hand
 from common.method_card import MethodCard
 from services.decoder.methods.base import Decoded, DecoderMethod, StreamSpec, estimator_params
 from services.decoder.methods.pca import NATURAL_HAND
@@ -24,7 +24,34 @@ CARD = MethodCard(
 )
 
 
-class GloveMethod(DecoderMethod):
+class GloveInput(DecoderMethod):
+    """What every method reading the glove and learning nothing shares: the stream is the
+    glove's layout (any rate), one reading a frame, and a model file holds only parameters.
+    Subclasses give :meth:`glove_model` (the fitted human model)."""
+
+    def glove_model(self) -> HandModel:
+        raise NotImplementedError
+
+    @property
+    def layout(self) -> str:
+        """The glove layout (human model name) this method reads."""
+        return self.glove_model().name
+
+    def stream(self) -> StreamSpec:
+        return StreamSpec(channels=self.glove_model().dof, rate_hz=None)
+
+    def predict(self, X, samples_per_frame=1):
+        return super().predict(X, samples_per_frame)
+
+    def to_arrays(self):
+        return {}, {}
+
+    @classmethod
+    def from_arrays(cls, arrays, header):
+        return cls(**estimator_params(cls, header)).fit()
+
+
+class GloveMethod(GloveInput):
     """Dataglove control. Fitted: ``human_map_`` (the human model's SubspaceMap)."""
 
     card = CARD
@@ -40,28 +67,13 @@ class GloveMethod(DecoderMethod):
         self.human_map_ = hm
         return self
 
-    @property
-    def layout(self) -> str:
-        """The glove layout (human model name) this method reads."""
-        return self.human_map_.model.name
-
-    def stream(self) -> StreamSpec:
-        return StreamSpec(channels=self.human_map_.model.dof, rate_hz=None)
+    def glove_model(self) -> HandModel:
+        return self.human_map_.model
 
     def stepper(self, **_: Any) -> GloveStepper:
         if not hasattr(self, "human_map_"):
             self.fit()
         return GloveStepper(self)
-
-    def predict(self, X, samples_per_frame=1):
-        return super().predict(X, samples_per_frame)
-
-    def to_arrays(self):
-        return {}, {}
-
-    @classmethod
-    def from_arrays(cls, arrays, header):
-        return cls(**estimator_params(cls, header)).fit()
 
 
 class GloveStepper:

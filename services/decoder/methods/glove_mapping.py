@@ -12,12 +12,13 @@ from typing import Any
 import numpy as np
 
 from common.calibration import human_map
-from common.hand_model import load_hand
+from common.hand_model import HandModel, load_hand
 from common.subspace import SubspaceMap
-from services.decoder.methods.base import Decoded, DecoderMethod, StreamSpec, estimator_params
+from services.decoder.methods.base import Decoded
+from services.decoder.methods.glove import GloveInput
 
 
-class GloveToRobotMapping(DecoderMethod):
+class GloveToRobotMapping(GloveInput):
     """A glove -> robot posture mapping. Fitted: ``human_``, ``robot_``, ``robot_map_`` and
     what :meth:`build` adds. Subclasses give ``card``, :meth:`build` and :meth:`joints`."""
 
@@ -42,28 +43,13 @@ class GloveToRobotMapping(DecoderMethod):
         posture it gave for the reading before (None at the start)."""
         raise NotImplementedError
 
-    @property
-    def layout(self) -> str:
-        """The glove layout (human model name) this method reads."""
-        return self.human_.name
-
-    def stream(self) -> StreamSpec:
-        return StreamSpec(channels=self.human_.dof, rate_hz=None)
+    def glove_model(self) -> HandModel:
+        return self.human_
 
     def stepper(self, **_: Any) -> PostureStepper:
         if not hasattr(self, "robot_map_"):
             self.fit()
         return PostureStepper(self)
-
-    def predict(self, X, samples_per_frame=1):
-        return super().predict(X, samples_per_frame)
-
-    def to_arrays(self):
-        return {}, {}
-
-    @classmethod
-    def from_arrays(cls, arrays, header):
-        return cls(**estimator_params(cls, header)).fit()
 
 
 class PostureStepper:
