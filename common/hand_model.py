@@ -174,6 +174,18 @@ class HandModel:
     def clip(self, q_rad: np.ndarray) -> np.ndarray:
         return np.clip(q_rad, self.lower_rad, self.upper_rad)
 
+    def outside_limits(self, q_rad: dict[str, float], tolerance_rad: float = 1e-6) -> str:
+        """Which of the named joint values (rad) lie outside this hand's limits by more than
+        ``tolerance_rad``, as text ("" when none); names the hand lacks are not checked."""
+        index = {n: i for i, n in enumerate(self.joint_names)}
+        bad = [
+            f"{name}={q:.3f} not in [{self.lower_rad[i]:.3f}, {self.upper_rad[i]:.3f}]"
+            for name, q in q_rad.items()
+            if (i := index.get(name)) is not None
+            and not self.lower_rad[i] - tolerance_rad <= q <= self.upper_rad[i] + tolerance_rad
+        ]
+        return ", ".join(bad)
+
 
 def build_a(joint_names: list[str], axes: dict[str, dict[str, int]]) -> np.ndarray:
     """A (N, 3): per axis +-1/sqrt(k) on its k joints, 0 elsewhere; an unused axis is all 0."""

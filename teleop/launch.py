@@ -54,7 +54,8 @@ def local_supervisor(spec: LaunchSpec, log_dir: Path) -> Supervisor:
     """A quiet supervisor of every service of ``spec`` (logs in ``log_dir/<label>.log``, no
     restarts): how `teleop demo` and `teleop experiment` run their pipelines."""
     programs = programs_of(plan(spec), log_dir, prefix_host=False)
-    return Supervisor(programs, spec.max_restarts, spec.restart_delay_s, out=lambda _: None)
+    return Supervisor(programs, spec.max_restarts, spec.restart_delay_s, out=lambda _: None,
+                      max_restart_delay_s=spec.max_restart_delay_s)  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -74,7 +75,12 @@ def main(argv: list[str] | None = None) -> int:
     stop = threading.Event()
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    supervisor = Supervisor(programs, spec.max_restarts, spec.restart_delay_s)
+    supervisor = Supervisor(
+        programs,
+        spec.max_restarts,
+        spec.restart_delay_s,
+        max_restart_delay_s=spec.max_restart_delay_s,
+    )
     return supervisor.run(stop)
 
 

@@ -72,7 +72,10 @@ class LaunchSpec(_Strict):
     prefix: str = "teleop"
     connect: list[str] = Field(default_factory=lambda: ["tcp/127.0.0.1:7447"])
     max_restarts: int = Field(5, ge=0, description="restarts of one service before giving up")
-    restart_delay_s: float = Field(1.0, ge=0.0)
+    restart_delay_s: float = Field(
+        0.5, ge=0.0, description="first restart delay, s; doubles per failure in a row"
+    )
+    max_restart_delay_s: float = Field(8.0, ge=0.0, description="longest restart delay, s")
     hosts: dict[str, HostSpec]
 
     @field_validator("hosts")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import os
 import signal
 import socket
@@ -25,7 +27,13 @@ class Child:
         log.parent.mkdir(parents=True, exist_ok=True)
         self._fh = log.open("wb")
         env = dict(os.environ, PYTHONUNBUFFERED="1")
-        self.proc = subprocess.Popen(argv, stdout=self._fh, stderr=subprocess.STDOUT, env=env)
+        self.proc = subprocess.Popen(
+            argv,
+            stdout=self._fh,
+            stderr=subprocess.STDOUT,
+            env=env,
+            preexec_fn=terminate_with_parent,
+        )
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -52,13 +60,18 @@ class Child:
 
 
 def exit_on_sigterm() -> None:
-    """Turn SIGTERM into SystemExit in the main thread, so ``finally`` blocks stop the
-    children of a command that is terminated, as they do on Ctrl-C."""
+    """Turn the first SIGTERM or SIGINT into SystemExit in the main thread, so ``finally``
+    blocks stop the children of a command that is terminated; later signals are ignored, so
+    a second Ctrl-C cannot cut that clean-up short (it is bounded: children that do not stop
+    are killed after a grace period)."""
 
-    def terminate(*_: object) -> None:
-        raise SystemExit(128 + signal.SIGTERM)
+    def terminate(signum: int, _frame: object) -> None:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        raise SystemExit(128 + signum)
 
     signal.signal(signal.SIGTERM, terminate)
+    signal.signal(signal.SIGINT, terminate)
 
 
 def run_step(what: str, argv: list[str], log: Path, timeout_s: float) -> None:
@@ -92,3 +105,13 @@ def wait_for_port(host: str, port: int, timeout: float) -> bool:
                 return True
         time.sleep(0.05)
     return False
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def terminate_with_parent() -> None:
+    """In a child before exec (Linux): get SIGTERM when the parent dies. Elsewhere nothing."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM))

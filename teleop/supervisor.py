@@ -1,8 +1,16 @@
-"""Supervise child processes: prefixed output, restart on failure, clean shutdown.
+"""Supervise child processes: prefixed output, restart on failure with backoff, clean shutdown.
 
 Each child runs in its own process group, so a Ctrl-C in the terminal reaches only the
 supervisor, which then stops the children one by one in reverse start order (SIGINT, then
-SIGKILL after a grace period).
+SIGKILL after a grace period). A child also gets SIGTERM from the kernel when the supervisor
+dies without stopping it (``kill -9``): no service or router outlives the command that started
+it.
+
+Restarts: a child that exits with :data:`USAGE_ERROR` (2: its options are wrong) is not
+restarted, since it would fail the same way. Any other failure is restarted after
+``restart_delay_s``, doubling with each failure in a row up to ``max_restart_delay_s``; a run
+that lasted ``stable_after_s`` resets the count. After ``max_restarts`` failures in a row the
+supervisor gives up and says why (the exit code and the child's last line of output).
 """
 
 from __future__ import annotations
@@ -19,7 +27,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
+from teleop.processes import terminate_with_parent
+
 PUMP_DRAIN_S = 5.0  # how long shutdown waits for an exited child's last output lines
+USAGE_ERROR = 2  # argparse's exit code for bad options: restarting would fail the same way
 
 
 @dataclass
@@ -34,8 +45,10 @@ class Program:
 class _Running:
     program: Program
     proc: subprocess.Popen | None = None
-    restarts: int = 0
+    restarts: int = 0  # failures in a row (reset by a run of stable_after_s)
     due: float | None = None  # monotonic time of the next start
+    started_s: float = 0.0  # monotonic time of the last start
+    last_line: str = ""
     done: bool = False
     pump: threading.Thread | None = None
     log: IO[str] | None = field(default=None, repr=False)
@@ -48,15 +61,20 @@ class Supervisor:
         self,
         programs: list[Program],
         max_restarts: int = 5,
-        restart_delay_s: float = 1.0,
+        restart_delay_s: float = 0.5,
         out: Callable[[str], None] | None = None,
         grace_s: float = 8.0,
+        max_restart_delay_s: float = 8.0,
+        stable_after_s: float = 30.0,
     ) -> None:
-        """``grace_s``: how long a child may take to stop after SIGINT before it is killed."""
+        """``grace_s``: how long a child may take to stop after SIGINT before it is killed;
+        delays in seconds (see the module's docstring for the backoff)."""
         self.children = [_Running(p) for p in programs]
         self.grace_s = grace_s
         self.max_restarts = max_restarts
         self.restart_delay_s = restart_delay_s
+        self.max_restart_delay_s = max(max_restart_delay_s, restart_delay_s)
+        self.stable_after_s = stable_after_s
         self._lock = threading.Lock()
         self._out = out or self._print
 
@@ -85,8 +103,10 @@ class Supervisor:
             errors="replace",
             env=env,
             start_new_session=True,
+            preexec_fn=terminate_with_parent,
         )
         child.due = None
+        child.started_s = time.monotonic()
         if p.log_file is not None and child.log is None:
             p.log_file.parent.mkdir(parents=True, exist_ok=True)
             child.log = p.log_file.open("a")
@@ -98,6 +118,8 @@ class Supervisor:
         assert proc.stdout is not None
         for line in proc.stdout:
             line = line.rstrip("\n")
+            if line.strip():
+                child.last_line = line
             self.say(child.program.label, line)
             if child.log is not None:
                 child.log.write(line + "\n")
@@ -119,23 +141,28 @@ class Supervisor:
             if child.pump is not None:
                 child.pump.join(1.0)
             p = child.program
+            if now - child.started_s >= self.stable_after_s:
+                child.restarts = 0
+            why = exit_reason(code)
             wanted = p.restart == "always" or (p.restart == "on-failure" and code != 0)
-            if not wanted:
-                self.say("launch", f"{p.label} exited with {code}")
+            if code == USAGE_ERROR and p.restart != "never":
+                self.say("launch", f"{p.label} {why}: not restarting (its options are wrong; "
+                                   f"it said: {child.last_line or '-'})")  # fmt: skip
+                child.done = True
+            elif not wanted:
+                self.say("launch", f"{p.label} {why}")
                 child.done = True
             elif child.restarts >= self.max_restarts:
-                self.say(
-                    "launch",
-                    f"{p.label} exited with {code}; gave up after {child.restarts} restarts",
-                )
+                self.say("launch", f"{p.label} {why}; gave up after {child.restarts} restarts "
+                                   f"in a row (it said: {child.last_line or '-'})")  # fmt: skip
                 child.done = True
             else:
+                delay = min(self.restart_delay_s * 2**child.restarts, self.max_restart_delay_s)
                 child.restarts += 1
-                child.due = now + self.restart_delay_s
+                child.due = now + delay
                 self.say(
                     "launch",
-                    f"{p.label} exited with {code}; restart {child.restarts}/{self.max_restarts} "
-                    f"in {self.restart_delay_s:g} s",
+                    f"{p.label} {why}; restart {child.restarts}/{self.max_restarts} in {delay:g} s",
                 )
 
     def returncode(self, label: str) -> int | None:
@@ -201,3 +228,11 @@ class Supervisor:
 def _signal_group(proc: subprocess.Popen, sig: int) -> None:
     with contextlib.suppress(ProcessLookupError):
         os.killpg(proc.pid, sig)
+
+
+def exit_reason(code: int) -> str:
+    """``exited with 3`` or ``was killed by SIGKILL`` for a Popen return code."""
+    if code < 0:
+        with contextlib.suppress(ValueError):
+            return f"was killed by {signal.Signals(-code).name}"
+    return f"exited with {code}"

@@ -32,13 +32,6 @@ def add_device_args(ap: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--hand", default="schunk_sdh", help="hand model (name or JSON file)")
     g.add_argument(
-        "--command-timeout",
-        type=float,
-        default=0.2,
-        metavar="S",
-        help="deadman: hold where the robot is when no command came for this long",
-    )
-    g.add_argument(
         "--max-velocity",
         type=float,
         default=1.0,

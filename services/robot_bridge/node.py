@@ -1,6 +1,11 @@
 """The robot bridge's node logic: hand commands in, the simulated SDH stepped, its joint state
 (with per-finger stalls) out; on the pick-and-place rig also the trials' events. Works on any
-:class:`~common.runtime.ServiceRuntime` (zenoh or in-memory bus)."""
+:class:`~common.runtime.ServiceRuntime` (zenoh or in-memory bus).
+
+The deadman (wall clock): when no command came for ``command_timeout_s``, the arm stops where it
+is and the hand keeps its last targets, so it keeps squeezing what it holds; ``info.robot`` says
+``holding: no commands`` until the next command moves it again (``idle: waiting for commands``
+before the first, ``moving`` while commands come)."""
 
 from __future__ import annotations
 
@@ -27,6 +32,7 @@ class BridgeSettings:
     sim_clock: bool = False  # lockstep: step as far as the commands received allow
     latency_s: float = 0.015  # sim clock: modelled pipeline latency, EMG sample -> command
     stall_timeout_s: float = 5.0  # sim clock: step on without commands after this (wall)
+    command_timeout_s: float = 0.2  # wall clock: the deadman holds after this without commands
     results: Path | None = None  # pick_place: append trial results here (JSON lines)
     frames: Path | None = None  # pick_place: save PNG pictures of the rig here
     frame_period_s: float = 0.5
@@ -48,6 +54,9 @@ class BridgeNode:
         self.sim_clock = settings.sim_clock
         self.timeline: CommandTimeline[HandCommand] = CommandTimeline(settings.latency_s)
         self.stall_timeout_s = settings.stall_timeout_s
+        self.command_timeout_s = settings.command_timeout_s
+        self.last_command_s: float | None = None  # monotonic time of the last applied command
+        self.holding = True
         self.last_progress = self.rt.clock.monotonic()
         self.frames = FrameSaver(settings.frames, settings.frame_period_s, settings.frame_trials)
         self.events = rt.publisher(rt.keys.task, TaskEvent, block=True) if trials else None
@@ -63,6 +72,8 @@ class BridgeNode:
         self.seq = 0
         self.hop = rt.recorder("mapper_to_bridge")
         self.end_to_end = rt.recorder("source_to_applied")
+        rt.counters.update(applied=0, deadman_stops=0)
+        rt.info["robot"] = "idle: waiting for commands"
         rt.subscribe(rt.keys.command, HandCommand, self.on_command)
 
     def on_command(self, msg: HandCommand) -> None:
@@ -72,6 +83,9 @@ class BridgeNode:
             raise Rejected(
                 f"command for hand {msg.hand!r} names joints {sorted(unknown)} this SDH lacks"
             )
+        outside = SDH.outside_limits(dict(zip(msg.joint_names, msg.positions_rad, strict=True)))
+        if outside:
+            raise Rejected(f"command #{msg.seq} is outside the joint limits: {outside}")
         if self.sim_clock:
             self.timeline.add(msg.source_stamp_ns / 1e9, msg)
             self.rt.counters["superseded"] = self.timeline.out_of_order
@@ -108,6 +122,10 @@ class BridgeNode:
             self.sim.set_wrist_target(cmd.arm_position_m, cmd.arm_orientation_xyzw)
         self.applied += 1
         self.rt.counters["applied"] += 1
+        self.last_command_s = self.rt.clock.monotonic()
+        if self.holding:
+            self.holding = False
+            self.rt.info["robot"] = "moving"
         if self.sim_clock:
             self.end_to_end.add_ns(round(self.sim.time_s * 1e9) - cmd.source_stamp_ns)
         else:
@@ -122,6 +140,8 @@ class BridgeNode:
             cmd, self.pending = self.pending, None
         if cmd is not None:
             self.apply(cmd)
+        elif not self.sim_clock:
+            self.deadman()
         self.sim.step(self.substeps)
         self.ticks += 1
         if self.trials is not None:
@@ -130,6 +150,16 @@ class BridgeNode:
                 self.frames.maybe_save(self.sim, self.trials.index)  # type: ignore[arg-type]
         if self.ticks % self.state_every == 0:
             self.publish()
+
+    def deadman(self) -> None:
+        """Wall clock, no command this tick: hold once the last is ``command_timeout_s`` old."""
+        if self.holding or self.last_command_s is None:
+            return
+        if self.rt.clock.monotonic() - self.last_command_s > self.command_timeout_s:
+            self.sim.hold_arm()
+            self.holding = True
+            self.rt.counters["deadman_stops"] += 1
+            self.rt.info["robot"] = "holding: no commands"
 
     def score(self) -> None:
         assert self.trials is not None and self.events is not None

@@ -123,6 +123,11 @@ class PickPlaceScene:
         wrist = self.p.multiplyTransforms([0, 0, 0], palm, [0, 0, 0], PALM_DOWN_XYZW)[1]
         self.controller.set_target(position_m, wrist)
 
+    def hold_arm(self) -> None:
+        """Stop the arm: the Cartesian controller's target becomes its setpoint now."""
+        c = self.controller
+        c.set_target(c.setpoint_pos.copy(), c.setpoint_orn.copy())
+
     def joint_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return self.hand.joint_state()
 

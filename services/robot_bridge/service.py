@@ -48,6 +48,15 @@ def build_parser() -> argparse.ArgumentParser:
         default="pybullet",
         help="pybullet: the simulated SDH; sdh2: a real SDH2 at --device; ros2: a ROS 2 robot",
     )
+    ap.add_argument(
+        "--command-timeout",
+        type=float,
+        default=0.2,
+        metavar="S",
+        help="deadman (every backend, wall clock): when no command came for this long the arm "
+        "stops where it is and the hand keeps its grip; status info.robot says 'holding: no "
+        "commands' until the next command",
+    )
     add_device_args(ap)
     ap.add_argument("--gui", action="store_true", help="open the pybullet window (needs a display)")
     ap.add_argument(
@@ -124,6 +133,8 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit("error: rates and --timestep must be positive")
     if args.latency < 0 or args.stall_timeout <= 0 or args.frame_period <= 0:
         raise SystemExit("error: --latency must be >= 0, --stall-timeout, --frame-period > 0")
+    if args.command_timeout <= 0:
+        raise SystemExit("error: --command-timeout must be positive")
     if args.gui and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise SystemExit(
             "error: --gui needs a display (DISPLAY is not set); on a headless machine save "
@@ -152,6 +163,7 @@ def main(argv: list[str] | None = None) -> int:
         sim_clock=args.clock == "sim",
         latency_s=args.latency,
         stall_timeout_s=args.stall_timeout,
+        command_timeout_s=args.command_timeout,
         results=args.results,
         frames=args.frames,
         frame_period_s=args.frame_period,

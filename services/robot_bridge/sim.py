@@ -125,6 +125,11 @@ class SdhSimulation:
                 maxVelocity=self.config.gantry_velocity_m_s,
             )
 
+    def hold_arm(self) -> None:
+        """Stop the wrist where it is now (the gantry's measured position becomes its target)."""
+        here = [self.p.getJointState(self.hand, self.joint_index[n])[0] for n in GANTRY]
+        self.set_wrist_target(np.array(here))
+
     def step(self, n: int = 1) -> None:
         """Advance n physics steps, then update the stall flags with the mean joint velocity
         over those steps (contact jitter within a step does not reset a stall)."""

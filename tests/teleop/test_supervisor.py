@@ -1,8 +1,10 @@
 """The supervisor with real child processes: prefixed output, restarts, clean shutdown."""
 
+import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 from teleop.supervisor import Program, Supervisor
 
@@ -80,3 +82,60 @@ def test_shutdown_stops_children_and_kills_stubborn_ones(tmp_path):
     killed = any("s did not stop: killed" in line for line in lines)
     assert "[p] bye" in lines and killed, "\n".join(lines)
     assert all(c.proc.poll() is not None for c in sup.children)
+
+
+def test_a_usage_error_is_not_restarted_and_says_why():
+    lines: list[str] = []
+    code = "import sys; print('error: unknown option --bogus', flush=True); sys.exit(2)"
+    sup = Supervisor([Program("h/bad", python(code))], 5, 0.05, out=lines.append)
+    run_until(sup, lambda: sup.finished)
+    sup.shutdown()
+    assert sum("started h/bad " in line for line in lines) == 1
+    assert any("exited with 2: not restarting" in line and "--bogus" in line for line in lines)
+    assert sup.failed == ["h/bad"]
+
+
+def test_restarts_back_off_and_giving_up_names_the_last_words():
+    lines: list[str] = []
+    code = "import os, signal; print('dying', flush=True); os.kill(os.getpid(), signal.SIGKILL)"
+    sup = Supervisor(
+        [Program("crashy", python(code))], 3, 0.05, out=lines.append, max_restart_delay_s=0.15
+    )
+    run_until(sup, lambda: sup.finished)
+    sup.shutdown()
+    delays = [line.rsplit(" in ", 1)[1] for line in lines if "restart " in line]
+    assert delays == ["0.05 s", "0.1 s", "0.15 s"], lines
+    assert any(
+        "was killed by SIGKILL; gave up after 3 restarts in a row (it said: dying)" in line
+        for line in lines
+    ), lines
+
+
+def test_children_stop_when_the_supervisor_is_killed(tmp_path):
+    pid_file = tmp_path / "child.pid"
+    child = f"import os, time, pathlib; pathlib.Path({str(pid_file)!r}).write_text(str(os.getpid())); time.sleep(120)"
+    parent = (
+        "import sys, threading\nfrom teleop.supervisor import Program, Supervisor\n"
+        f"Supervisor([Program('c', [sys.executable, '-c', {child!r}])]).run(threading.Event())"
+    )
+    proc = subprocess.Popen(python(parent), stdout=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 30
+        while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        child_pid = int(pid_file.read_text())
+    finally:
+        proc.kill()  # SIGKILL: the supervisor cannot clean up
+        proc.wait()
+    deadline = time.monotonic() + 10
+    while _alive(child_pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _alive(child_pid), "the child outlived its supervisor"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state != "Z"

@@ -15,7 +15,7 @@ from services.robot_bridge.objects import select
 from services.robot_bridge.pick_place_scene import Layout, PickPlaceScene
 from services.robot_bridge.pick_place_trials import PickPlaceTrials
 from services.robot_bridge.sdh_hand import SDH
-from services.robot_bridge.sim import SdhSimulation, SimConfig
+from services.robot_bridge.sim import GANTRY, SdhSimulation, SimConfig
 from tests.memory import KEYS, Rig
 
 SDH_MAP = SubspaceMap.for_hand(load_hand("sdh"))
@@ -67,6 +67,40 @@ def test_a_command_for_other_joints_is_refused(grasp_rig):
     rig.settle()
     rig.advance(PERIOD_S)
     assert rig.runtimes[0].counters["rejected"] == 1 and node.applied == 0
+
+
+def test_a_command_outside_the_joint_limits_is_refused(grasp_rig):
+    rig, node = grasp_rig
+    bad = command(0)
+    bad.positions_rad[1] = 7.0  # f1_prox far beyond its limit
+    rig.put(KEYS.command, bad)
+    rig.settle()
+    rig.advance(PERIOD_S)
+    assert rig.runtimes[0].counters["rejected"] == 1 and node.applied == 0
+
+
+def test_the_deadman_holds_the_grip_and_stops_the_arm_then_resumes(grasp_rig):
+    rig, node = grasp_rig
+    rt, sim = rig.runtimes[0], node.sim
+    assert rt.info["robot"] == "idle: waiting for commands"
+    moving = command(0)
+    moving.arm_position_m = [0.05, -0.15, 0.95]  # far above: the gantry is still on its way
+    rig.put(KEYS.command, moving)
+    rig.advance(0.1)
+    assert rt.info["robot"] == "moving" and rt.counters["deadman_stops"] == 0
+    targets = sim.fingers.targets.copy()
+    rig.advance(0.15)  # 0.25 s without a command: beyond the 0.2 s timeout
+    assert rt.info["robot"] == "holding: no commands" and rt.counters["deadman_stops"] == 1
+    held = sim.wrist_target.copy()
+    assert held[2] < 0.95 - 0.01, "the arm target did not stop where the arm was"
+    rig.advance(0.5)
+    wrist = np.array([sim.p.getJointState(sim.hand, sim.joint_index[n])[0] for n in GANTRY])
+    assert np.abs(wrist - held).max() < 0.01  # stopped, not on its way up
+    assert np.array_equal(sim.fingers.targets, targets)  # the grip is kept
+    rig.put(KEYS.command, command(1))
+    rig.advance(PERIOD_S)
+    assert rt.info["robot"] == "moving" and rt.counters["deadman_stops"] == 1
+    assert list(sim.wrist_target) == [0.05, -0.15, 0.8]
 
 
 @pytest.mark.slow
