@@ -113,7 +113,10 @@ def test_restarts_back_off_and_giving_up_names_the_last_words():
 
 def test_children_stop_when_the_supervisor_is_killed(tmp_path):
     pid_file = tmp_path / "child.pid"
-    child = f"import os, time, pathlib; pathlib.Path({str(pid_file)!r}).write_text(str(os.getpid())); time.sleep(120)"
+    child = (
+        f"import os, time, pathlib; pathlib.Path({str(pid_file)!r})"
+        ".write_text(str(os.getpid())); time.sleep(120)"
+    )
     parent = (
         "import sys, threading\nfrom teleop.supervisor import Program, Supervisor\n"
         f"Supervisor([Program('c', [sys.executable, '-c', {child!r}])]).run(threading.Event())"
