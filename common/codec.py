@@ -96,7 +96,13 @@ def decode(payload: bytes, encoding: str, expected: type[M]) -> M:
 
 
 def decode_as(payload: bytes, cls: type[M]) -> M:
-    """Decode msgpack bytes as ``cls`` without looking at an encoding."""
+    """Decode msgpack bytes as ``cls`` without looking at an encoding. Types are checked
+    strictly (no "5" for 5, no 2.0 for a count); a payload over ``cls.MAX_BYTES`` is refused
+    before it is unpacked."""
+    if len(payload) > cls.MAX_BYTES:
+        raise DecodeError(
+            f"{cls.SCHEMA}: payload of {len(payload)} bytes, more than {cls.MAX_BYTES} allowed"
+        )
     try:
         data = msgpack.unpackb(payload, raw=False, strict_map_key=True)
     except (ValueError, msgpack.UnpackException) as exc:
@@ -104,7 +110,7 @@ def decode_as(payload: bytes, cls: type[M]) -> M:
     if not isinstance(data, dict):
         raise DecodeError(f"{cls.SCHEMA}: payload is a {type(data).__name__}, not a map")
     try:
-        return cls.model_validate(data)
+        return cls.model_validate(data, strict=True)
     except ValidationError as exc:
         first = exc.errors()[0]
         where = ".".join(str(p) for p in first["loc"]) or "message"

@@ -1,17 +1,27 @@
 """Message schemas (pydantic). Angles in radians, positions in metres, stamps in ns since epoch.
 
 Every message names its schema and version in ``SCHEMA`` / ``VERSION``; the codec puts both in
-the zenoh encoding (``application/msgpack;EmgFrame/1``).
+the zenoh encoding (``application/msgpack;EmgFrame/1``). Everything that arrives is bounded:
+a payload's size (``MAX_BYTES``, checked before decoding), every list, string and map, stamps
+and sequence numbers (0 .. 2**63-1), and an EMG frame's length (at most
+``MAX_EMG_FRAME_S`` of signal).
 """
 
 from __future__ import annotations
 
 import math
-from typing import ClassVar, Literal
+from typing import Annotated, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 DecoderMode = Literal["normal", "spread", "closing", "holding"]
+INT64_MAX = 2**63 - 1
+Seq = Annotated[int, Field(ge=0, le=INT64_MAX)]
+StampNs = Annotated[int, Field(ge=0, le=INT64_MAX)]
+Name = Annotated[str, Field(max_length=128)]
+MAX_JOINTS = 64
+MAX_FINGERS = 16
+MAX_ENTRIES = 256  # of a status map
 
 
 class Message(BaseModel):
@@ -21,6 +31,8 @@ class Message(BaseModel):
     SCHEMA: ClassVar[str] = ""
     VERSION: ClassVar[int] = 1
     MIN_VERSION: ClassVar[int] = 1  # the oldest version a decoder still accepts
+    MAX_BYTES: ClassVar[int] = 16_384  # the largest payload accepted, refused before decoding
+    KEEP: ClassVar[str] = "all"  # a subscriber keeps "all" (in order) or only the "latest"
 
 
 def _finite(values: list[float], what: str) -> None:
@@ -31,7 +43,9 @@ def _finite(values: list[float], what: str) -> None:
 SampleType = Literal["int8", "int16", "int32", "float32", "float64"]
 EmgUnits = Literal["counts", "V", "mV", "uV"]
 INT_RANGES = {"int8": (-128, 127), "int16": (-32768, 32767), "int32": (-(2**31), 2**31 - 1)}
-MAX_EMG_SAMPLES = 1000  # per frame and channel count: a frame of 1000 samples is 0.5 s at 2 kHz
+MAX_EMG_SAMPLES = 1000  # per frame and channel: a frame of 1000 samples is 0.5 s at 2 kHz
+MAX_EMG_VALUES = 32_768  # samples x channels of one frame
+MAX_EMG_FRAME_S = 0.5  # the longest stretch of signal one frame may carry, s
 
 
 class EmgFrame(Message):
@@ -44,8 +58,9 @@ class EmgFrame(Message):
     SCHEMA: ClassVar[str] = "EmgFrame"
     VERSION: ClassVar[int] = 2
     MIN_VERSION: ClassVar[int] = 1
-    seq: int = Field(ge=0, description="frame sequence number, +1 per frame")
-    stamp_ns: int = Field(description="source clock time of the first sample, ns")
+    MAX_BYTES: ClassVar[int] = 64 + MAX_EMG_VALUES * 9  # float64 values in msgpack
+    seq: Seq = Field(description="frame sequence number, +1 per frame")
+    stamp_ns: StampNs = Field(description="source clock time of the first sample, ns")
     rate_hz: float = Field(gt=0, le=100_000, description="sample rate, Hz")
     channels: int = Field(ge=1, le=256)
     samples: list[list[int]] | list[list[float]] = Field(
@@ -59,10 +74,18 @@ class EmgFrame(Message):
     units: EmgUnits = Field(
         default="counts", description="counts (raw ADC values, device scale) or volts: V, mV, uV"
     )
-    published_ns: int = Field(description="wall clock when published, ns")
+    published_ns: StampNs = Field(description="wall clock when published, ns")
 
     @model_validator(mode="after")
     def _shape(self) -> EmgFrame:
+        k = len(self.samples)
+        if k * self.channels > MAX_EMG_VALUES:
+            raise ValueError(f"{k} x {self.channels} values: more than {MAX_EMG_VALUES} a frame")
+        if k / self.rate_hz > MAX_EMG_FRAME_S:
+            raise ValueError(
+                f"{k} samples at {self.rate_hz:g} Hz are {k / self.rate_hz:.2f} s of signal, "
+                f"more than a frame may carry ({MAX_EMG_FRAME_S:g} s)"
+            )
         for row in self.samples:
             if len(row) != self.channels:
                 raise ValueError(f"a sample has {len(row)} values, expected {self.channels}")
@@ -83,11 +106,11 @@ class GloveFrame(Message):
     """Data-glove joint angles in the order of the ``layout`` hand model."""
 
     SCHEMA: ClassVar[str] = "GloveFrame"
-    seq: int = Field(ge=0)
-    stamp_ns: int
-    layout: str = "cyberglove22"
-    angles_rad: list[float] = Field(min_length=1)
-    published_ns: int
+    seq: Seq
+    stamp_ns: StampNs
+    layout: Name = "cyberglove22"
+    angles_rad: list[float] = Field(min_length=1, max_length=MAX_JOINTS)
+    published_ns: StampNs
 
     @model_validator(mode="after")
     def _check(self) -> GloveFrame:
@@ -99,11 +122,12 @@ class TrackerPose(Message):
     """Wrist pose in the robot's world frame: position (m) and quaternion (x, y, z, w)."""
 
     SCHEMA: ClassVar[str] = "TrackerPose"
-    seq: int = Field(ge=0)
-    stamp_ns: int
+    KEEP: ClassVar[str] = "latest"
+    seq: Seq
+    stamp_ns: StampNs
     position_m: list[float] = Field(min_length=3, max_length=3)
     orientation_xyzw: list[float] = Field(min_length=4, max_length=4)
-    published_ns: int
+    published_ns: StampNs
 
     @model_validator(mode="after")
     def _check(self) -> TrackerPose:
@@ -119,20 +143,20 @@ class SubspacePoint(Message):
     SCHEMA: ClassVar[str] = "SubspacePoint"
     VERSION: ClassVar[int] = 2  # 2: robot_hand, joints_rad
     MIN_VERSION: ClassVar[int] = 1
-    seq: int = Field(ge=0)
+    seq: Seq
     psi: list[float] = Field(min_length=3, max_length=3, description="alpha, sigma, epsilon")
     mode: DecoderMode
-    gesture: str = Field(description="classifier output for this frame")
-    method: str
-    source_seq: int = Field(ge=0, description="seq of the EMG frame this was decoded from")
-    source_stamp_ns: int = Field(description="stamp of that EMG frame, carried through")
-    published_ns: int
-    robot_hand: str | None = Field(
+    gesture: Name = Field(description="classifier output for this frame")
+    method: Name
+    source_seq: Seq = Field(description="seq of the EMG frame this was decoded from")
+    source_stamp_ns: StampNs = Field(description="stamp of that EMG frame, carried through")
+    published_ns: StampNs
+    robot_hand: Name | None = Field(
         default=None, description="the robot hand model whose joints joints_rad holds"
     )
     joints_rad: list[float] | None = Field(
         default=None,
-        max_length=64,
+        max_length=MAX_JOINTS,
         description="a posture of robot_hand (its model's joint order), rad, from a method that "
         "maps into the robot's joints directly (the dataglove baselines); the mapper commands it "
         "instead of mapping psi, which then holds that posture seen in T",
@@ -152,22 +176,24 @@ class HandCommand(Message):
     """Joint targets for the robot hand (rad) and, when known, the arm's target pose."""
 
     SCHEMA: ClassVar[str] = "HandCommand"
-    seq: int = Field(ge=0)
-    hand: str
-    joint_names: list[str] = Field(min_length=1)
-    positions_rad: list[float] = Field(min_length=1)
+    KEEP: ClassVar[str] = "latest"
+    seq: Seq
+    hand: Name
+    joint_names: list[Name] = Field(min_length=1, max_length=MAX_JOINTS)
+    positions_rad: list[float] = Field(min_length=1, max_length=MAX_JOINTS)
     arm_position_m: list[float] | None = Field(default=None, min_length=3, max_length=3)
     arm_orientation_xyzw: list[float] | None = Field(default=None, min_length=4, max_length=4)
-    source_seq: int = Field(ge=0)
-    source_stamp_ns: int
-    subspace_published_ns: int = Field(description="published_ns of the SubspacePoint used")
-    published_ns: int
+    source_seq: Seq
+    source_stamp_ns: StampNs
+    subspace_published_ns: StampNs = Field(description="published_ns of the SubspacePoint used")
+    published_ns: StampNs
 
     @model_validator(mode="after")
     def _check(self) -> HandCommand:
         if len(self.joint_names) != len(self.positions_rad):
             raise ValueError("joint_names and positions_rad differ in length")
         _finite(self.positions_rad, "positions_rad")
+        _finite((self.arm_position_m or []) + (self.arm_orientation_xyzw or []), "arm pose")
         return self
 
 
@@ -177,10 +203,12 @@ class TaskState(Message):
 
     SCHEMA: ClassVar[str] = "TaskState"
     object_height_m: float = Field(description="object centre height above the table top, m")
-    fingers_in_contact: int = Field(ge=0)
+    fingers_in_contact: int = Field(ge=0, le=MAX_FINGERS)
     lifted: bool = Field(description="object off the table and touching the hand")
-    trial: int | None = Field(default=None, description="index of the trial's object in the run")
-    object: str | None = Field(default=None, description="name of the trial's object")
+    trial: int | None = Field(
+        default=None, ge=0, le=INT64_MAX, description="index of the trial's object in the run"
+    )
+    object: Name | None = Field(default=None, description="name of the trial's object")
     object_position_m: list[float] | None = Field(default=None, min_length=3, max_length=3)
     object_extent_m: list[float] | None = Field(
         default=None, min_length=3, max_length=3, description="its bounding box now (x, y, z)"
@@ -198,7 +226,7 @@ class TaskState(Message):
     )
     finger_gaps_m: list[float] | None = Field(
         default=None,
-        max_length=16,
+        max_length=MAX_FINGERS,
         description="per finger (the hand's finger order), its tip's distance from the object, m",
     )
     hand_opening_m: float | None = Field(
@@ -213,23 +241,24 @@ class RobotState(Message):
     """Measured hand joint state with per-finger stall flags."""
 
     SCHEMA: ClassVar[str] = "RobotState"
+    KEEP: ClassVar[str] = "latest"
     VERSION: ClassVar[int] = 2  # 2: the task's finger gaps, hand opening and finger spread
     MIN_VERSION: ClassVar[int] = 1
-    seq: int = Field(ge=0)
-    stamp_ns: int = Field(
+    seq: Seq
+    stamp_ns: StampNs = Field(
         description="wall clock, ns; under --clock sim the simulation time since its start, ns"
     )
-    joint_names: list[str]
-    positions_rad: list[float]
-    velocities_rad_s: list[float]
-    efforts_nm: list[float]
-    finger_names: list[str]
-    stalled: list[bool]
+    joint_names: list[Name] = Field(max_length=MAX_JOINTS)
+    positions_rad: list[float] = Field(max_length=MAX_JOINTS)
+    velocities_rad_s: list[float] = Field(max_length=MAX_JOINTS)
+    efforts_nm: list[float] = Field(max_length=MAX_JOINTS)
+    finger_names: list[Name] = Field(max_length=MAX_FINGERS)
+    stalled: list[bool] = Field(max_length=MAX_FINGERS)
     task: TaskState | None = None
-    commands_applied: int = Field(ge=0)
-    last_command_seq: int | None = None
-    last_command_source_stamp_ns: int | None = None
-    published_ns: int
+    commands_applied: int = Field(ge=0, le=INT64_MAX)
+    last_command_seq: Seq | None = None
+    last_command_source_stamp_ns: StampNs | None = None
+    published_ns: StampNs
 
     @model_validator(mode="after")
     def _check(self) -> RobotState:
@@ -238,6 +267,7 @@ class RobotState(Message):
             raise ValueError("joint arrays differ in length")
         if len(self.finger_names) != len(self.stalled):
             raise ValueError("finger_names and stalled differ in length")
+        _finite(self.positions_rad + self.velocities_rad_s + self.efforts_nm, "joint state")
         return self
 
 
@@ -245,11 +275,11 @@ class GestureLabel(Message):
     """A gesture prompt or label event: ``start`` .. ``stop`` brackets one gesture."""
 
     SCHEMA: ClassVar[str] = "GestureLabel"
-    seq: int = Field(ge=0)
-    stamp_ns: int = Field(description="when the gesture starts or stops (source clock), ns")
-    label: str
+    seq: Seq
+    stamp_ns: StampNs = Field(description="when the gesture starts or stops (source clock), ns")
+    label: Name
     phase: Literal["cue", "start", "stop", "done"]
-    published_ns: int
+    published_ns: StampNs
 
 
 class TaskEvent(Message):
@@ -257,29 +287,29 @@ class TaskEvent(Message):
     starts, the object is picked, placed, dropped or knocked over, or time runs out."""
 
     SCHEMA: ClassVar[str] = "TaskEvent"
-    seq: int = Field(ge=0)
-    stamp_ns: int
-    trial: int = Field(ge=0, description="index of the object in the run")
-    object: str
+    seq: Seq
+    stamp_ns: StampNs
+    trial: int = Field(ge=0, le=INT64_MAX, description="index of the object in the run")
+    object: Name
     kind: Literal["trial_start", "picked", "placed", "dropped", "knocked_over", "timeout"]
     t_s: float = Field(description="time since the trial started (simulation clock), s")
-    tries: int = Field(ge=0, description="tries so far in this trial")
+    tries: int = Field(ge=0, le=INT64_MAX, description="tries so far in this trial")
     done: bool
     success: bool | None = None
-    published_ns: int
+    published_ns: StampNs
 
 
 class CalibrationPrompt(Message):
     """What `teleop calibrate` asks the operator to do now (so a simulated operator can follow)."""
 
     SCHEMA: ClassVar[str] = "CalibrationPrompt"
-    seq: int = Field(ge=0)
-    pose: str
-    index: int = Field(ge=0, description="0-based position of the pose in the sequence")
-    total: int = Field(ge=1)
+    seq: Seq
+    pose: Name
+    index: int = Field(ge=0, le=INT64_MAX, description="0-based place of the pose in the sequence")
+    total: int = Field(ge=1, le=INT64_MAX)
     phase: Literal["move", "hold", "done"]
-    instruction: str
-    published_ns: int
+    instruction: str = Field(max_length=2048)
+    published_ns: StampNs
 
 
 class LatencyFigures(Message):
@@ -288,23 +318,27 @@ class LatencyFigures(Message):
     SCHEMA: ClassVar[str] = "LatencyFigures"
     p50_ms: float
     p99_ms: float
-    count: int = Field(ge=0)
+    count: int = Field(ge=0, le=INT64_MAX)
 
 
 class Status(Message):
     """1 Hz heartbeat of a service."""
 
     SCHEMA: ClassVar[str] = "Status"
-    service: str
-    instance: str
-    host: str
-    pid: int
+    KEEP: ClassVar[str] = "latest"
+    MAX_BYTES: ClassVar[int] = 65_536
+    service: Name
+    instance: Name
+    host: Name
+    pid: int = Field(ge=0, le=INT64_MAX)
     uptime_s: float
-    counters: dict[str, int]
-    rates_hz: dict[str, float]
-    latency: dict[str, LatencyFigures]
-    info: dict[str, str | float | int | bool]
-    published_ns: int
+    counters: dict[Name, int] = Field(max_length=MAX_ENTRIES)
+    rates_hz: dict[Name, float] = Field(max_length=MAX_ENTRIES)
+    latency: dict[Name, LatencyFigures] = Field(max_length=MAX_ENTRIES)
+    info: dict[Name, Annotated[str, Field(max_length=4096)] | float | int | bool] = Field(
+        max_length=MAX_ENTRIES
+    )
+    published_ns: StampNs
 
 
 WIRE_TYPES: tuple[type[Message], ...] = (

@@ -2,7 +2,10 @@
 
 Subscriber callbacks only queue the raw sample; decoding and handling run on the service's
 main loop, one message at a time, so service cores need no locks. A payload that fails to decode,
-or that a handler refuses by raising :class:`Rejected`, is counted and logged, never fatal.
+or that a handler refuses by raising :class:`Rejected`, is counted and logged, never fatal; one
+over its schema's size limit is refused before it is queued. The queue is bounded and keeps, per
+stream, every message or only the newest (common/inbound.py); publishers of streams whose every
+message counts (EMG, glove, psi, events) wait for slow subscribers instead of dropping.
 
 The runtime talks through a :class:`~common.bus.Bus`: :meth:`ServiceRuntime.from_args` puts it on
 a zenoh session, a test hands it a :class:`~common.bus.MemoryBus` and a
@@ -15,7 +18,6 @@ from __future__ import annotations
 import argparse
 import logging
 import os
-import queue
 import signal
 import socket
 import threading
@@ -29,6 +31,7 @@ import numpy as np
 from common.bus import Bus, BusPublisher
 from common.clock import SystemClock
 from common.codec import DecodeError, decode, encode, encoding_of
+from common.inbound import KEEP_ALL, InboundQueue
 from common.keys import KeySpace
 from common.messages import LatencyFigures, Message, Status
 from common.session import add_session_args, keyspace_from_args
@@ -63,8 +66,9 @@ def add_service_args(parser: argparse.ArgumentParser) -> None:
         "--congestion",
         choices=["drop", "block"],
         default="drop",
-        help="when a subscriber is slow: drop data messages (live use, real time first) or "
-        "block until it takes them (simulated studies, recordings: nothing is lost)",
+        help="when a subscriber is slow: drop (live use) replaces robot states, commands and "
+        "tracker poses by their newest value; block (simulated studies) keeps every message. "
+        "EMG, glove, psi and events are never dropped either way",
     )
 
 
@@ -138,8 +142,8 @@ class ServiceRuntime:
         after: tuple[str, ...] = (),
         clock: Any = None,
     ):
-        """``block``: publishers wait for slow subscribers (--congestion block) unless told
-        otherwise; ``after``: services whose liveliness :meth:`run` waits for before it
+        """``block``: every stream is kept whole (--congestion block): publishers wait for
+        slow subscribers and subscribers keep every message; ``after``: services whose liveliness :meth:`run` waits for before it
         dispatches anything; ``clock``: ``monotonic()`` / ``time_ns()`` (default: the
         system's)."""
         self.name = name
@@ -151,7 +155,7 @@ class ServiceRuntime:
         self.info: dict[str, Any] = dict(info or {})
         self.counters: Counter[str] = Counter(received=0, published=0, rejected=0, errors=0)
         self.latency: dict[str, LatencyRecorder] = {}
-        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self.inbound = InboundQueue()
         self._stop = threading.Event()
         self._periodic: list[list] = []
         self._started = self.clock.monotonic()
@@ -194,21 +198,28 @@ class ServiceRuntime:
     def publisher(
         self, key: str, cls: type[Message], express: bool = True, block: bool | None = None
     ) -> Publisher:
-        """``block``: wait for slow subscribers instead of dropping (default: --congestion)."""
-        block = self.block if block is None else block
+        """``block``: wait for slow subscribers instead of dropping (default: yes for streams
+        that keep every message, else --congestion)."""
+        if block is None:
+            block = self.block or cls.KEEP == KEEP_ALL
         return Publisher(self, self.bus.publisher(key, encoding_of(cls), express, block), key, cls)
 
     def subscribe(self, key: str, cls: type[Message], handler: Callable[[Any], None]) -> None:
-        """Call ``handler(msg)`` on the main loop for every valid ``cls`` message on ``key``."""
+        """Call ``handler(msg)`` on the main loop for every valid ``cls`` message on ``key``
+        (only the newest waiting one for a stream that keeps the latest, unless --congestion
+        block)."""
+        keep = KEEP_ALL if self.block else cls.KEEP
 
         def on_payload(_key: str, payload: bytes, encoding: str) -> None:
-            self._queue.put((cls, handler, payload, encoding))
+            if len(payload) > cls.MAX_BYTES:
+                payload = _Oversize(len(payload))  # type: ignore[assignment]
+            self.inbound.put((cls, handler, payload, encoding), keep, key)
 
         self._declared.append(self.bus.subscribe(key, on_payload))
 
     def post(self, fn: Callable[..., None], *args: object) -> None:
         """Run ``fn(*args)`` on the main loop; safe to call from any thread."""
-        self._queue.put((None, fn, args, None))
+        self.inbound.put_control((None, fn, args, None))
 
     def every(self, period_s: float, fn: Callable[[], None]) -> None:
         """Run ``fn`` every ``period_s`` seconds on the main loop (absolute schedule)."""
@@ -284,7 +295,7 @@ class ServiceRuntime:
 
     def stop(self, *_: object) -> None:
         self._stop.set()
-        self._queue.put(None)
+        self.inbound.put_control(None)
 
     def run(self) -> None:
         """Dispatch messages and periodic tasks until SIGINT/SIGTERM or :meth:`stop`."""
@@ -297,8 +308,8 @@ class ServiceRuntime:
             while not self._stop.is_set():
                 wait_s = max(0.0, self.next_due_s() - self.clock.monotonic())
                 try:
-                    item = self._queue.get(timeout=wait_s)
-                except queue.Empty:
+                    item = self.inbound.get(wait_s)
+                except TimeoutError:
                     item = None
                 if item is not None:
                     self._dispatch(*item)
@@ -312,8 +323,8 @@ class ServiceRuntime:
         n = 0
         while True:
             try:
-                item = self._queue.get_nowait()
-            except queue.Empty:
+                item = self.inbound.get(0.0)
+            except TimeoutError:
                 return n
             if item is not None:
                 self._dispatch(*item)
@@ -353,6 +364,9 @@ class ServiceRuntime:
             self._guard(handler, *payload)
             return
         self.counters["received"] += 1
+        if isinstance(payload, _Oversize):
+            self._reject(f"{cls.SCHEMA}: payload of {payload} bytes, more than {cls.MAX_BYTES}")
+            return
         try:
             msg = decode(payload, enc, cls)
         except DecodeError as exc:
@@ -367,6 +381,9 @@ class ServiceRuntime:
             log.warning("rejected message #%d: %s", n, why)
 
     def status(self) -> Status:
+        q = self.inbound
+        self.counters["queue_replaced"], self.counters["queue_dropped"] = q.replaced, q.dropped
+        self.info.update(queue_depth=q.depth, queue_peak=q.peak)
         now = self.clock.monotonic()
         dt = max(now - self._last_hb, 1e-9)
         rates = {k: (v - self._last_counts.get(k, 0)) / dt for k, v in self.counters.items()}
@@ -401,3 +418,7 @@ class ServiceRuntime:
         finally:
             self.bus.close()
         log.info("%s stopped: %s", self.name, dict(self.counters))
+
+
+class _Oversize(int):
+    """Stands in the queue for a payload too large to keep: its size in bytes."""

@@ -20,6 +20,7 @@ from services.emg_source.operator import Segment, SyntheticOperator
 from services.emg_source.synthetic_source import SourceSettings, SyntheticSource
 from services.mapper.core import HandMapper
 from services.mapper.node import MapperNode
+from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
 from services.robot_bridge.node import BridgeNode, BridgeSettings
 from services.robot_bridge.sim import SdhSimulation, SimConfig
 from teleop.demo_report import Capture
@@ -62,7 +63,9 @@ class InProcessPipeline:
         self.sim = SdhSimulation(SimConfig())
         BridgeNode(rt["robot_bridge"], self.sim, BridgeSettings()).start()
         hand = load_hand(robot_hand)
-        MapperNode(rt["mapper"], HandMapper(hand), hand.name)
+        MapperNode(
+            rt["mapper"], HandMapper(hand), hand.name, VelocityLimit(DEFAULT_MAX_VELOCITY_RAD_S)
+        )
         attach(rt["decoder"], method, method.stepper(**(stepper_options or {})))
         settings = SourceSettings(
             rate_hz=amplifier.rate_hz,

@@ -25,6 +25,7 @@ from services.emg_source.study_source import StudySource
 from services.emg_source.synthetic_source import SourceSettings
 from services.mapper.core import HandMapper
 from services.mapper.node import MapperNode
+from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
 from services.robot_bridge.node import BridgeNode, BridgeSettings
 from services.robot_bridge.objects import select
 from services.robot_bridge.pick_place_scene import PickPlaceScene
@@ -72,7 +73,9 @@ def run_session(
     trials = PickPlaceTrials(scene, objects, job.trial_timeout_s, job.practice)
     BridgeNode(rts["robot_bridge"], scene, BridgeSettings(), trials).start()
     hand = load_hand("schunk_sdh")
-    MapperNode(rts["mapper"], HandMapper(hand), hand.name)
+    MapperNode(
+        rts["mapper"], HandMapper(hand), hand.name, VelocityLimit(DEFAULT_MAX_VELOCITY_RAD_S)
+    )
     method = method or build_method(job)
     attach(rts["decoder"], method, method.stepper())
     settings = SourceSettings(operator=job.operator, seed=job.seed)

@@ -30,7 +30,9 @@ class HandMapper:
         if psi.shape != (3,) or not np.all(np.isfinite(psi)):
             raise PsiOutOfRange(f"psi must be 3 finite numbers, got {psi}")
         if np.any(np.abs(psi) > self.psi_bound):
-            raise PsiOutOfRange(f"psi {psi.round(3)} lies outside +-{self.psi_bound}: refused")
+            raise PsiOutOfRange(
+                f"psi {np.array2string(psi, precision=3)} lies outside +-{self.psi_bound}: refused"
+            )
         return self.map.from_subspace(psi)
 
     def joints_given(self, hand: str, q_rad: np.ndarray) -> np.ndarray:

@@ -7,15 +7,23 @@ import numpy as np
 from common.messages import HandCommand, RobotState, SubspacePoint, TrackerPose
 from common.runtime import Rejected, ServiceRuntime
 from services.mapper.core import HandMapper, PsiOutOfRange
+from services.mapper.velocity_limit import VelocityLimit
 
 
 class MapperNode:
     """psi in (or a posture of the hand's joints, from a method that maps to them directly), a
     command for the hand model's joints out; the latest wrist pose rides along.
-    Checks the robot's joints in its first state message against the hand model's."""
+    Checks the robot's joints in its first state message against the hand model's; with a
+    ``limit``, no joint target moves faster than it allows."""
 
-    def __init__(self, rt: ServiceRuntime, mapper: HandMapper, hand_name: str):
-        self.rt, self.mapper, self.hand = rt, mapper, hand_name
+    def __init__(
+        self,
+        rt: ServiceRuntime,
+        mapper: HandMapper,
+        hand_name: str,
+        limit: VelocityLimit | None = None,
+    ):
+        self.rt, self.mapper, self.hand, self.limit = rt, mapper, hand_name, limit
         self.out = rt.publisher(rt.keys.command, HandCommand)
         self.pose: TrackerPose | None = None
         self.robot_checked = False
@@ -51,6 +59,8 @@ class MapperNode:
                 q = self.mapper.joints_for(msg.psi)
         except PsiOutOfRange as exc:
             raise Rejected(str(exc)) from exc
+        if self.limit is not None:
+            q = self.limit(q, msg.source_stamp_ns / 1e9)
         self.out.put(
             HandCommand(
                 seq=self.seq,

@@ -9,6 +9,7 @@ from common.hand_model import HandModelError, available_hands, load_hand
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
 from services.mapper.core import HandMapper
 from services.mapper.node import MapperNode
+from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -17,8 +18,9 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Map each point psi of the teleoperation subspace onto the joints of a robot hand "
             "(q = (psi * R) A^T + o, clipped to the joint limits) and pass the latest wrist "
-            "pose on as the arm target. One command per psi. It refuses to run (exit 1) when "
-            "the robot bridge of the rig drives other joints than the hand model's."
+            "pose on as the arm target. One command per psi, no joint target moving faster "
+            "than --max-velocity (by the frames' source stamps). It refuses to run (exit 1) "
+            "when the robot bridge of the rig drives other joints than the hand model's."
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -27,6 +29,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--hand",
         default="schunk_sdh",
         help=f"robot hand model: a bundled name ({bundled}) or a model file; see `teleop hands`",
+    )
+    ap.add_argument(
+        "--max-velocity",
+        type=float,
+        default=DEFAULT_MAX_VELOCITY_RAD_S,
+        metavar="RAD_S",
+        help="fastest a joint target may move, rad/s (the simulated SDH's joints move at 1)",
     )
     add_service_args(ap)
     return ap
@@ -40,10 +49,11 @@ def main(argv: list[str] | None = None) -> int:
         if hand.kind != "robot":
             raise SystemExit(f"error: {hand.name} is a {hand.kind} hand model, not a robot hand")
         mapper = HandMapper(hand)
+        limit = VelocityLimit(args.max_velocity)
     except (HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
     rt = ServiceRuntime.from_args("mapper", args, {"hand": hand.name})
-    MapperNode(rt, mapper, hand.name)
+    MapperNode(rt, mapper, hand.name, limit)
     rt.run()
     return rt.exit_code
 

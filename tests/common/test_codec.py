@@ -101,3 +101,25 @@ def test_version_1_psi_still_decodes_without_a_robot_posture():
            "published_ns": 0}  # fmt: skip
     msg = decode(msgpack.packb(old), "application/msgpack;SubspacePoint/1", SubspacePoint)
     assert msg.joints_rad is None and msg.robot_hand is None
+
+
+def test_every_array_is_bounded_before_and_while_decoding():
+    big = msgpack.packb({"seq": 0, "samples": [[0] * 8] * 50_000})
+    with pytest.raises(DecodeError, match="more than .* allowed"):
+        decode(big, encoding_of(EmgFrame), EmgFrame)
+    for kw, message in [
+        (dict(samples=[[0] * 8] * 625), "more than a frame may carry"),  # 3 s at 200 Hz
+        (dict(channels=256, samples=[[0] * 256] * 200, rate_hz=2000.0), "values: more than"),
+        (dict(stamp_ns=-1), "greater than or equal to 0"),
+        (dict(seq=2**64 - 1), "less than or equal to"),
+    ]:
+        payload = msgpack.packb({**frame().model_dump(), **kw})
+        with pytest.raises(DecodeError, match=message):
+            decode(payload, encoding_of(EmgFrame), EmgFrame)
+
+
+def test_wrong_types_are_refused_not_coerced():
+    for kw in (dict(seq="3"), dict(channels=8.0), dict(seq=True), dict(samples=[["1"] * 8])):
+        payload = msgpack.packb({**frame().model_dump(), **kw})
+        with pytest.raises(DecodeError):
+            decode(payload, encoding_of(EmgFrame), EmgFrame)

@@ -1,5 +1,5 @@
 """The robot bridge's node logic on an in-memory bus with a real pybullet simulation: the newest
-command wins each tick (older ones counted as superseded), commands for joints the SDH lacks are
+command wins each tick (older ones counted as replaced), commands for joints the SDH lacks are
 refused, and under --clock sim it steps exactly as far as the commands received allow."""
 
 import json
@@ -51,7 +51,8 @@ def test_the_newest_command_wins_each_tick(grasp_rig):
         rig.put(KEYS.command, command(seq, psi=(0.1 * seq, 0.7, 0.2)))
     rig.settle()
     rig.advance(PERIOD_S)
-    assert rt.counters["applied"] == 1 and rt.counters["superseded"] == 2
+    # the runtime's queue keeps only the newest command waiting: the older two are replaced
+    assert rt.counters["applied"] == 1 and rt.inbound.replaced == 2
     assert node.last.seq == 2
     rig.advance(0.1)  # 10 more ticks, state at 50 Hz
     (first, *_), last = states.of(RobotState), states.of(RobotState)[-1]

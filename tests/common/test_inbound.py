@@ -1,0 +1,62 @@
+"""The runtime's bounded inbound queue: every message of a keep-all stream, in order, the
+callback waiting for room; only the newest of a keep-latest stream; control items always."""
+
+import threading
+
+from common.inbound import KEEP_LATEST, InboundQueue
+
+
+def drain(q: InboundQueue) -> list:
+    out = []
+    while True:
+        try:
+            out.append(q.get(0.0))
+        except TimeoutError:
+            return out
+
+
+def test_keep_all_waits_for_room_and_loses_nothing():
+    q = InboundQueue(max_depth=3, block_timeout_s=30.0)
+    done = threading.Event()
+
+    def producer():
+        for i in range(10):
+            assert q.put(i)
+        done.set()
+
+    t = threading.Thread(target=producer)
+    t.start()
+    got = []
+    while len(got) < 10:
+        got.append(q.get(30.0))
+        assert q.depth <= 3
+    t.join(30)
+    assert got == list(range(10)) and done.is_set() and q.dropped == 0 and q.peak <= 3
+
+
+def test_keep_all_drops_only_when_the_loop_is_stalled():
+    q = InboundQueue(max_depth=2, block_timeout_s=0.05)
+    assert q.put("a") and q.put("b")
+    assert not q.put("c")
+    assert q.dropped == 1 and drain(q) == ["a", "b"]
+
+
+def test_keep_latest_replaces_the_waiting_message_of_its_stream():
+    q = InboundQueue(max_depth=2)
+    q.put("emg0")
+    for i in range(5):
+        q.put(f"state{i}", KEEP_LATEST, "state")
+    q.put("cmd0", KEEP_LATEST, "command")
+    q.put("emg1")
+    assert q.replaced == 4 and q.depth == 4
+    assert drain(q) == ["emg0", "state4", "cmd0", "emg1"]
+    q.put("state5", KEEP_LATEST, "state")  # the slot is free again
+    assert drain(q) == ["state5"] and q.replaced == 4
+
+
+def test_control_items_are_never_bounded():
+    q = InboundQueue(max_depth=1, block_timeout_s=0.01)
+    q.put("data")
+    for i in range(5):
+        q.put_control(i)
+    assert drain(q) == ["data", 0, 1, 2, 3, 4] and q.dropped == 0
