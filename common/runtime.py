@@ -143,9 +143,9 @@ class ServiceRuntime:
         clock: Any = None,
     ):
         """``block``: every stream is kept whole (--congestion block): publishers wait for
-        slow subscribers and subscribers keep every message; ``after``: services whose liveliness :meth:`run` waits for before it
-        dispatches anything; ``clock``: ``monotonic()`` / ``time_ns()`` (default: the
-        system's)."""
+        slow subscribers and subscribers keep every message; ``after``: services whose
+        liveliness :meth:`run` waits for before it dispatches anything; ``clock``:
+        ``monotonic()`` / ``time_ns()`` (default: the system's)."""
         self.name = name
         self.bus = bus
         self.keys = keys

@@ -2,6 +2,8 @@
 another hand, stamps jumping back and forth), every command it publishes is within the hand's
 joint limits and moves no joint faster than the velocity limit allows."""
 
+import contextlib
+
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -47,11 +49,8 @@ def test_every_command_is_within_the_joint_and_velocity_limits(points):
     node = MapperNode(rt, HandMapper(HAND), HAND.name, VelocityLimit(MAX_V, STEP_S))
     commands = rig.tap(KEYS.command)
     for seq, (psi, stamp_ns, joints) in enumerate(points):
-        node_input = point(seq, psi, stamp_ns, joints)
-        try:
-            node.on_psi(node_input)
-        except ValueError:  # Rejected: counted by the runtime when it comes off the wire
-            pass
+        with contextlib.suppress(ValueError):  # Rejected: the runtime counts it off the wire
+            node.on_psi(point(seq, psi, stamp_ns, joints))
     sent = commands.of(HandCommand)
     previous = None
     for cmd in sent:
