@@ -19,7 +19,7 @@ import zenoh
 from common.codec import DecodeError, decode_as
 from common.keys import KeySpace
 from common.messages import Status
-from common.session import add_session_args, session_from_args
+from common.session import TOOL_CONNECT_TIMEOUT_S, add_session_args, session_from_args
 
 COLUMNS = ("service", "rig", "host", "pid", "method", "uptime_s", "in_hz", "out_hz", "rejected")
 
@@ -134,7 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--watch", type=float, nargs="?", const=2.0, metavar="S", help="refresh every S s"
     )
     ap.add_argument("--json", action="store_true", help="print the table as JSON")
-    add_session_args(ap)
+    add_session_args(ap, connect_timeout_s=TOOL_CONNECT_TIMEOUT_S)
     return ap
 
 

@@ -11,7 +11,12 @@ from collections import Counter
 from pathlib import Path
 
 from common.mcap_log import McapLog
-from common.session import add_session_args, session_from_args
+from common.session import (
+    TOOL_CONNECT_TIMEOUT_S,
+    add_session_args,
+    key_expression,
+    session_from_args,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -26,9 +31,11 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument("out", type=Path, help="file to write (.mcap)")
-    ap.add_argument("keyexprs", nargs="*", default=["teleop/**"], metavar="KEYEXPR")
+    ap.add_argument(
+        "keyexprs", nargs="*", type=key_expression, default=["teleop/**"], metavar="KEYEXPR"
+    )
     ap.add_argument("--duration", type=float, default=0.0, metavar="S", help="0: until Ctrl-C")
-    add_session_args(ap)
+    add_session_args(ap, connect_timeout_s=TOOL_CONNECT_TIMEOUT_S)
     return ap
 
 

@@ -11,7 +11,12 @@ from pathlib import Path
 import zenoh
 
 from common.mcap_log import McapLogError, read_mcap
-from common.session import add_session_args, session_from_args
+from common.session import (
+    TOOL_CONNECT_TIMEOUT_S,
+    add_session_args,
+    key_expression,
+    session_from_args,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -25,9 +30,15 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument("file", type=Path, help="MCAP file")
-    ap.add_argument("--only", action="append", metavar="KEYEXPR", help="replay keys matching this")
+    ap.add_argument(
+        "--only",
+        action="append",
+        type=key_expression,
+        metavar="KEYEXPR",
+        help="replay keys matching this",
+    )
     ap.add_argument("--speed", type=float, default=1.0, help="N times real time; 0: no waiting")
-    add_session_args(ap)
+    add_session_args(ap, connect_timeout_s=TOOL_CONNECT_TIMEOUT_S)
     return ap
 
 

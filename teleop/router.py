@@ -12,7 +12,7 @@ import threading
 
 import zenoh
 
-from common.session import add_session_args, build_config
+from common.session import add_session_args, build_config, zenoh_error
 
 DEFAULT_LISTEN = "tcp/127.0.0.1:7447"
 
@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
         session = zenoh.open(config)
     except zenoh.ZError as exc:
         raise SystemExit(
-            f"error: cannot start the router: {exc}\n"
+            f"error: cannot start the router: {zenoh_error(exc)}\n"
             "Is another router already listening there? Pick another --listen endpoint."
         ) from exc
     stop = threading.Event()

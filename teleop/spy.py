@@ -13,7 +13,12 @@ import time
 from dataclasses import dataclass
 
 from common.codec import DecodeError, decode_any
-from common.session import add_session_args, session_from_args
+from common.session import (
+    TOOL_CONNECT_TIMEOUT_S,
+    add_session_args,
+    key_expression,
+    session_from_args,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -25,7 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
         ),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    ap.add_argument("keyexpr", help="zenoh key expression")
+    ap.add_argument("keyexpr", type=key_expression, help="zenoh key expression")
     ap.add_argument("--count", type=int, default=0, help="stop after N messages (0: never)")
     ap.add_argument("--duration", type=float, default=0.0, metavar="S", help="stop after S s")
     ap.add_argument(
@@ -36,7 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="S",
         help="print rates and gaps per key every S s (default 1) instead of the messages",
     )
-    add_session_args(ap)
+    add_session_args(ap, connect_timeout_s=TOOL_CONNECT_TIMEOUT_S)
     return ap
 
 

@@ -9,7 +9,7 @@ import zenoh
 
 from common.codec import decode_any, encode, encoding_of
 from common.messages import HandCommand, Status, SubspacePoint
-from tests.conftest import teleop, wait_for
+from tests.conftest import free_port, teleop, wait_for
 
 
 def psi_msg(psi, seq=0) -> SubspacePoint:
@@ -102,3 +102,34 @@ def test_bad_arguments_say_what_is_wrong(tmp_path):
         timeout=60,
     )
     assert res.returncode != 0 and "does not exist" in res.stderr
+
+
+def test_bad_key_expressions_and_endpoints_fail_at_once_without_a_traceback():
+    for argv, why in [
+        (("spy", "teleop/**/"), "empty chunks are forbidden"),
+        (("record", "x.mcap", "teleop//emg"), "empty chunks are forbidden"),
+        (("ps", "--connect", "tcp/127.0.0.1:notaport"), "port 'notaport'"),
+        (("run", "mapper", "--listen", "tcp/127.0.0.1:notaport"), "port 'notaport'"),
+    ]:
+        res = subprocess.run(teleop(*argv), capture_output=True, text=True, timeout=60)
+        assert res.returncode == 2, (argv, res.stderr)
+        assert why in res.stderr and "Traceback" not in res.stderr and ".rs:" not in res.stderr
+
+
+def test_tools_wait_5_s_for_a_router_and_services_30_s():
+    from services.decoder.service import build_parser as decoder
+    from teleop.ps import build_parser as ps
+    from teleop.record import build_parser as record
+    from teleop.spy import build_parser as spy
+
+    assert ps().parse_args([]).connect_timeout == 5.0
+    assert spy().parse_args(["teleop/**"]).connect_timeout == 5.0
+    assert record().parse_args(["x.mcap"]).connect_timeout == 5.0
+    assert decoder().parse_args([]).connect_timeout == 30.0
+    res = subprocess.run(
+        teleop("ps", "--connect", f"tcp/127.0.0.1:{free_port()}"),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert res.returncode == 1 and "within 5 s" in res.stderr and ".rs:" not in res.stderr

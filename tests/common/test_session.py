@@ -63,3 +63,47 @@ def test_router_defaults_listen_on_loopback_without_multicast():
     assert get(c, "mode") == "router"
     assert get(c, "listen/endpoints") == ["tcp/127.0.0.1:7447"]
     assert get(c, "scouting/multicast/enabled") is False
+
+
+@pytest.mark.parametrize(
+    "text, why",
+    [
+        ("tcp/127.0.0.1:notaport", "port 'notaport'"),
+        ("tcp/127.0.0.1:70000", "is not 0-65535"),
+        ("tcp/127.0.0.1", "no HOST:PORT"),
+        ("127.0.0.1:7447", "not PROTOCOL/ADDRESS"),
+        ("tpc/127.0.0.1:7447", "unknown protocol 'tpc'"),
+        ("tcp/[::zz]:7447", "endpoint"),
+        ("tcp/bad host:7447", "not a host name"),
+    ],
+)
+def test_an_endpoint_that_can_never_be_valid_fails_at_once(text, why, capsys):
+    with pytest.raises(SystemExit) as exc:
+        parse("--connect", text)
+    assert exc.value.code == 2 and why in capsys.readouterr().err
+
+
+def test_valid_endpoints_pass():
+    for text in ("tcp/127.0.0.1:7447", "tls/[::1]:7447", "udp/robot-pc.lab:7447",
+                 "tcp/0.0.0.0:0", "unixsock-stream//tmp/z.sock", "tcp/10.0.0.2:7447#iface=eth0"):  # fmt: skip
+        assert parse("--connect", text).connect == [text]
+
+
+def test_zenoh_errors_lose_their_rust_source_paths():
+    import zenoh
+
+    from common.session import zenoh_error
+
+    with pytest.raises(zenoh.ZError) as exc:
+        zenoh.KeyExpr("teleop/**/")
+    assert ".rs:" in str(exc.value)
+    text = zenoh_error(exc.value)
+    assert ".rs" not in text and "/root/" not in text and "empty chunks" in text
+    with pytest.raises(zenoh.ZError) as exc:
+        zenoh.Config().insert_json5("connect/nonsense", "1")
+    assert zenoh_error(exc.value) == "unknown key"
+
+
+def test_clients_retry_a_lost_router_within_a_second():
+    c = build_config(parse())
+    assert get(c, "connect/retry")["period_max_ms"] <= 1000
