@@ -192,7 +192,32 @@ class DecoderMethod(BaseEstimator):
                 "load only files you made or trust, and pass --trust"
             )
         header, arrays = load_artifact(path, cls.name)
-        return cls.from_arrays(arrays, header)
+        try:
+            method = cls.from_arrays(arrays, header)
+        except (KeyError, ValueError, TypeError, IndexError) as exc:
+            raise ArtifactError(f"{path}: its header and arrays do not make a {cls.name} model "
+                                f"({type(exc).__name__}: {exc})") from exc  # fmt: skip
+        method.check_stream(path)
+        return method
+
+    def check_stream(self, path: str | Path) -> None:
+        """Decode one frame of zeros of the stream the header claims (channels, rate): a
+        header that claims another channel count than the arrays take is refused here, before
+        any live frame. ArtifactError says so."""
+        stream = self.stream()
+        if stream is None:
+            return
+        if not 1 <= stream.channels <= 256 or not (stream.rate_hz is None or stream.rate_hz > 0):
+            raise ArtifactError(f"{path}: its header claims {stream.channels} channels at "
+                                f"{stream.rate_hz} Hz, which no stream has")  # fmt: skip
+        try:
+            frame = (2, stream.channels) if self.input == "emg" else stream.channels
+            self.stepper().step(np.zeros(frame), False)
+        except (ValueError, IndexError) as exc:
+            raise ArtifactError(
+                f"{path}: its header claims {stream.channels} channels, but its arrays do not "
+                f"decode frames of {stream.channels} ({exc})"
+            ) from exc
 
 
 def fit_recording(
