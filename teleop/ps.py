@@ -2,8 +2,11 @@
 
 A service is listed when its liveliness token is up (it disappears the moment the process
 ends, even when it crashes); its heartbeat (``<prefix>/<rig>/status/<service>``) adds host,
-pid, method, uptime, message rates and rejected messages. Routers are listed from their admin
-space (``@/<zid>/router``): host, pid, listening endpoints (in the METHOD column).
+pid, method, uptime, message rates and rejected messages, and in NOTE what needs a look: a
+problem the service reports (a decoder refusing the stream, a source whose stream the decoder
+cannot take), what the robot does (``holding: no commands``), why a service failed. Routers
+are listed from their admin space (``@/<zid>/router``): host, pid, listening endpoints (in the
+METHOD column).
 """
 
 from __future__ import annotations
@@ -21,7 +24,10 @@ from common.keys import KeySpace
 from common.messages import Status
 from common.session import TOOL_CONNECT_TIMEOUT_S, add_session_args, session_from_args
 
-COLUMNS = ("service", "rig", "host", "pid", "method", "uptime_s", "in_hz", "out_hz", "rejected")
+COLUMNS = (
+    "service", "rig", "host", "pid", "method", "uptime_s", "in_hz", "out_hz", "rejected", "note",
+)  # fmt: skip
+NOTE_KEYS = ("failed", "problem", "robot")  # the first of these a service's info holds
 
 
 def parse_token(key: str) -> tuple[str, str, str] | None:
@@ -50,6 +56,7 @@ def rows(tokens: list[tuple[str, str, str]], status: dict[tuple[str, str], Statu
                 in_hz=round(st.rates_hz.get("received", 0.0), 1),
                 out_hz=round(st.rates_hz.get("published", 0.0), 1),
                 rejected=st.counters.get("rejected", 0),
+                note=next((str(info[k]) for k in NOTE_KEYS if info.get(k)), None),
                 info=info,
             )
         out.append(row)
@@ -75,6 +82,7 @@ def router_row(payload: str) -> dict | None:
         "in_hz": None,
         "out_hz": None,
         "rejected": None,
+        "note": None,
         "info": {"sessions": len(sessions), "version": str(data.get("version", "")).split()[0]},
     }
 

@@ -162,6 +162,12 @@ class EmgNode:
         self.stream: StreamSpec | None = method.stream()
         self.out = Output(rt, method.name)
         self.stalled = False
+        if self.stream is not None:
+            rt.info["channels"] = self.stream.channels
+            if self.stream.rate_hz is not None:
+                rt.info["rate_hz"] = self.stream.rate_hz
+            if self.stream.units is not None:
+                rt.info["units"] = self.stream.units
         rt.subscribe(rt.keys.emg, EmgFrame, self.on_emg)
         rt.subscribe(rt.keys.state, RobotState, self.on_state)
 
@@ -170,18 +176,29 @@ class EmgNode:
 
     def on_emg(self, msg: EmgFrame) -> None:
         self.out.received(msg.seq, msg.published_ns)
-        s = self.stream
-        if s is not None and msg.channels != s.channels:
-            raise Rejected(f"frame has {msg.channels} channels, the model {s.channels}")
-        if s is not None and s.rate_hz is not None and abs(msg.rate_hz - s.rate_hz) > 1e-6:
-            raise Rejected(f"frame at {msg.rate_hz} Hz, the model was trained at {s.rate_hz} Hz")
-        if s is not None and s.units is not None and msg.units != s.units:
-            raise Rejected(f"frame in {msg.units}, the model was trained on EMG in {s.units}")
+        wrong = self.misfit(msg)
+        if wrong:
+            self.rt.info["problem"] = f"refusing EMG frames: {wrong}"
+            raise Rejected(wrong)
+        self.rt.info.pop("problem", None)
         samples = np.asarray(msg.samples, float)
         if samples.ndim != 2 or samples.shape[1] != msg.channels or len(samples) == 0:
             raise Rejected(f"frame samples have shape {samples.shape}, not (k, {msg.channels})")
         t = time.perf_counter()
         self.out.put(self.stepper.step(samples, self.stalled), msg.seq, msg.stamp_ns, t)
+
+    def misfit(self, msg: EmgFrame) -> str:
+        """Why the model cannot decode this frame's stream ("" when it can)."""
+        s = self.stream
+        if s is None:
+            return ""
+        if msg.channels != s.channels:
+            return f"frame has {msg.channels} channels, the model {s.channels}"
+        if s.rate_hz is not None and abs(msg.rate_hz - s.rate_hz) > 1e-6:
+            return f"frame at {msg.rate_hz} Hz, the model was trained at {s.rate_hz} Hz"
+        if s.units is not None and msg.units != s.units:
+            return f"frame in {msg.units}, the model was trained on EMG in {s.units}"
+        return ""
 
 
 class GloveNode:

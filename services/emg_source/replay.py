@@ -8,7 +8,7 @@ import logging
 
 import numpy as np
 
-from common.messages import EmgFrame, GestureLabel, GloveFrame
+from common.messages import INT_RANGES, EmgFrame, GestureLabel, GloveFrame
 from common.recording import Recording
 from common.runtime import ServiceRuntime
 
@@ -36,6 +36,8 @@ class ReplaySource:
         self.i = self.glove_i = self.event_i = self.seq = 0
         self.t0_ns: int | None = None
         self.origin_ns = int(rec.emg_stamp_ns[0]) if len(rec.emg) else 0
+        integer = rec.sample_type in INT_RANGES
+        self.samples = np.asarray(rec.emg, np.int64 if integer else np.float64)
 
     @property
     def period_s(self) -> float:
@@ -95,7 +97,9 @@ class ReplaySource:
                 stamp_ns=self._stamp(int(rec.emg_stamp_ns[i])),
                 rate_hz=rec.rate_hz,
                 channels=rec.emg.shape[1],
-                samples=np.asarray(rec.emg[i:end]).tolist(),
+                samples=self.samples[i:end].tolist(),
+                sample_type=rec.sample_type,
+                units=rec.units,
                 published_ns=now,
             )
         )

@@ -19,7 +19,9 @@ from common.recording_files import ReadOptions, add_reading_args, read_recording
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
 from services.emg_source.body import instructions
 from services.emg_source.cyberglove_source import CyberGloveSource
+from services.emg_source.decoder_check import DecoderCheck
 from services.emg_source.forward_model import AMPLIFIERS
+from services.emg_source.myo import protocol as myo_protocol
 from services.emg_source.myo_source import MyoSource
 from services.emg_source.operator import SyntheticOperator
 from services.emg_source.operator_constants import OperatorModel
@@ -244,6 +246,7 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
         )  # fmt: skip
     else:
         src = SyntheticSource(rt, op, settings)
+    DecoderCheck(rt, amplifier.channels, args.rate_hz, amplifier.units)
     period = 0.05 if args.clock == "sim" else args.samples_per_frame / args.rate_hz
     rt.every(period, src.tick)
     rt.run()
@@ -260,6 +263,7 @@ def run_replay(args: argparse.Namespace, hand) -> int:
         raise SystemExit(f"error: {exc}") from exc
     rt = ServiceRuntime.from_args("emg_source", args, {"source": "replay", "file": str(args.file)})
     src = ReplaySource(rt, rec, frame_length(args, rec.rate_hz), args.speed, args.wait)
+    DecoderCheck(rt, rec.emg.shape[1], rec.rate_hz, rec.units)
     for notice in rec.meta.get("notices", []):
         log.info("%s", notice)
     log.info(
@@ -287,6 +291,7 @@ def run_myo(args: argparse.Namespace, hand) -> int:
         emg_mode=args.emg_mode,
         scan_timeout_s=args.scan_timeout,
     )
+    DecoderCheck(rt, myo_protocol.CHANNELS, myo_protocol.RATE_HZ, "counts")
     src.start()
     try:
         rt.run()
