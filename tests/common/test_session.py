@@ -84,8 +84,9 @@ def test_an_endpoint_that_can_never_be_valid_fails_at_once(text, why, capsys):
 
 
 def test_valid_endpoints_pass():
-    for text in ("tcp/127.0.0.1:7447", "tls/[::1]:7447", "udp/robot-pc.lab:7447",
-                 "tcp/0.0.0.0:0", "unixsock-stream//tmp/z.sock", "tcp/10.0.0.2:7447#iface=eth0"):  # fmt: skip
+    valid = ["tcp/127.0.0.1:7447", "tls/[::1]:7447", "udp/robot-pc.lab:7447", "tcp/0.0.0.0:0"]
+    valid += ["unixsock-stream//tmp/z.sock", "tcp/10.0.0.2:7447#iface=eth0"]
+    for text in valid:
         assert parse("--connect", text).connect == [text]
 
 
