@@ -116,22 +116,46 @@ def build_parser() -> argparse.ArgumentParser:
 STEPPER_OPTIONS = ("spread_rate_per_s", "close_rate_per_s", "min_gesture_s", "median_window_s")
 
 
-class Output:
-    """Publishes psi with the provenance of the frame it came from."""
+INPUT_SILENCE_S = 1.0  # frames stopped for this long after flowing: info.problem says so
 
-    def __init__(self, rt: ServiceRuntime, method: str):
-        self.rt, self.method = rt, method
+
+class Output:
+    """Publishes psi with the provenance of the frame it came from; notices when the input
+    stops (a source's link cut, a source gone) and says so in the status."""
+
+    def __init__(self, rt: ServiceRuntime, method: str, what: str):
+        self.rt, self.method, self.what = rt, method, what
         self.pub = rt.publisher(rt.keys.subspace, SubspacePoint)
         self.seq = 0
         self.hop = rt.recorder("input_to_decoder")
         self.compute = rt.recorder("decode_compute")
         self.last_input_seq: int | None = None
+        self.last_input_s: float | None = None
+        self.silent = False
+        rt.every(INPUT_SILENCE_S / 4, self.check_input)
 
     def received(self, seq: int, published_ns: int) -> None:
         self.hop.add_ns(self.rt.clock.time_ns() - published_ns)
         if self.last_input_seq is not None and seq != self.last_input_seq + 1:
             self.rt.counters["gaps"] += 1
         self.last_input_seq = seq
+        self.last_input_s = self.rt.clock.monotonic()
+        if self.silent:
+            self.silent = False
+            self.rt.info.pop("problem", None)
+            log.info("%s frames flow again", self.what)
+
+    def check_input(self) -> None:
+        if self.last_input_s is None:
+            return
+        silent_s = self.rt.clock.monotonic() - self.last_input_s
+        if silent_s < INPUT_SILENCE_S:
+            return
+        if not self.silent:
+            self.silent = True
+            self.rt.counters["input_stalls"] += 1
+            log.warning("no %s frames for %.1f s", self.what, silent_s)
+        self.rt.info["problem"] = f"no {self.what} frames for {silent_s:.0f} s"
 
     def put(self, decoded, source_seq: int, source_stamp_ns: int, started_s: float) -> None:
         self.compute.add_ms((time.perf_counter() - started_s) * 1e3)
@@ -160,7 +184,7 @@ class EmgNode:
     def __init__(self, rt: ServiceRuntime, method: DecoderMethod, stepper, stall_fingers: int):
         self.rt, self.stepper, self.stall_fingers = rt, stepper, stall_fingers
         self.stream: StreamSpec | None = method.stream()
-        self.out = Output(rt, method.name)
+        self.out = Output(rt, method.name, "EMG")
         self.stalled = False
         if self.stream is not None:
             rt.info["channels"] = self.stream.channels
@@ -208,7 +232,7 @@ class GloveNode:
         self.rt, self.stepper = rt, stepper
         self.layout: str = method.layout  # type: ignore[attr-defined]
         self.stream = method.stream()
-        self.out = Output(rt, method.name)
+        self.out = Output(rt, method.name, "glove")
         rt.subscribe(rt.keys.glove, GloveFrame, self.on_glove)
 
     def on_glove(self, msg: GloveFrame) -> None:

@@ -85,3 +85,32 @@ def test_glove_frames_need_the_method_layout(human):
     (psi,) = out.of(SubspacePoint)
     np.testing.assert_allclose(psi.psi, SubspaceMap.for_hand(human).to_subspace(angles))
     assert rt.counters["rejected"] == 2
+
+
+def test_the_status_says_when_frames_stop_coming_and_when_they_flow_again(matrone):
+    rig = Rig()
+    rt = rig.runtime("decoder")
+    attach(rt, matrone, matrone.stepper())
+    rig.put(KEYS.emg, frame(0))
+    rig.advance(0.5)
+    assert "problem" not in rt.info
+    rig.advance(1.0)  # 1.5 s without a frame
+    assert rt.info["problem"] == "no EMG frames for 1 s" and rt.counters["input_stalls"] == 1
+    rig.advance(2.0)
+    assert rt.info["problem"] == "no EMG frames for 3 s" and rt.counters["input_stalls"] == 1
+    rig.put(KEYS.emg, frame(1))
+    rig.settle()
+    assert "problem" not in rt.info
+
+
+def test_a_refused_stream_is_named_in_the_status(matrone):
+    rig = Rig()
+    rt = rig.runtime("decoder")
+    attach(rt, matrone, matrone.stepper())
+    assert rt.info["channels"] == 8 and rt.info["rate_hz"] == 200.0
+    rig.put(KEYS.emg, frame(0, channels=16))
+    rig.settle()
+    assert rt.info["problem"] == "refusing EMG frames: frame has 16 channels, the model 8"
+    rig.put(KEYS.emg, frame(1))
+    rig.settle()
+    assert "problem" not in rt.info
