@@ -143,31 +143,33 @@ def _pids(port: int) -> dict[str, int]:
 def test_each_service_killed_mid_motion_is_restarted_while_the_robot_holds(launched):
     port, watch, lines = launched
     for service in SERVICES:
-        before = _pids(port)
-        wait_for(watch.moving, 60, f"the robot to move before {service} is killed")
-        t_kill = time.monotonic()
-        stops = watch.deadman_stops(t_kill)
-        os.kill(before[service], signal.SIGKILL)
-        if service != "robot_bridge":  # no commands reach the bridge: it holds
-            wait_for(
-                lambda: watch.deadman_stops() > stops,  # noqa: B023
-                30,
-                f"the bridge to hold while {service} is down",
-            )
-        t_up = wait_for(lambda: watch.token_up(service, t_kill), 60, f"{service} restarted")  # noqa: B023
-        after = _pids(port)
-        assert after[service] != before[service]
-        assert {s: p for s, p in after.items() if s != service} == {
-            s: p for s, p in before.items() if s != service
-        }, f"killing {service} took others down"
-        wait_for(lambda: watch.commands_applied_since(t_up), 60, f"motion after {service}")  # noqa: B023
-        if service == "decoder":
-            first = wait_for(lambda: watch.first_psi_after(t_up), 30, "the new decoder's psi")
-            assert first - t_up <= 2.0, f"the restarted decoder took {first - t_up:.2f} s"
-        if service != "robot_bridge":
-            wait_for(lambda: watch.bridge_said("moving", t_up), 30, "the bridge to move again")  # noqa: B023
-        print(f"{service}: killed -> back up {t_up - t_kill:.2f} s")
+        back_s = kill_and_recover(port, watch, service)
+        print(f"{service}: killed -> back up {back_s:.2f} s")
     assert sum("was killed by SIGKILL; restart 1/5" in line for line in lines) == len(SERVICES)
+
+
+def kill_and_recover(port: int, watch: Watch, service: str) -> float:
+    """SIGKILL ``service`` while the robot moves; check the rest and its return. Returns the
+    time from the kill to its new liveliness token, s."""
+    before = _pids(port)
+    wait_for(watch.moving, 60, f"the robot to move before {service} is killed")
+    t_kill = time.monotonic()
+    stops = watch.deadman_stops(t_kill)
+    os.kill(before[service], signal.SIGKILL)
+    if service != "robot_bridge":  # no commands reach the bridge: it holds
+        wait_for(lambda: watch.deadman_stops() > stops, 30, f"the bridge to hold ({service})")
+    t_up = wait_for(lambda: watch.token_up(service, t_kill), 60, f"{service} restarted")
+    after = _pids(port)
+    assert after[service] != before[service]
+    others = [s for s in after if s != service]
+    assert [after[s] for s in others] == [before[s] for s in others], f"{service} took others"
+    wait_for(lambda: watch.commands_applied_since(t_up), 60, f"motion after {service}")
+    if service == "decoder":
+        first = wait_for(lambda: watch.first_psi_after(t_up), 30, "the new decoder's psi")
+        assert first - t_up <= 2.0, f"the restarted decoder took {first - t_up:.2f} s"
+    if service != "robot_bridge":
+        wait_for(lambda: watch.bridge_said("moving", t_up), 30, "the bridge to move again")
+    return t_up - t_kill
 
 
 def test_a_restarted_router_is_rejoined_by_every_service_within_5_s(launched):
