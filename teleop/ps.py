@@ -58,6 +58,7 @@ def rows(tokens: list[tuple[str, str, str]], status: dict[tuple[str, str], Statu
                 rejected=st.counters.get("rejected", 0),
                 note=next((str(info[k]) for k in NOTE_KEYS if info.get(k)), None),
                 info=info,
+                counters=st.counters,
             )
         out.append(row)
     return out
