@@ -37,7 +37,9 @@ class InboundQueue:
         self.block_timeout_s = block_timeout_s
         self._items: deque[Any] = deque()
         self._kept = 0  # ``all`` items waiting (bounded by max_depth)
-        self._cond = threading.Condition()
+        # reentrant: a signal handler (SIGTERM -> stop -> put_control) may run on the loop's
+        # thread while it holds the lock in get()
+        self._cond = threading.Condition(threading.RLock())
         self._slots: dict[str, _Slot] = {}
         self.peak = 0
         self.replaced = 0

@@ -16,10 +16,13 @@ a zenoh session, a test hands it a :class:`~common.bus.MemoryBus` and a
 from __future__ import annotations
 
 import argparse
+import atexit
+import faulthandler
 import logging
 import os
 import signal
 import socket
+import sys
 import threading
 import time
 from collections import Counter, deque
@@ -35,9 +38,11 @@ from common.inbound import KEEP_ALL, InboundQueue
 from common.keys import KeySpace
 from common.messages import LatencyFigures, Message, Status
 from common.session import add_session_args, keyspace_from_args
+from common.stop_signals import stop_on_signals
 
 log = logging.getLogger(__name__)
 HEARTBEAT_PERIOD_S = 1.0
+CLOSE_TIMEOUT_S = 3.0  # how long closing the bus may take before the process leaves without it
 
 
 class Rejected(ValueError):
@@ -80,6 +85,10 @@ def _service_list(text: str) -> tuple[str, ...]:
 
 
 def setup_logging(level: str, name: str) -> None:
+    """Log lines as ``HH:MM:SS <service> LEVEL message``; SIGUSR1 prints every thread's stack
+    (faulthandler) to stderr, to see where a service that does not answer is stuck."""
+    if hasattr(signal, "SIGUSR1"):
+        faulthandler.register(signal.SIGUSR1, all_threads=True)
     logging.basicConfig(
         level=getattr(logging, level),
         format=f"%(asctime)s {name} %(levelname)s %(message)s",
@@ -300,8 +309,7 @@ class ServiceRuntime:
     def run(self) -> None:
         """Dispatch messages and periodic tasks until SIGINT/SIGTERM or :meth:`stop`."""
         if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGINT, self.stop)
-            signal.signal(signal.SIGTERM, self.stop)
+            stop_on_signals(self.stop)
         try:
             if self.after:
                 self.wait_for(self.after)
@@ -406,10 +414,22 @@ class ServiceRuntime:
         self._status.put(encode(self.status()))
 
     def close(self) -> None:
+        """Run the at-close hooks, then say goodbye and close the bus within
+        :data:`CLOSE_TIMEOUT_S`: a router that went away at the same moment (a whole launch
+        killed) can leave zenoh's teardown waiting; then the process exits without it."""
         if self.bus.is_closed():
             return
         while self._at_close:
             self._guard(self._at_close.pop())
+        closer = threading.Thread(target=self._close_bus, daemon=True)
+        closer.start()
+        closer.join(CLOSE_TIMEOUT_S)
+        if closer.is_alive():
+            log.warning("the bus did not close within %g s: exiting without it", CLOSE_TIMEOUT_S)
+            atexit.register(_exit_now, lambda: self.exit_code)
+        log.info("%s stopped: %s", self.name, dict(self.counters))
+
+    def _close_bus(self) -> None:
         try:
             self.publish_status()
             self._token.undeclare()
@@ -417,7 +437,14 @@ class ServiceRuntime:
                 declared.undeclare()
         finally:
             self.bus.close()
-        log.info("%s stopped: %s", self.name, dict(self.counters))
+
+
+def _exit_now(code: Callable[[], int]) -> None:
+    """Leave at once (atexit): the interpreter's own exit would wait on the stuck bus too."""
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code())
 
 
 class _Oversize(int):

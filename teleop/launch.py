@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import argparse
 import shlex
-import signal
 import sys
 import threading
 from pathlib import Path
 
+from common.stop_signals import stop_on_signals
 from teleop.launch_spec import LaunchSpec, LaunchSpecError, ServiceSpec, load_spec, plan
 from teleop.processes import teleop_argv
 from teleop.supervisor import Program, Supervisor
@@ -73,8 +73,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{p.label}: teleop {shlex.join(p.argv[3:])}")
         return 0
     stop = threading.Event()
-    signal.signal(signal.SIGINT, lambda *_: stop.set())
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    stop_on_signals(stop.set)
     supervisor = Supervisor(
         programs,
         spec.max_restarts,

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import signal
 import socket
 import sys
 import threading
@@ -13,6 +12,7 @@ import threading
 import zenoh
 
 from common.session import add_session_args, build_config, zenoh_error
+from common.stop_signals import stop_on_signals
 
 DEFAULT_LISTEN = "tcp/127.0.0.1:7447"
 
@@ -54,8 +54,7 @@ def main(argv: list[str] | None = None) -> int:
             "Is another router already listening there? Pick another --listen endpoint."
         ) from exc
     stop = threading.Event()
-    signal.signal(signal.SIGINT, lambda *_: stop.set())
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    stop_on_signals(stop.set)
     print(f"zenoh router {session.zid()} listening on {', '.join(args.listen or [])}", flush=True)
     while not stop.wait(0.2):  # a timed wait: the main thread wakes for the signal handler
         pass

@@ -60,3 +60,11 @@ def test_control_items_are_never_bounded():
     for i in range(5):
         q.put_control(i)
     assert drain(q) == ["data", 0, 1, 2, 3, 4] and q.dropped == 0
+
+
+def test_a_control_item_can_be_queued_while_the_queue_is_locked_on_the_same_thread():
+    # what a signal handler does when SIGTERM arrives while the loop is inside get()
+    q = InboundQueue()
+    with q._cond:
+        q.put_control("stop")
+    assert drain(q) == ["stop"]

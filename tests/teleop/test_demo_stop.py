@@ -1,13 +1,21 @@
-"""`teleop demo` stops the processes it started when it is itself terminated."""
+"""`teleop demo` stops the processes it started when it is itself terminated, interrupted or
+killed outright (its children get SIGTERM from the kernel when it dies: no orphaned router)."""
 
+import signal
 import subprocess
 import threading
+import time
+
+import pytest
 
 from tests.conftest import free_port, teleop, wait_for
 from tests.teleop.test_pipeline import service_processes
 
 
-def test_a_terminated_demo_stops_every_service_it_started(tmp_path):
+@pytest.mark.parametrize(
+    "sig", [signal.SIGTERM, signal.SIGINT, signal.SIGKILL], ids=lambda s: s.name
+)
+def test_a_stopped_demo_stops_every_service_it_started(tmp_path, sig):
     port = free_port()
     demo = subprocess.Popen(
         teleop("demo", "--method", "glove", "--out", str(tmp_path), "--port", str(port)),
@@ -21,6 +29,9 @@ def test_a_terminated_demo_stops_every_service_it_started(tmp_path):
     wait_for(lambda: any("[4/4]" in line for line in lines), 90, "the operator to start")
     started = set.union(*service_processes(port).values())
     assert len(started) == 5
-    demo.terminate()
+    demo.send_signal(sig)
     assert demo.wait(30) != 0
-    wait_for(lambda: not set.union(*service_processes(port).values()), 30, "no service left")
+    deadline = time.monotonic() + 30
+    while left := {k: v for k, v in service_processes(port).items() if v}:
+        assert time.monotonic() < deadline, f"still running 30 s after the demo stopped: {left}"
+        time.sleep(0.1)

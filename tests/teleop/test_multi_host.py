@@ -82,8 +82,16 @@ def test_grasp_across_three_hosts(tmp_path):
             spy = Running(
                 lab.argv(
                     "compute",
-                    teleop("spy", "teleop/rig0/state", "--duration", "90", "--connect", ROUTER,
-                           "--connect-timeout", "60"),  # it starts before the router
+                    teleop(
+                        "spy",
+                        "teleop/rig0/state",
+                        "--duration",
+                        "90",
+                        "--connect",
+                        ROUTER,
+                        "--connect-timeout",
+                        "60",
+                    ),  # it starts before the router
                 )
             )
             launched.append(spy)
