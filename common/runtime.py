@@ -1,11 +1,12 @@
 """Service runtime: liveliness token, 1 Hz heartbeat, one dispatch loop, clean shutdown.
 
-Subscriber callbacks only queue the raw sample; decoding and handling run on the service's
-main loop, one message at a time, so service cores need no locks. A payload that fails to decode,
-or that a handler refuses by raising :class:`Rejected`, is counted and logged, never fatal; one
-over its schema's size limit is refused before it is queued. The queue is bounded and keeps, per
-stream, every message or only the newest (common/inbound.py); publishers of streams whose every
-message counts (EMG, glove, psi, events) wait for slow subscribers instead of dropping.
+Subscriber callbacks check and decode the payload (one over its schema's size limit is refused
+unread) and queue the message; handling runs on the service's main loop, one message at a time,
+so service cores need no locks. A payload that fails to decode, or that a handler refuses by
+raising :class:`Rejected`, is counted and logged, never fatal. The queue is bounded and keeps,
+per stream, every message or only the newest valid one (common/inbound.py); publishers of
+streams whose every message counts (EMG, glove, psi, events) wait for slow subscribers instead
+of dropping.
 
 The runtime talks through a :class:`~common.bus.Bus`: :meth:`ServiceRuntime.from_args` puts it on
 a zenoh session, a test hands it a :class:`~common.bus.MemoryBus` and a
@@ -17,7 +18,9 @@ from __future__ import annotations
 
 import argparse
 import atexit
+import contextlib
 import faulthandler
+import io
 import logging
 import os
 import signal
@@ -88,7 +91,8 @@ def setup_logging(level: str, name: str) -> None:
     """Log lines as ``HH:MM:SS <service> LEVEL message``; SIGUSR1 prints every thread's stack
     (faulthandler) to stderr, to see where a service that does not answer is stuck."""
     if hasattr(signal, "SIGUSR1"):
-        faulthandler.register(signal.SIGUSR1, all_threads=True)
+        with contextlib.suppress(io.UnsupportedOperation, ValueError):  # stderr without a file
+            faulthandler.register(signal.SIGUSR1, all_threads=True)
     logging.basicConfig(
         level=getattr(logging, level),
         format=f"%(asctime)s {name} %(levelname)s %(message)s",
@@ -163,6 +167,7 @@ class ServiceRuntime:
         self.instance = instance or f"{self.host}-{os.getpid()}"
         self.info: dict[str, Any] = dict(info or {})
         self.counters: Counter[str] = Counter(received=0, published=0, rejected=0, errors=0)
+        self._count_lock = threading.Lock()  # received and rejected: counted by callbacks too
         self.latency: dict[str, LatencyRecorder] = {}
         self.inbound = InboundQueue()
         self._stop = threading.Event()
@@ -220,15 +225,20 @@ class ServiceRuntime:
         keep = KEEP_ALL if self.block else cls.KEEP
 
         def on_payload(_key: str, payload: bytes, encoding: str) -> None:
-            if len(payload) > cls.MAX_BYTES:
-                payload = _Oversize(len(payload))  # type: ignore[assignment]
-            self.inbound.put((cls, handler, payload, encoding), keep, key)
+            with self._count_lock:
+                self.counters["received"] += 1
+            try:
+                msg = decode(payload, encoding, cls)
+            except DecodeError as exc:
+                self._reject(str(exc))
+                return
+            self.inbound.put((cls, handler, msg), keep, key)
 
         self._declared.append(self.bus.subscribe(key, on_payload))
 
     def post(self, fn: Callable[..., None], *args: object) -> None:
         """Run ``fn(*args)`` on the main loop; safe to call from any thread."""
-        self.inbound.put_control((None, fn, args, None))
+        self.inbound.put_control((None, fn, args))
 
     def every(self, period_s: float, fn: Callable[[], None]) -> None:
         """Run ``fn`` every ``period_s`` seconds on the main loop (absolute schedule)."""
@@ -367,24 +377,18 @@ class ServiceRuntime:
             self.counters["errors"] += 1
             log.exception("error in %s (the service keeps running)", getattr(fn, "__name__", fn))
 
-    def _dispatch(self, cls: type[Message] | None, handler: Callable, payload, enc) -> None:
-        if cls is None:  # posted from another thread
-            self._guard(handler, *payload)
-            return
-        self.counters["received"] += 1
-        if isinstance(payload, _Oversize):
-            self._reject(f"{cls.SCHEMA}: payload of {payload} bytes, more than {cls.MAX_BYTES}")
-            return
-        try:
-            msg = decode(payload, enc, cls)
-        except DecodeError as exc:
-            self._reject(str(exc))
-            return
-        self._guard(handler, msg)
+    def _dispatch(self, cls: type[Message] | None, handler: Callable, arg) -> None:
+        if cls is None:  # posted from another thread: arg holds the call's arguments
+            self._guard(handler, *arg)
+        else:
+            self._guard(handler, arg)
 
     def _reject(self, why: str) -> None:
-        self.counters["rejected"] += 1
-        n = self.counters["rejected"]
+        """Count and log (the first ten, then every hundredth) a refused message; safe from
+        subscriber threads."""
+        with self._count_lock:
+            self.counters["rejected"] += 1
+            n = self.counters["rejected"]
         if n <= 10 or n % 100 == 0:
             log.warning("rejected message #%d: %s", n, why)
 
@@ -445,7 +449,3 @@ def _exit_now(code: Callable[[], int]) -> None:
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(code())
-
-
-class _Oversize(int):
-    """Stands in the queue for a payload too large to keep: its size in bytes."""

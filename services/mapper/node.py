@@ -10,11 +10,17 @@ from services.mapper.core import HandMapper, PsiOutOfRange
 from services.mapper.velocity_limit import VelocityLimit
 
 
+MISMATCH_S = 1.0  # robot states naming other joints for this long, none right: refuse to run
+MISMATCH_STATES = 10  # ... and at least this many of them
+
+
 class MapperNode:
     """psi in (or a posture of the hand's joints, from a method that maps to them directly), a
     command for the hand model's joints out; the latest wrist pose rides along.
-    Checks the robot's joints in its first state message against the hand model's; with a
-    ``limit``, no joint target moves faster than it allows."""
+    Checks the robot's joints in every state message against the hand model's: a state naming
+    other joints is refused (counted; ``info.problem`` says why), and when only such states
+    come for ``MISMATCH_S`` the mapper stops (exit 1), since the bridge drives another hand.
+    With a ``limit``, no joint target moves faster than it allows."""
 
     def __init__(
         self,
@@ -27,6 +33,8 @@ class MapperNode:
         self.out = rt.publisher(rt.keys.command, HandCommand)
         self.pose: TrackerPose | None = None
         self.robot_checked = False
+        self.mismatch_since_s: float | None = None
+        self.mismatches = 0
         self.seq = 0
         self.hop = rt.recorder("decoder_to_mapper")
         rt.subscribe(rt.keys.subspace, SubspacePoint, self.on_psi)
@@ -34,18 +42,30 @@ class MapperNode:
         rt.subscribe(rt.keys.state, RobotState, self.on_state)
 
     def on_state(self, msg: RobotState) -> None:
-        if self.robot_checked:
+        if self.rt.stopped:
             return
         ours, theirs = list(self.mapper.joint_names), list(msg.joint_names)
-        if set(ours) != set(theirs):
-            self.rt.fail(
-                f"hand model {self.hand!r} has joints {ours}, but the robot bridge of rig "
-                f"{self.rt.keys.rig!r} drives {theirs}: start the mapper with the robot's hand "
-                "model (--hand; see `teleop hands`)"
-            )
+        if set(ours) == set(theirs):
+            self.mismatch_since_s, self.mismatches = None, 0
+            if not self.robot_checked:
+                self.robot_checked = True
+                self.rt.info["robot"] = "joints match"
+                self.rt.info.pop("problem", None)
             return
-        self.robot_checked = True
-        self.rt.info["robot"] = "joints match"
+        why = (
+            f"hand model {self.hand!r} has joints {ours}, but the robot bridge of rig "
+            f"{self.rt.keys.rig!r} drives {theirs}: start the mapper with the robot's hand "
+            "model (--hand; see `teleop hands`)"
+        )
+        now = self.rt.clock.monotonic()
+        if self.mismatch_since_s is None:
+            self.mismatch_since_s = now
+        self.mismatches += 1
+        if self.mismatches >= MISMATCH_STATES and now - self.mismatch_since_s >= MISMATCH_S:
+            self.rt.fail(why)
+            return
+        self.rt.info["problem"] = why
+        raise Rejected(f"robot state for other joints {theirs}")
 
     def on_pose(self, msg: TrackerPose) -> None:
         self.pose = msg

@@ -50,8 +50,9 @@ def test_handlers_run_one_at_a_time_bad_input_is_counted():
     rig.put(KEYS.subspace, encode(psi(2)), "application/msgpack;SubspacePoint/9")
     for seq in (3, 4, 5):
         rig.put(KEYS.subspace, psi(seq))
-    assert seen == []  # callbacks only queue
-    assert rt.process() == 6
+    assert seen == []  # callbacks decode and queue; handlers run on the loop
+    assert rt.counters["rejected"] == 2  # the undecodable two, counted as they arrive
+    assert rt.process() == 4
     assert seen == [1, 5]
     assert rt.counters["received"] == 6 and rt.counters["rejected"] == 3
     assert rt.counters["errors"] == 1

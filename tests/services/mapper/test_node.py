@@ -1,5 +1,6 @@
 """The mapper's node logic on an in-memory bus: one command per psi, the wrist pose carried,
-out-of-range psi refused, and a robot with other joints refused at once."""
+out-of-range psi refused, and a robot with other joints refused (the mapper stops when only
+such states come)."""
 
 import numpy as np
 
@@ -53,12 +54,26 @@ def test_one_command_per_psi_with_the_latest_wrist_pose():
     assert rt.counters["rejected"] == 1 and [c.seq for c in (first, second)] == [0, 1]
 
 
-def test_a_robot_that_drives_other_joints_is_refused_at_once():
+def test_a_robot_that_drives_other_joints_is_refused_within_a_second():
     rig, rt, _ = mapper("barrett_bh8_282")
-    rig.put(KEYS.state, robot_state(load_hand("schunk_sdh")))
+    wrong = robot_state(load_hand("schunk_sdh"))
+    rig.put(KEYS.state, wrong)  # one stray state: refused and counted, the mapper runs on
     rig.settle()
+    assert not rt.stopped and rt.counters["rejected"] == 1 and "problem" in rt.info
+    for _ in range(60):  # the bridge keeps driving the other hand: 50 Hz for 1.2 s
+        rig.put(KEYS.state, wrong)
+        rig.advance(0.02)
     assert rt.stopped and rt.exit_code == 1
     assert "barrett_bh8_282" in rt.info["failed"] and "--hand" in rt.info["failed"]
+
+
+def test_a_stray_state_between_right_ones_never_stops_the_mapper():
+    rig, rt, hand = mapper("schunk_sdh")
+    for i in range(200):
+        other = load_hand("barrett_bh8_282") if i % 2 else hand
+        rig.put(KEYS.state, robot_state(other))
+        rig.advance(0.02)
+    assert not rt.stopped and rt.counters["rejected"] == 100
 
 
 def test_the_robot_it_was_made_for_is_accepted():
