@@ -9,7 +9,6 @@ from common.runtime import Rejected, ServiceRuntime
 from services.mapper.core import HandMapper, PsiOutOfRange
 from services.mapper.velocity_limit import VelocityLimit
 
-
 MISMATCH_S = 1.0  # robot states naming other joints for this long, none right: refuse to run
 MISMATCH_STATES = 10  # ... and at least this many of them
 
