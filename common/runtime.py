@@ -218,10 +218,18 @@ class ServiceRuntime:
             block = self.block or cls.KEEP == KEEP_ALL
         return Publisher(self, self.bus.publisher(key, encoding_of(cls), express, block), key, cls)
 
-    def subscribe(self, key: str, cls: type[Message], handler: Callable[[Any], None]) -> None:
+    def subscribe(
+        self,
+        key: str,
+        cls: type[Message],
+        handler: Callable[[Any], None],
+        check: Callable[[Any], None] | None = None,
+    ) -> None:
         """Call ``handler(msg)`` on the main loop for every valid ``cls`` message on ``key``
         (only the newest waiting one for a stream that keeps the latest, unless --congestion
-        block)."""
+        block). ``check(msg)``, when given, runs as the message arrives, on the subscriber's
+        thread, and refuses it by raising :class:`Rejected`: it must only read the message, so
+        a refused one is counted even when a newer one would have replaced it."""
         keep = KEEP_ALL if self.block else cls.KEEP
 
         def on_payload(_key: str, payload: bytes, encoding: str) -> None:
@@ -229,7 +237,9 @@ class ServiceRuntime:
                 self.counters["received"] += 1
             try:
                 msg = decode(payload, encoding, cls)
-            except DecodeError as exc:
+                if check is not None:
+                    check(msg)
+            except (DecodeError, Rejected) as exc:
                 self._reject(str(exc))
                 return
             self.inbound.put((cls, handler, msg), keep, key)

@@ -58,7 +58,7 @@ class DeviceBridgeNode:
         self.end_to_end = rt.recorder("source_to_applied")
         rt.counters.update(applied=0, deadman_stops=0, link_losses=0, protocol_errors=0)
         self._say("connecting")
-        rt.subscribe(rt.keys.command, HandCommand, self.on_command)
+        rt.subscribe(rt.keys.command, HandCommand, self.on_command, self.check_command)
 
     def _say(self, what: str) -> None:
         if self.rt.info.get("robot") != what:
@@ -70,12 +70,15 @@ class DeviceBridgeNode:
         for kind, n in self.device.errors.items():
             self.rt.counters[f"device_errors_{kind}"] = n
 
-    def on_command(self, msg: HandCommand) -> None:
-        self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
+    def check_command(self, msg: HandCommand) -> None:
+        """Refuse a command for joints the robot lacks (Rejected); reads only the message."""
         unknown = set(msg.joint_names) - set(self.device.joint_names)
         if unknown:
             raise Rejected(f"command for hand {msg.hand!r} names joints {sorted(unknown)} "
                            f"this robot lacks")  # fmt: skip
+
+    def on_command(self, msg: HandCommand) -> None:
+        self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
         if self.pending is not None:
             self.rt.counters["superseded"] += 1
         self.pending, self.pending_at_s = msg, self.rt.clock.monotonic()

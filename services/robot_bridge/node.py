@@ -39,6 +39,18 @@ class BridgeSettings:
     frame_trials: int = 1
 
 
+def check_command(msg: HandCommand) -> None:
+    """Refuse a command for joints this SDH lacks or beyond its joint limits (Rejected)."""
+    unknown = set(msg.joint_names) - set(SDH.joint_names)
+    if unknown:
+        raise Rejected(
+            f"command for hand {msg.hand!r} names joints {sorted(unknown)} this SDH lacks"
+        )
+    outside = SDH.outside_limits(dict(zip(msg.joint_names, msg.positions_rad, strict=True)))
+    if outside:
+        raise Rejected(f"command #{msg.seq} is outside the joint limits: {outside}")
+
+
 class BridgeNode:
     """Applies hand commands to a simulated rig, steps it, publishes its state (and on the
     pick-and-place rig the trials' events)."""
@@ -74,18 +86,10 @@ class BridgeNode:
         self.end_to_end = rt.recorder("source_to_applied")
         rt.counters.update(applied=0, deadman_stops=0)
         rt.info["robot"] = "idle: waiting for commands"
-        rt.subscribe(rt.keys.command, HandCommand, self.on_command)
+        rt.subscribe(rt.keys.command, HandCommand, self.on_command, check_command)
 
     def on_command(self, msg: HandCommand) -> None:
         self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
-        unknown = set(msg.joint_names) - set(SDH.joint_names)
-        if unknown:
-            raise Rejected(
-                f"command for hand {msg.hand!r} names joints {sorted(unknown)} this SDH lacks"
-            )
-        outside = SDH.outside_limits(dict(zip(msg.joint_names, msg.positions_rad, strict=True)))
-        if outside:
-            raise Rejected(f"command #{msg.seq} is outside the joint limits: {outside}")
         if self.sim_clock:
             self.timeline.add(msg.source_stamp_ns / 1e9, msg)
             self.rt.counters["superseded"] = self.timeline.out_of_order
