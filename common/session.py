@@ -109,6 +109,17 @@ def add_session_args(
         help="endpoint to listen on, repeatable",
     )
     g.add_argument("--config", type=Path, metavar="FILE", help="zenoh JSON5 config file")
+    g.add_argument(
+        "--user",
+        metavar="NAME",
+        help="log in to a router that checks users (deploy/zenoh/router-acl.json5) as NAME",
+    )
+    g.add_argument(
+        "--password-file",
+        type=Path,
+        metavar="FILE",
+        help="with --user: a file whose first line is the password (keep it readable by you only)",
+    )
     g.add_argument("--rig", default="rig0", help="rig id in every key (default: rig0)")
     g.add_argument("--prefix", default="teleop", help="key prefix (default: teleop)")
     g.add_argument(
@@ -154,7 +165,23 @@ def build_config(args: argparse.Namespace) -> zenoh.Config:
         config.insert_json5("scouting/multicast/enabled", "false")
     if json.loads(config.get_json("connect/retry")) is None:
         config.insert_json5("connect/retry", RETRY)
+    user, password_file = getattr(args, "user", None), getattr(args, "password_file", None)
+    if (user is None) != (password_file is None):
+        raise SystemExit("error: --user and --password-file come together")
+    if user is not None:
+        config.insert_json5("transport/auth/usrpwd/user", json.dumps(user))
+        config.insert_json5("transport/auth/usrpwd/password", json.dumps(_password(password_file)))
     return config
+
+
+def _password(path: Path) -> str:
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as exc:
+        raise SystemExit(f"error: cannot read --password-file {path}: {exc.strerror}") from exc
+    if not lines or not lines[0]:
+        raise SystemExit(f"error: --password-file {path} is empty")
+    return lines[0]
 
 
 def client_config(connect: list[str]) -> zenoh.Config:

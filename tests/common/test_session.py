@@ -108,3 +108,18 @@ def test_zenoh_errors_lose_their_rust_source_paths():
 def test_clients_retry_a_lost_router_within_a_second():
     c = build_config(parse())
     assert get(c, "connect/retry")["period_max_ms"] <= 1000
+
+
+def test_user_and_password_file_log_in(tmp_path):
+    pw = tmp_path / "pw"
+    pw.write_text("s3cret\nignored\n")
+    c = build_config(parse("--user", "mapper", "--password-file", str(pw)))
+    assert get(c, "transport/auth/usrpwd/user") == "mapper"
+    assert get(c, "transport/auth/usrpwd/password") == "s3cret"
+    with pytest.raises(SystemExit, match="come together"):
+        build_config(parse("--user", "mapper"))
+    with pytest.raises(SystemExit, match="cannot read --password-file"):
+        build_config(parse("--user", "mapper", "--password-file", str(tmp_path / "none")))
+    (tmp_path / "empty").write_text("")
+    with pytest.raises(SystemExit, match="is empty"):
+        build_config(parse("--user", "mapper", "--password-file", str(tmp_path / "empty")))
