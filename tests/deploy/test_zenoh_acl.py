@@ -83,9 +83,11 @@ def test_only_the_source_publishes_emg_and_only_the_mapper_commands(tmp_path, sp
         password = tmp_path / "mapper.pw"
         password.write_text("pw-mapper\n")
         beats: list[str] = []
-        watch.declare_subscriber("teleop/rig0/status/mapper",
-                                 lambda s: beats.append(decode_any(bytes(s.payload),
-                                                                   str(s.encoding)).service))  # fmt: skip
+
+        def on_beat(sample):
+            beats.append(decode_any(bytes(sample.payload), str(sample.encoding)).service)
+
+        watch.declare_subscriber("teleop/rig0/status/mapper", on_beat)
         spawn("run", "mapper", "--user", "mapper", "--password-file", str(password),
               "--connect", endpoint)  # fmt: skip
         wait_for(lambda: beats, 30, "the mapper's heartbeat through the ACL")
