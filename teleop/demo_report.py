@@ -55,6 +55,21 @@ class Capture:
         return out
 
 
+def operator_stream(frames: list[EmgFrame]) -> list[EmgFrame]:
+    """The frames of the operator's stream: those of the first frame's channel count and rate
+    (anything else on the key, a stray client's frames, is left out of the report), by seq."""
+    if not frames:
+        return []
+    first = frames[0]
+    same = [f for f in frames if (f.channels, f.rate_hz) == (first.channels, first.rate_hz)]
+    return sorted(same, key=lambda f: f.seq)
+
+
+def robot_states(states: list[RobotState]) -> list[RobotState]:
+    """The states of the first state's joints (a stray client's states left out)."""
+    return [s for s in states if states and s.joint_names == states[0].joint_names]
+
+
 def _figures(status: Status | None, name: str) -> dict[str, float]:
     if status is None or name not in status.latency:
         return {"p50_ms": float("nan"), "p99_ms": float("nan"), "count": 0}
@@ -64,9 +79,10 @@ def _figures(status: Status | None, name: str) -> dict[str, float]:
 
 def summarise(capture: Capture, method: str) -> dict[str, Any]:
     msgs = capture.by_type()
-    emg: list[EmgFrame] = msgs[EmgFrame]
+    emg = operator_stream(msgs[EmgFrame])
+    foreign = len(msgs[EmgFrame]) - len(emg)
     psi: list[SubspacePoint] = msgs[SubspacePoint]
-    states: list[RobotState] = msgs[RobotState]
+    states = robot_states(msgs[RobotState])
     status: dict[str, Status] = {}
     for s in msgs[Status]:
         status[s.service] = s
@@ -109,6 +125,7 @@ def summarise(capture: Capture, method: str) -> dict[str, Any]:
             "decoded": len(psi),
             "commands": len(msgs[HandCommand]),
             "applied": final.commands_applied,
+            "foreign_emg": foreign,
         },
         "rejected": {name: s.counters.get("rejected", 0) for name, s in status.items()},
         "latency_ms": {
@@ -136,9 +153,9 @@ def write_timeline(capture: Capture, path: Path) -> None:
     from services.decoder.filters import EnvelopeFilter
 
     msgs = capture.by_type()
-    emg: list[EmgFrame] = sorted(msgs[EmgFrame], key=lambda m: m.seq)
+    emg = operator_stream(msgs[EmgFrame])
     psi: list[SubspacePoint] = msgs[SubspacePoint]
-    states: list[RobotState] = msgs[RobotState]
+    states = robot_states(msgs[RobotState])
     fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
     if not emg:
         fig.savefig(path)
@@ -146,8 +163,8 @@ def write_timeline(capture: Capture, path: Path) -> None:
         return
     t0 = emg[0].stamp_ns
     samples = np.array([row for m in emg for row in m.samples], float)
-    ts = (np.array([m.stamp_ns for m in emg for _ in m.samples]) - t0) / 1e9
-    ts = ts + np.tile(np.arange(len(emg[0].samples)), len(emg)) / emg[0].rate_hz
+    ts = np.concatenate([(m.stamp_ns - t0) / 1e9 + np.arange(len(m.samples)) / m.rate_hz
+                         for m in emg])  # fmt: skip
     env = EnvelopeFilter(emg[0].rate_hz, samples.shape[1])(samples)
     axes[0].plot(ts, env, lw=0.8)
     axes[0].set_ylabel("EMG envelope\n(int8 counts)")
@@ -169,7 +186,7 @@ def write_timeline(capture: Capture, path: Path) -> None:
     axes[1].set_yticks(range(len(MODES)), MODES)
     axes[1].set_ylabel("decoder mode")
     axes[1].legend(loc="upper left", fontsize=8)
-    p = np.array([m.psi for m in psi])
+    p = np.array([m.psi for m in psi], float).reshape(-1, 3)
     for k, name in enumerate(("alpha (spread)", "sigma (size)", "epsilon (curl)")):
         axes[2].plot(tp, p[:, k], label=name)
     axes[2].set_ylabel("psi (normalised)")
