@@ -224,13 +224,15 @@ class ServiceRuntime:
         cls: type[Message],
         handler: Callable[[Any], None],
         check: Callable[[Any], None] | None = None,
+        keep: str | None = None,
     ) -> None:
         """Call ``handler(msg)`` on the main loop for every valid ``cls`` message on ``key``
         (only the newest waiting one for a stream that keeps the latest, unless --congestion
         block). ``check(msg)``, when given, runs as the message arrives, on the subscriber's
         thread, and refuses it by raising :class:`Rejected`: it must only read the message, so
-        a refused one is counted even when a newer one would have replaced it."""
-        keep = KEEP_ALL if self.block else cls.KEEP
+        a refused one is counted even when a newer one would have replaced it. ``keep``
+        overrides the stream's policy (``all``: a lockstep node needs every message)."""
+        keep = keep or (KEEP_ALL if self.block else cls.KEEP)
 
         def on_payload(_key: str, payload: bytes, encoding: str) -> None:
             with self._count_lock:

@@ -64,8 +64,11 @@ def run_session(
 ) -> list[TrialResult]:
     """Every trial of ``job`` (``method``: the decoder to use instead of ``job.model``)."""
     net, clock, keys = MemoryNetwork(), ManualClock(), KeySpace()
+    # every message kept, as `teleop experiment` runs its processes with --congestion block
     rts = {
-        name: ServiceRuntime(name, MemoryBus(net), keys, instance=f"{name}-0", clock=clock)
+        name: ServiceRuntime(
+            name, MemoryBus(net), keys, instance=f"{name}-0", clock=clock, block=True
+        )
         for name in ORDER
     }
     scene = PickPlaceScene()

@@ -35,7 +35,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=DEFAULT_MAX_VELOCITY_RAD_S,
         metavar="RAD_S",
-        help="fastest a joint target may move, rad/s (the simulated SDH's joints move at 1)",
+        help="fastest a joint target may move, rad/s: bounds jumps after a gap in the stream; "
+        "set it to your robot's joint speed limit for commands that never exceed it",
     )
     add_service_args(ap)
     return ap

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-DEFAULT_MAX_VELOCITY_RAD_S = 1.0  # the simulated SDH's joint speed
+# three times the simulated SDH's joint speed: it bounds a jump (after a gap in the stream) without
+# slowing what the hand can follow (at 1 or 2 rad/s the glove's grasps took 3 % longer)
+DEFAULT_MAX_VELOCITY_RAD_S = 3.0
 
 
 class VelocityLimit:

@@ -13,6 +13,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from common.inbound import KEEP_ALL
 from common.messages import HandCommand, RobotState, TaskEvent, TaskState
 from common.runtime import Rejected, ServiceRuntime
 from services.robot_bridge.frames import FrameSaver
@@ -86,7 +87,9 @@ class BridgeNode:
         self.end_to_end = rt.recorder("source_to_applied")
         rt.counters.update(applied=0, deadman_stops=0)
         rt.info["robot"] = "idle: waiting for commands"
-        rt.subscribe(rt.keys.command, HandCommand, self.on_command, check_command)
+        # lockstep steps by every command's stamp: none may be replaced by a newer one
+        keep = KEEP_ALL if self.sim_clock else None
+        rt.subscribe(rt.keys.command, HandCommand, self.on_command, check_command, keep)
 
     def on_command(self, msg: HandCommand) -> None:
         self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
