@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from common.arguments import ArgumentParser
 from common.calibration import make_calibration, save_calibration
 from common.codec import DecodeError, decode, encode, encoding_of
 from common.hand_model import CALIBRATION_POSES, HandModelError, load_hand
@@ -26,7 +27,7 @@ from teleop.calibration_steps import INSTRUCTIONS, hold_summary, problem
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop calibrate",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,

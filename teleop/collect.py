@@ -18,6 +18,7 @@ from pathlib import Path
 
 import zenoh
 
+from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode_any, encode, encoding_of
 from common.mcap_log import McapLog
 from common.messages import EmgFrame, GestureLabel, GloveFrame
@@ -38,7 +39,7 @@ SAY = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop collect",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import zenoh
 
+from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode
 from common.hand_model import load_hand
 from common.keys import KeySpace
@@ -47,7 +48,7 @@ SERVICES = ("robot_bridge", "mapper", "decoder")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop demo",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from common.arguments import ArgumentParser
 from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
 from common.recording import Recording, RecordingError
@@ -34,7 +35,7 @@ RECORDING_SUFFIXES = (".mcap", ".csv", ".mat")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop evaluate",
         description=(
             "Train the paper's regressors (KRR, NMF + linear regression, latent space) and "

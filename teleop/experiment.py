@@ -33,6 +33,7 @@ from pathlib import Path
 
 import zenoh
 
+from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode
 from common.keys import KeySpace
 from common.messages import TaskEvent
@@ -59,7 +60,7 @@ class _HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefa
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop experiment",
         description=__doc__,
         formatter_class=_HelpFormatter,

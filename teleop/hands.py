@@ -8,12 +8,13 @@ import sys
 
 import numpy as np
 
+from common.arguments import ArgumentParser
 from common.hand_model import AXES, HandModelError, available_hands, load_hand
 from common.subspace import SubspaceMap
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop hands",
         description=(
             "List the bundled hand models (or the given files): kind, DOF, the range of each "

@@ -14,6 +14,7 @@ import sys
 import threading
 from pathlib import Path
 
+from common.arguments import ArgumentParser
 from common.stop_signals import stop_on_signals
 from teleop.launch_spec import LaunchSpec, LaunchSpecError, ServiceSpec, load_spec, plan
 from teleop.processes import teleop_argv
@@ -21,7 +22,7 @@ from teleop.supervisor import Program, Supervisor
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop launch",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,

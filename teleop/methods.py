@@ -6,12 +6,13 @@ import argparse
 import json
 import sys
 
+from common.arguments import ArgumentParser
 from common.method_card import TARGETS
 from common.method_registry import ENTRY_POINT_GROUP, method_card, method_names
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop methods",
         description="List the decoding methods installed (built-in and plugins registered in "
         f"the entry point group {ENTRY_POINT_GROUP}): what each decodes, what its training "

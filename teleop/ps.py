@@ -19,6 +19,7 @@ import time
 
 import zenoh
 
+from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode_as
 from common.keys import KeySpace
 from common.messages import Status
@@ -133,7 +134,7 @@ class Census:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop ps", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument(

@@ -10,6 +10,7 @@ import time
 from collections import Counter
 from pathlib import Path
 
+from common.arguments import ArgumentParser
 from common.mcap_log import McapLog
 from common.session import (
     TOOL_CONNECT_TIMEOUT_S,
@@ -20,7 +21,7 @@ from common.session import (
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop record",
         description=(
             "Record every message under the key expressions (default 'teleop/**') to an MCAP "

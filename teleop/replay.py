@@ -10,6 +10,7 @@ from pathlib import Path
 
 import zenoh
 
+from common.arguments import ArgumentParser
 from common.mcap_log import McapLogError, read_mcap
 from common.session import (
     TOOL_CONNECT_TIMEOUT_S,
@@ -20,7 +21,7 @@ from common.session import (
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop replay",
         description=(
             "Publish the messages of an MCAP file (from `teleop record`) on their original keys, "

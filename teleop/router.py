@@ -11,6 +11,7 @@ import threading
 
 import zenoh
 
+from common.arguments import ArgumentParser
 from common.session import add_session_args, build_config, zenoh_error
 from common.stop_signals import stop_on_signals
 
@@ -18,7 +19,7 @@ DEFAULT_LISTEN = "tcp/127.0.0.1:7447"
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop router",
         description=(
             "Run a zenoh router that services connect to. Default: listen on "

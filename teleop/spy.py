@@ -12,6 +12,7 @@ import sys
 import time
 from dataclasses import dataclass
 
+from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode_any
 from common.session import (
     TOOL_CONNECT_TIMEOUT_S,
@@ -22,7 +23,7 @@ from common.session import (
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop spy",
         description=(
             "Subscribe to KEYEXPR (e.g. 'teleop/**') and print each message as one JSON line: "

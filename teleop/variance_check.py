@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from common.arguments import ArgumentParser
 from common.recording import RecordingError
 from common.recording_files import ReadOptions, add_reading_args, read_recording
 from services.decoder.artifact import ArtifactError
@@ -36,7 +37,7 @@ PAPER = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop variance-check",
         description=__doc__
         + "\nThe recording needs rest (label normal or rest) and labelled wrist motions: e.g. "

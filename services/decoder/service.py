@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from common.arguments import ArgumentParser
 from common.calibration import CalibrationError
 from common.hand_model import HandModelError
 from common.messages import EmgFrame, GloveFrame, RobotState, SubspacePoint
@@ -32,7 +33,7 @@ log = logging.getLogger("decoder")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop run decoder",
         description=(
             "Decode the operator into the teleoperation subspace T with one of the decoding "

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from threadpoolctl import threadpool_limits
 
+from common.arguments import ArgumentParser
 from common.calibration import CalibrationError, human_map
 from common.hand_model import HandModelError, load_hand
 from common.method_registry import method_class, method_names
@@ -38,7 +39,7 @@ FLAGS = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop train",
         description=(
             "Fit a decoding method from a recording (EMG, glove angles, gesture labels), e.g. "

@@ -11,6 +11,7 @@ import logging
 import sys
 from pathlib import Path
 
+from common.arguments import ArgumentParser
 from common.glove_calibration import GloveCalibration
 from common.hand_model import HandModelError, load_hand
 from common.method_registry import method_names
@@ -37,7 +38,7 @@ SCENARIO_NAMES = ("free", *SCENARIOS, "prompted", "pick_place")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop run emg_source",
         description=(
             "Publish forearm EMG and glove angles. Sources: 'synthetic' (a simulated operator, "

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from common.arguments import ArgumentParser
 from common.hand_model import HandModelError, available_hands, load_hand
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
 from services.mapper.core import HandMapper
@@ -13,7 +14,7 @@ from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityL
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop run mapper",
         description=(
             "Map each point psi of the teleoperation subspace onto the joints of a robot hand "

@@ -9,6 +9,7 @@ import os
 import sys
 from pathlib import Path
 
+from common.arguments import ArgumentParser
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
 from services.robot_bridge.device_service import add_device_args, attach_mirror, run_device
 from services.robot_bridge.node import BridgeNode, BridgeSettings
@@ -21,7 +22,7 @@ from services.robot_bridge.trial_scoring import TIMEOUT_S
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = ArgumentParser(
         prog="teleop run robot_bridge",
         description=(
             "--backend pybullet (the default): drive a Schunk SDH simulated in pybullet "

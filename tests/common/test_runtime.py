@@ -114,6 +114,7 @@ def test_bad_key_expressions_and_endpoints_fail_at_once_without_a_traceback():
         res = subprocess.run(teleop(*argv), capture_output=True, text=True, timeout=60)
         assert res.returncode == 2, (argv, res.stderr)
         assert why in res.stderr and "Traceback" not in res.stderr and ".rs:" not in res.stderr
+        assert len(res.stderr.strip().splitlines()) == 1, res.stderr
 
 
 def test_tools_wait_5_s_for_a_router_and_services_30_s():
