@@ -210,11 +210,19 @@ def fuzz(session: zenoh.Session, watch: Observer, target: Target, seed: int) -> 
             sent_valid.append(i)
     total = BAD_PER_KEY + len(sent_valid)
 
-    def counted():
-        c = watch.counters(rig)
-        return c.get("received", 0) - before.get("received", 0) >= total and c
+    def settled():
+        """A heartbeat after everything arrived and the queue emptied (callbacks count a
+        message as it arrives; the loop handles it later), and the next one."""
+        st = watch.last(rig)
+        arrived = st and st.counters.get("received", 0) - before.get("received", 0) >= total
+        return arrived and st.info.get("queue_depth") == 0 and st
 
-    after = wait_for(counted, 120, f"{target.service} to count what {key} got")
+    drained = wait_for(settled, 120, f"{target.service} to handle what {key} got")
+    after = wait_for(
+        lambda: (st := watch.last(rig)).published_ns > drained.published_ns and st.counters,
+        30,
+        "the next heartbeat",
+    )
     got = {k: after.get(k, 0) - before.get(k, 0) for k in after}
     assert got["received"] == total, (key, got)
     assert got["rejected"] == BAD_PER_KEY, (key, got)
