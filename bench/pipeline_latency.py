@@ -1,0 +1,167 @@
+"""EMG frame published -> command received at the bridge's hop, against a bare zenoh chain of the
+same shape measured in the same run: the anchor of the pipeline's latency figures.
+
+Run:  .venv/bin/python bench/pipeline_latency.py [--alternations 3] [--seconds 20]
+        [--model model.npz --method hybrid]
+One router (teleop router, loopback, multicast off). Each alternation runs first the bare
+chain (bench/zenoh_chain.py: a source of Myo-like 2 x 8 int8 frames at 100 frames/s, two relays
+that only msgpack-decode and re-encode, a sink; 3 hops), then the real pipeline (emg_source,
+decoder, mapper, robot_bridge; a sink beside the bridge times each command from the EMG frame
+it came from; 3 hops). Without --model a Method 1 model is trained first on a 2-minute
+synthetic session, as `teleop demo` does. Prints p50 / p99 per run, then the medians over the
+alternations and the pipeline's ratio to the bare chain.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+CHAIN = str(Path(__file__).resolve().parent / "zenoh_chain.py")
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def teleop(*args: str) -> list[str]:
+    return [sys.executable, "-m", "teleop.cli", *args]
+
+
+def wait_port(port: int, timeout_s: float = 30.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.05)
+    raise SystemExit("error: the router did not come up")
+
+
+def stop(procs: list[subprocess.Popen]) -> None:
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    for p in procs:
+        try:
+            p.wait(15)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def figures(latencies_ms: list[float]) -> tuple[float, float, int]:
+    if not latencies_ms:
+        raise SystemExit("error: a run measured nothing")
+    p50, p99 = np.percentile(latencies_ms, [50, 99])
+    return float(p50), float(p99), len(latencies_ms)
+
+
+def bare_chain(endpoint: str, seconds: float) -> tuple[float, float, int]:
+    sink = subprocess.Popen(
+        [sys.executable, CHAIN, "sink", endpoint, "bench/c", str(seconds + 3)],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    relays = [
+        subprocess.Popen([sys.executable, CHAIN, "relay", endpoint, a, b, str(seconds + 3)])
+        for a, b in (("bench/a", "bench/b"), ("bench/b", "bench/c"))
+    ]
+    time.sleep(1.5)  # the relays and the sink declare their subscribers
+    source = subprocess.Popen([sys.executable, CHAIN, "source", endpoint, "bench/a", str(seconds)])
+    source.wait()
+    for r in relays:
+        r.wait()
+    out, _ = sink.communicate()
+    return figures(json.loads(out)[FRAMES_TO_SKIP:])
+
+
+FRAMES_TO_SKIP = 100  # the first second of each run: routes and caches settling
+
+
+def pipeline(endpoint: str, seconds: float, model: Path, method: str, logs: Path) -> tuple:
+    conn = ["--connect", endpoint]
+    services = [
+        ["run", "robot_bridge", *conn],
+        ["run", "mapper", *conn],
+        ["run", "decoder", "--method", method, "--model", str(model), *conn],
+        ["run", "emg_source", "--scenario", "free", "--after", "robot_bridge,mapper,decoder",
+         *conn],
+    ]  # fmt: skip
+    procs = []
+    for i, args in enumerate(services):
+        log = (logs / f"{i}.log").open("w")
+        procs.append(subprocess.Popen(teleop(*args), stdout=log, stderr=subprocess.STDOUT))
+    try:
+        time.sleep(4.0)  # start-up; the sink skips its first second of commands too
+        sink = subprocess.Popen(
+            [sys.executable, CHAIN, "pipeline-sink", endpoint, "teleop/rig0/emg",
+             "teleop/rig0/command", str(seconds)],
+            stdout=subprocess.PIPE,
+            text=True,
+        )  # fmt: skip
+        out, _ = sink.communicate()
+    finally:
+        stop(procs)
+    return figures(json.loads(out)[FRAMES_TO_SKIP:])
+
+
+def train(folder: Path) -> Path:
+    rec, model = folder / "training.mcap", folder / "model.npz"
+    for step in (
+        ["run", "emg_source", "--scenario", "training", "--offline", "--save", str(rec)],
+        ["train", str(rec), "--out", str(model), "--method", "hybrid"],
+    ):
+        subprocess.run(teleop(*step), check=True, capture_output=True)
+    return model
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--alternations", type=int, default=3)
+    ap.add_argument("--seconds", type=float, default=20.0, help="measured per run, s")
+    ap.add_argument("--model", type=Path, help="decoder model (default: train Method 1)")
+    ap.add_argument("--method", default="hybrid")
+    args = ap.parse_args()
+    port = free_port()
+    endpoint = f"tcp/127.0.0.1:{port}"
+    runs: dict[str, list[tuple[float, float, int]]] = {"bare chain": [], "pipeline": []}
+    with tempfile.TemporaryDirectory() as d:
+        folder = Path(d)
+        model = args.model or train(folder)
+        router = subprocess.Popen(teleop("router", "--listen", endpoint), stdout=subprocess.DEVNULL)
+        try:
+            wait_port(port)
+            for i in range(args.alternations):
+                runs["bare chain"].append(bare_chain(endpoint, args.seconds))
+                runs["pipeline"].append(pipeline(endpoint, args.seconds, model, args.method,
+                                                 folder))  # fmt: skip
+                for name, r in runs.items():
+                    p50, p99, n = r[-1]
+                    print(f"#{i + 1} {name:<11} p50 {p50:6.2f} ms  p99 {p99:6.2f} ms  ({n})",
+                          flush=True)  # fmt: skip
+        finally:
+            stop([router])
+    med = {name: [statistics.median(x[k] for x in r) for k in (0, 1)] for name, r in runs.items()}
+    print(f"\nmedian over {args.alternations} alternations, 3 hops each:")
+    for name, (p50, p99) in med.items():
+        print(f"  {name:<11} p50 {p50:6.2f} ms  p99 {p99:6.2f} ms")
+    ratio = [med["pipeline"][k] / med["bare chain"][k] for k in (0, 1)]
+    print(f"  pipeline / bare chain: p50 {ratio[0]:.1f}x  p99 {ratio[1]:.1f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

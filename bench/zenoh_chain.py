@@ -1,0 +1,108 @@
+"""The processes of bench/pipeline_latency.py: a bare zenoh chain shaped like ours, and the
+sink that times both it and the real pipeline. Each is a client of one router, multicast off.
+
+  python bench/zenoh_chain.py source ENDPOINT KEY DURATION_S   Myo-like frames, 100/s
+  python bench/zenoh_chain.py relay ENDPOINT IN OUT DURATION_S  msgpack decode + re-encode
+  python bench/zenoh_chain.py sink ENDPOINT KEY DURATION_S      prints latencies (ms) as JSON
+  python bench/zenoh_chain.py pipeline-sink ENDPOINT EMG COMMAND DURATION_S
+      EMG frame published -> command received, matched by the command's source_seq
+"""
+
+from __future__ import annotations
+
+import json
+import random
+import sys
+import threading
+import time
+
+import msgpack
+import zenoh
+
+sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
+from common.codec import decode_any  # noqa: E402
+from common.session import client_config  # noqa: E402
+
+FRAMES_PER_S = 100
+
+
+def source(session: zenoh.Session, key: str, duration_s: float) -> None:
+    pub = session.declare_publisher(key)
+    period = 1.0 / FRAMES_PER_S
+    t0 = time.monotonic()
+    seq = 0
+    while time.monotonic() - t0 < duration_s:
+        samples = [[random.randint(-128, 127) for _ in range(8)] for _ in range(2)]
+        pub.put(msgpack.packb({"seq": seq, "published_ns": time.time_ns(), "samples": samples}))
+        seq += 1
+        time.sleep(max(0.0, t0 + seq * period - time.monotonic()))
+
+
+def relay(session: zenoh.Session, key_in: str, key_out: str, duration_s: float) -> None:
+    pub = session.declare_publisher(key_out)
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        msg = msgpack.unpackb(sample.payload.to_bytes())
+        pub.put(msgpack.packb(msg))
+
+    session.declare_subscriber(key_in, on_sample)
+    time.sleep(duration_s)
+
+
+def sink(session: zenoh.Session, key: str, duration_s: float) -> list[float]:
+    out: list[float] = []
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        msg = msgpack.unpackb(sample.payload.to_bytes())
+        out.append((time.time_ns() - msg["published_ns"]) / 1e6)
+
+    session.declare_subscriber(key, on_sample)
+    time.sleep(duration_s)
+    return out
+
+
+def pipeline_sink(session: zenoh.Session, emg: str, command: str, duration_s: float) -> list:
+    published: dict[int, int] = {}
+    out: list[float] = []
+    lock = threading.Lock()
+
+    def on_emg(sample: zenoh.Sample) -> None:
+        msg = decode_any(sample.payload.to_bytes(), str(sample.encoding))
+        with lock:
+            published[msg.seq] = msg.published_ns
+
+    def on_command(sample: zenoh.Sample) -> None:
+        now = time.time_ns()
+        msg = decode_any(sample.payload.to_bytes(), str(sample.encoding))
+        with lock:
+            sent = published.pop(msg.source_seq, None)
+        if sent is not None:
+            out.append((now - sent) / 1e6)
+
+    session.declare_subscriber(emg, on_emg)
+    session.declare_subscriber(command, on_command)
+    time.sleep(duration_s)
+    return out
+
+
+def main(argv: list[str]) -> int:
+    role, endpoint, *rest = argv
+    session = zenoh.open(client_config([endpoint]))
+    try:
+        if role == "source":
+            source(session, rest[0], float(rest[1]))
+        elif role == "relay":
+            relay(session, rest[0], rest[1], float(rest[2]))
+        elif role == "sink":
+            print(json.dumps(sink(session, rest[0], float(rest[1]))))
+        elif role == "pipeline-sink":
+            print(json.dumps(pipeline_sink(session, rest[0], rest[1], float(rest[2]))))
+        else:
+            raise SystemExit(f"error: unknown role {role!r}")
+    finally:
+        session.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
