@@ -27,9 +27,15 @@ import zenoh
 from common.codec import decode_any
 from common.keys import KeySpace
 from common.session import client_config
+from teleop.processes import exit_on_sigterm, terminate_with_parent
 
 SPEC = Path(__file__).resolve().parents[1] / "deploy" / "launch" / "one_machine.toml"
 SERVICES = ("decoder", "mapper", "emg_source", "robot_bridge")
+
+
+def _popen(argv: list[str], **kw) -> subprocess.Popen:
+    """A child that gets SIGTERM when this benchmark dies, however it dies."""
+    return subprocess.Popen(argv, preexec_fn=terminate_with_parent, **kw)
 
 
 def free_port() -> int:
@@ -98,13 +104,14 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
+    exit_on_sigterm()  # Ctrl-C or SIGTERM: the finally blocks stop the children
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
     times: dict[str, list[float]] = {}
     with tempfile.TemporaryDirectory() as d:
         spec = Path(d) / "one_machine.toml"
         spec.write_text(SPEC.read_text().replace("127.0.0.1:7447", f"127.0.0.1:{port}"))
-        launch = subprocess.Popen(
+        launch = _popen(
             [sys.executable, "-m", "teleop.cli", "launch", str(spec)], stdout=subprocess.DEVNULL
         )
         try:

@@ -27,7 +27,14 @@ from pathlib import Path
 
 import numpy as np
 
+from teleop.processes import exit_on_sigterm, terminate_with_parent
+
 CHAIN = str(Path(__file__).resolve().parent / "zenoh_chain.py")
+
+
+def _popen(argv: list[str], **kw) -> subprocess.Popen:
+    """A child that gets SIGTERM when this benchmark dies, however it dies."""
+    return subprocess.Popen(argv, preexec_fn=terminate_with_parent, **kw)
 
 
 def free_port() -> int:
@@ -70,17 +77,17 @@ def figures(latencies_ms: list[float]) -> tuple[float, float, int]:
 
 
 def bare_chain(endpoint: str, seconds: float) -> tuple[float, float, int]:
-    sink = subprocess.Popen(
+    sink = _popen(
         [sys.executable, CHAIN, "sink", endpoint, "bench/c", str(seconds + 3)],
         stdout=subprocess.PIPE,
         text=True,
     )
     relays = [
-        subprocess.Popen([sys.executable, CHAIN, "relay", endpoint, a, b, str(seconds + 3)])
+        _popen([sys.executable, CHAIN, "relay", endpoint, a, b, str(seconds + 3)])
         for a, b in (("bench/a", "bench/b"), ("bench/b", "bench/c"))
     ]
     time.sleep(1.5)  # the relays and the sink declare their subscribers
-    source = subprocess.Popen([sys.executable, CHAIN, "source", endpoint, "bench/a", str(seconds)])
+    source = _popen([sys.executable, CHAIN, "source", endpoint, "bench/a", str(seconds)])
     source.wait()
     for r in relays:
         r.wait()
@@ -103,10 +110,10 @@ def pipeline(endpoint: str, seconds: float, model: Path, method: str, logs: Path
     procs = []
     for i, args in enumerate(services):
         log = (logs / f"{i}.log").open("w")
-        procs.append(subprocess.Popen(teleop(*args), stdout=log, stderr=subprocess.STDOUT))
+        procs.append(_popen(teleop(*args), stdout=log, stderr=subprocess.STDOUT))
     try:
         time.sleep(4.0)  # start-up; the sink skips its first second of commands too
-        sink = subprocess.Popen(
+        sink = _popen(
             [sys.executable, CHAIN, "pipeline-sink", endpoint, "teleop/rig0/emg",
              "teleop/rig0/command", str(seconds)],
             stdout=subprocess.PIPE,
@@ -135,13 +142,14 @@ def main() -> int:
     ap.add_argument("--model", type=Path, help="decoder model (default: train Method 1)")
     ap.add_argument("--method", default="hybrid")
     args = ap.parse_args()
+    exit_on_sigterm()  # Ctrl-C or SIGTERM: the finally blocks stop the children
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
     runs: dict[str, list[tuple[float, float, int]]] = {"bare chain": [], "pipeline": []}
     with tempfile.TemporaryDirectory() as d:
         folder = Path(d)
         model = args.model or train(folder)
-        router = subprocess.Popen(teleop("router", "--listen", endpoint), stdout=subprocess.DEVNULL)
+        router = _popen(teleop("router", "--listen", endpoint), stdout=subprocess.DEVNULL)
         try:
             wait_port(port)
             for i in range(args.alternations):
