@@ -190,10 +190,15 @@ class ServiceRuntime:
     def from_args(
         cls, name: str, args: argparse.Namespace, info: dict[str, Any] | None = None
     ) -> ServiceRuntime:
-        """A runtime on the zenoh session that the service flags (add_service_args) describe."""
+        """A runtime on the zenoh session that the service flags (add_service_args) describe.
+        BLAS and OpenMP run one thread: a service's arithmetic per message is small, and more
+        threads only contend for the cores the other services need."""
+        from threadpoolctl import threadpool_limits
+
         from common.session import session_from_args
         from common.zenoh_bus import ZenohBus
 
+        threadpool_limits(1)
         return cls(
             name,
             ZenohBus(session_from_args(args)),

@@ -134,3 +134,17 @@ def test_tools_wait_5_s_for_a_router_and_services_30_s():
         timeout=60,
     )
     assert res.returncode == 1 and "within 5 s" in res.stderr and ".rs:" not in res.stderr
+
+
+def test_a_service_runs_blas_with_one_thread(router):
+    code = (
+        "import sys\nfrom threadpoolctl import threadpool_info\n"
+        "from common.runtime import ServiceRuntime, add_service_args\nimport argparse\n"
+        "ap = argparse.ArgumentParser(); add_service_args(ap)\n"
+        f"rt = ServiceRuntime.from_args('mapper', ap.parse_args(['--connect', {router!r}]))\n"
+        "print(sorted({i['num_threads'] for i in threadpool_info()}))\nrt.close()"
+    )
+    env = {k: v for k, v in __import__("os").environ.items() if not k.endswith("_NUM_THREADS")}
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, env=env)  # fmt: skip
+    assert res.returncode == 0 and res.stdout.strip() == "[1]", res.stderr
