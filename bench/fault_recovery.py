@@ -27,7 +27,7 @@ import zenoh
 from common.codec import decode_any
 from common.keys import KeySpace
 from common.session import client_config
-from teleop.processes import exit_on_sigterm, terminate_with_parent
+from teleop.processes import exit_on_sigterm, free_port, terminate_with_parent
 
 SPEC = Path(__file__).resolve().parents[1] / "deploy" / "launch" / "one_machine.toml"
 SERVICES = ("decoder", "mapper", "emg_source", "robot_bridge")
@@ -36,12 +36,6 @@ SERVICES = ("decoder", "mapper", "emg_source", "robot_bridge")
 def _popen(argv: list[str], **kw) -> subprocess.Popen:
     """A child that gets SIGTERM when this benchmark dies, however it dies."""
     return subprocess.Popen(argv, preexec_fn=terminate_with_parent, **kw)
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def port_open(port: int) -> bool:

@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import json
 import signal
-import socket
 import statistics
 import subprocess
 import sys
@@ -27,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from teleop.processes import exit_on_sigterm, terminate_with_parent
+from teleop.processes import exit_on_sigterm, free_port, terminate_with_parent, wait_for_port
 
 CHAIN = str(Path(__file__).resolve().parent / "zenoh_chain.py")
 
@@ -37,24 +36,8 @@ def _popen(argv: list[str], **kw) -> subprocess.Popen:
     return subprocess.Popen(argv, preexec_fn=terminate_with_parent, **kw)
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def teleop(*args: str) -> list[str]:
     return [sys.executable, "-m", "teleop.cli", *args]
-
-
-def wait_port(port: int, timeout_s: float = 30.0) -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        with socket.socket() as s:
-            if s.connect_ex(("127.0.0.1", port)) == 0:
-                return
-        time.sleep(0.05)
-    raise SystemExit("error: the router did not come up")
 
 
 def stop(procs: list[subprocess.Popen]) -> None:
@@ -151,7 +134,8 @@ def main() -> int:
         model = args.model or train(folder)
         router = _popen(teleop("router", "--listen", endpoint), stdout=subprocess.DEVNULL)
         try:
-            wait_port(port)
+            if not wait_for_port("127.0.0.1", port, 30):
+                raise SystemExit("error: the router did not come up")
             for i in range(args.alternations):
                 runs["bare chain"].append(bare_chain(endpoint, args.seconds))
                 runs["pipeline"].append(pipeline(endpoint, args.seconds, model, args.method,

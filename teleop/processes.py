@@ -86,6 +86,13 @@ def run_step(what: str, argv: list[str], log: Path, timeout_s: float) -> None:
         raise SystemExit(f"error: {what} failed (exit {code}); log {log}:\n{child.tail()}")
 
 
+def free_port(host: str = "127.0.0.1") -> int:
+    """A TCP port on ``host`` that nothing listens on now."""
+    with socket.socket() as s:
+        s.bind((host, 0))
+        return s.getsockname()[1]
+
+
 def port_free(host: str, port: int) -> bool:
     with socket.socket() as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)

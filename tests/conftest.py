@@ -25,13 +25,14 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def wait_for(predicate, timeout: float = 30.0, what: str = ""):
+def wait_for(predicate, timeout: float = 30.0, what=""):
     """Poll ``predicate`` until it returns something true, and return that; fail saying
-    ``what`` after ``timeout`` seconds."""
+    ``what`` (a text, or a callable giving one then) after ``timeout`` seconds."""
     deadline = time.monotonic() + timeout
     while not (value := predicate()):
         if time.monotonic() > deadline:
-            pytest.fail(f"timed out after {timeout:g} s waiting for {what or predicate}")
+            said = what() if callable(what) else what
+            pytest.fail(f"timed out after {timeout:g} s waiting for {said or predicate}")
         time.sleep(0.05)
     return value
 

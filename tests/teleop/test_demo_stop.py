@@ -4,7 +4,6 @@ killed outright (its children get SIGTERM from the kernel when it dies: no orpha
 import signal
 import subprocess
 import threading
-import time
 
 import pytest
 
@@ -31,7 +30,8 @@ def test_a_stopped_demo_stops_every_service_it_started(tmp_path, sig):
     assert len(started) == 5
     demo.send_signal(sig)
     assert demo.wait(30) != 0
-    deadline = time.monotonic() + 30
-    while left := {k: v for k, v in service_processes(port).items() if v}:
-        assert time.monotonic() < deadline, f"still running 30 s after the demo stopped: {left}"
-        time.sleep(0.1)
+
+    def left() -> dict:
+        return {k: v for k, v in service_processes(port).items() if v}
+
+    wait_for(lambda: not left(), 30, lambda: f"no service left (still running: {left()})")

@@ -3,8 +3,6 @@ services subscribe to (the issue's own trial: before, the junk crowded out the v
 and the grasp failed). The services count every one of them and the grasp succeeds."""
 
 import json
-import subprocess
-import threading
 import time
 
 import pytest
@@ -14,6 +12,7 @@ from common.messages import GloveFrame, HandCommand, RobotState, SubspacePoint, 
 from common.session import client_config
 from tests.conftest import free_port, teleop, wait_for
 from tests.fuzz_payloads import Fuzzer
+from tests.teleop.test_multi_host import Running
 
 pytestmark = [pytest.mark.realtime, pytest.mark.slow]
 BAD_PER_KEY = 10_000
@@ -23,15 +22,8 @@ KEYS = {"glove": GloveFrame, "tracker": TrackerPose, "subspace": SubspacePoint,
 
 def test_the_demo_grasps_through_a_flood_of_junk(tmp_path):
     port = free_port()
-    demo = subprocess.Popen(
-        teleop("demo", "--method", "glove", "--out", str(tmp_path), "--port", str(port)),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    lines: list[str] = []
-    reader = threading.Thread(target=lambda: lines.extend(demo.stdout), daemon=True)
-    reader.start()
+    demo = Running(teleop("demo", "--method", "glove", "--out", str(tmp_path), "--port", str(port)))
+    lines = demo.lines
     session = None
     try:
         fuzzers = {k: Fuzzer(cls, seed) for seed, (k, cls) in enumerate(KEYS.items())}
@@ -44,14 +36,12 @@ def test_the_demo_grasps_through_a_flood_of_junk(tmp_path):
         for key, payload, encoding in junk:
             session.put(key, payload, encoding=encoding or None, congestion_control=block)
         print(f"{len(KEYS) * BAD_PER_KEY} payloads in {time.monotonic() - t0:.1f} s")
-        assert demo.poll() is None, "the grasp was over before the junk was"
-        assert demo.wait(120) == 0, "".join(lines[-20:])
+        assert demo.proc.poll() is None, "the grasp was over before the junk was"
+        assert demo.proc.wait(120) == 0, "".join(lines[-20:])
     finally:
         if session is not None:
             session.close()
-        if demo.poll() is None:
-            demo.kill()
-        reader.join(5)
+        demo.stop()
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["success"], summary
     # the glove decoder reads the glove; the mapper psi, tracker and state; the bridge commands

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import teleop
+from tests.conftest import teleop, wait_for
 from tests.netns import NetnsLab, netns_available
 from tests.teleop.test_multi_host import ROUTER, Running
 
@@ -71,17 +71,15 @@ def test_a_5_s_partition_mid_grasp_holds_the_robot_and_the_grasp_goes_on(tmp_pat
                 )
             wearable = launched[3]
 
-            def closing() -> bool:
+            def touching() -> bool:
+                assert wearable.proc.poll() is None, "\n".join(
+                    line for x in launched for line in x.lines[-10:]
+                )
                 return any(
                     (s.get("task") or {}).get("fingers_in_contact", 0) >= 2 for s in states(spy)
                 )
 
-            deadline = time.monotonic() + 120
-            while not closing():
-                assert time.monotonic() < deadline and wearable.proc.poll() is None, "\n".join(
-                    line for x in launched for line in x.lines[-10:]
-                )
-                time.sleep(0.05)
+            wait_for(touching, 120, "the fingers to touch the object")
             cut_at = len(states(spy))
             end = lab.link_end("wearable", 1)
             lab.ip("wearable", "link", "set", end, "down")

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from teleop.supervisor import Program, Supervisor
+from tests.conftest import wait_for
 
 
 def python(code: str) -> list[str]:
@@ -123,17 +124,12 @@ def test_children_stop_when_the_supervisor_is_killed(tmp_path):
     )
     proc = subprocess.Popen(python(parent), stdout=subprocess.DEVNULL)
     try:
-        deadline = time.monotonic() + 30
-        while not (pid_file.exists() and pid_file.read_text()) and time.monotonic() < deadline:
-            time.sleep(0.05)
+        wait_for(lambda: pid_file.exists() and pid_file.read_text(), 30, "the child's pid")
         child_pid = int(pid_file.read_text())
     finally:
         proc.kill()  # SIGKILL: the supervisor cannot clean up
         proc.wait()
-    deadline = time.monotonic() + 10
-    while _alive(child_pid) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert not _alive(child_pid), "the child outlived its supervisor"
+    wait_for(lambda: not _alive(child_pid), 10, "the child to stop with its supervisor")
 
 
 def _alive(pid: int) -> bool:
