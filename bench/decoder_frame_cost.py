@@ -1,76 +1,103 @@
-"""Per-frame cost of the Method 1 decoder and the delay its filters add.
+"""Per-frame cost of every decoding method's streaming step, and of scikit-learn's predict.
 
-Run:  .venv/bin/python bench/decoder_frame_cost.py
-Prints medians and p99 of (a) one decoder step with the packed models, (b) the same models'
-predict calls through scikit-learn, over the same frames in one run, and (c) the time a step in
-EMG amplitude takes to reach the envelope's half-way point for several filter windows.
+Run:  .venv/bin/python bench/decoder_frame_cost.py [--frames 4000] [--minutes 2]
+Trains each method on its synthetic training session (as `teleop demo` does), then times one
+decoder step per frame (features, models, median, state machine: all a live frame costs
+inside the decoder) over the session's own frames of 2 samples at 200 Hz, and prints the
+median and p99 per method. For Method 1 it also times the forest and kernel ridge it was
+packed from, called through scikit-learn on the same features, and prints the ratio.
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import numpy as np
-from sklearn.ensemble import RandomForestClassifier
-from sklearn.kernel_ridge import KernelRidge
-from sklearn.pipeline import make_pipeline
-from sklearn.preprocessing import StandardScaler
+from threadpoolctl import threadpool_limits
 
 from common.hand_model import load_hand
+from common.method_registry import method_class
 from common.subspace import SubspaceMap
-from services.decoder.filters import EnvelopeFilter
-from services.decoder.learning import LearnerParams, emg_features, regression_mask
+from services.decoder.learning import (
+    LearnerParams,
+    emg_features,
+    fit_kernel_ridge,
+    regression_mask,
+    training_rows,
+)
 from services.decoder.methods.base import fit_recording
-from services.decoder.methods.hybrid import HybridMethod
-from services.emg_source.scenarios import training_protocol
+from services.emg_source.scenarios import SCENARIOS
 from services.emg_source.session_file import record_synthetic
 
+EMG_METHODS = ("hybrid", "pca", "matrone", "pose_force")
 
-def pct(values: list[float]) -> str:
-    v = np.asarray(values) * 1e3
-    return f"median {np.median(v):.3f} ms, p99 {np.percentile(v, 99):.3f} ms"
+
+def pct(seconds: list[float]) -> str:
+    v = np.asarray(seconds) * 1e3
+    return f"p50 {np.median(v):.3f} ms, p99 {np.percentile(v, 99):.3f} ms"
+
+
+def timed(step, frames) -> list[float]:
+    out = []
+    for f in frames:
+        t = time.perf_counter()
+        step(f)
+        out.append(time.perf_counter() - t)
+    return out
+
+
+def sklearn_cost(rec, hm: SubspaceMap, model, frames: int) -> list[float]:
+    """scikit-learn's forest and kernel ridge with the settings ``model`` chose, one sample
+    at a time."""
+    from sklearn.ensemble import RandomForestClassifier
+
+    from services.decoder.learning import kernel_ridge
+
+    params = LearnerParams.of(model.get_params())
+    x = emg_features(rec.emg, rec.rate_hz, params)
+    xs, labels = training_rows(x, rec.labels, params)
+    rf = RandomForestClassifier(params.n_trees, min_samples_leaf=params.min_samples_leaf,
+                                n_jobs=1, random_state=params.seed).fit(xs, labels)  # fmt: skip
+    mask = regression_mask(rec.labels, 0, rec.rate_hz, params)
+    y = hm.to_subspace(rec.glove_at_emg())[:, 1:]
+    _, chosen = fit_kernel_ridge(x, y, mask, params, lambda _: None)
+    idx = np.flatnonzero(mask)[:: max(1, mask.sum() // params.krr_max_samples)]
+    krr = kernel_ridge(chosen["krr_alpha"], chosen["krr_gamma"]).fit(x[idx], y[idx])
+    rows = x[len(x) // 2 :][:frames]
+    return timed(lambda r: (rf.predict_proba(r[None]), krr.predict(r[None])), rows)
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=4000, help="frames timed per method")
+    ap.add_argument("--minutes", type=float, default=2.0, help="training session length")
+    args = ap.parse_args()
+    threadpool_limits(1)
     human = load_hand("human")
-    rec = record_synthetic(human, training_protocol(), seed=1)
     hm = SubspaceMap.for_hand(human)
-    model = fit_recording(HybridMethod(rotation_augment=False), rec, hm)
-    params = LearnerParams.of(model.get_params())
-    x = emg_features(rec.emg, rec.rate_hz, params)
-    labelled = slice(100, None)
-    rf = RandomForestClassifier(100, min_samples_leaf=5, random_state=0, n_jobs=1)
-    rf.fit(x[labelled], rec.labels[labelled])
-    mask = regression_mask(rec.labels, 0, rec.rate_hz, params)
-    idx = np.flatnonzero(mask)[:: max(1, mask.sum() // params.krr_max_samples)]
-    y = hm.to_subspace(rec.glove_at_emg())[:, 1:]
-    krr = make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", alpha=0.1, gamma=0.03))
-    krr.fit(x[idx], y[idx])
-
-    decoder = model.stepper()
-    frames = rec.emg[: 2 * 1000].reshape(-1, 2, 8)
-    packed, sk = [], []
-    for f in frames:
-        t = time.perf_counter()
-        decoder.step(f, False)
-        packed.append(time.perf_counter() - t)
-    for row in x[100:1100]:
-        t = time.perf_counter()
-        rf.predict_proba(row[None])
-        krr.predict(row[None])
-        sk.append(time.perf_counter() - t)
-    print(f"decoder step, packed models (filter+forest+KRR+median+state): {pct(packed)}")
-    print(f"scikit-learn forest + KRR predict only (n_jobs=1):           {pct(sk)}")
-    print(f"ratio of medians scikit-learn / packed step: {np.median(sk) / np.median(packed):.1f}")
-
-    print("envelope delay to half of an amplitude step (200 Hz):")
-    rng = np.random.default_rng(0)
-    step = np.r_[rng.normal(0, 3, 400), rng.normal(0, 30, 400)][:, None]
-    for window in (0.5, 0.3, 0.2, 0.1):
-        env = EnvelopeFilter(200.0, 1, window_s=window, cutoff_hz=min(2.0 / window, 20.0))(step)
-        half = (env[:400].mean() + env[600:].mean()) / 2
-        delay = (np.argmax(env[400:, 0] >= half)) / 200.0
-        print(f"  window {window:.1f} s: {delay * 1e3:.0f} ms (the 200 ms median adds ~100 ms)")
+    results: dict[str, list[float]] = {}
+    hybrid = hybrid_rec = None
+    for name in EMG_METHODS:
+        cls = method_class(name)
+        rec = record_synthetic(human, SCENARIOS[cls.card.training_scenario][0](args.minutes))
+        model = fit_recording(cls(), rec, hm)
+        frames = rec.emg[: len(rec.emg) // 2 * 2].reshape(-1, 2, rec.emg.shape[1])
+        frames = np.resize(frames, (args.frames, 2, rec.emg.shape[1]))
+        step = model.stepper()
+        results[name] = timed(lambda f, s=step: s.step(f, False), frames)
+        if name == "hybrid":
+            hybrid, hybrid_rec = model, rec
+    glove = method_class("glove")().fit().stepper()
+    angles = np.resize(hybrid_rec.glove_rad, (args.frames, hybrid_rec.glove_rad.shape[1]))
+    results["glove"] = timed(lambda a: glove.step(a, False), angles)
+    print("decoder step per frame (2 samples x 8 channels at 200 Hz; glove: one reading):")
+    for name, values in results.items():
+        print(f"  {name:<11} {pct(values)}")
+    sk = sklearn_cost(hybrid_rec, hm, hybrid, args.frames)
+    print(f"  scikit-learn forest + kernel ridge predict only, one sample: {pct(sk)}")
+    print(f"  ratio of medians, scikit-learn predict / whole hybrid step: "
+          f"{np.median(sk) / np.median(results['hybrid']):.0f}x")  # fmt: skip
 
 
 if __name__ == "__main__":

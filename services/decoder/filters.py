@@ -1,18 +1,20 @@
-"""Causal, stateful filters for streaming EMG (scipy.signal)."""
+"""Causal, stateful filters for streaming EMG (scipy.signal), cheap per live frame."""
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 from scipy import signal
+
+SMALL_CHUNK = 32  # chunks up to this many samples are filtered by one matrix product
 
 
 class EnvelopeFilter:
     """Rectify, then low-pass with a ``window_s`` FIR (Hamming, ``cutoff_hz``): the EMG envelope.
 
-    Causal and stateful: processing a stream in chunks gives exactly the result of processing it
-    at once. The linear-phase FIR delays the envelope by ``window_s / 2``.
+    Causal and stateful: processing a stream in chunks gives the result of processing it at
+    once (to rounding). The linear-phase FIR delays the envelope by ``window_s / 2``. The state
+    is the last taps - 1 rectified samples; a live frame of k samples costs one (k, taps - 1 + k)
+    matrix product, a long chunk one ``scipy.signal.lfilter`` pass.
     """
 
     def __init__(
@@ -25,30 +27,55 @@ class EnvelopeFilter:
         self.fs_hz = fs_hz
         self.channels = channels
         self.delay_s = (taps - 1) / 2 / fs_hz
+        self._toeplitz: dict[int, np.ndarray] = {}
         self.reset()
 
     def reset(self) -> None:
-        self.zi = np.zeros((len(self.b) - 1, self.channels))
+        self.history = np.zeros((len(self.b) - 1, self.channels))
+
+    def _matrix(self, k: int) -> np.ndarray:
+        """(k, taps - 1 + k): row i holds the reversed taps under samples i .. i + taps - 1."""
+        if k not in self._toeplitz:
+            taps = len(self.b)
+            m = np.zeros((k, taps - 1 + k))
+            for i in range(k):
+                m[i, i : i + taps] = self.b[::-1]
+            self._toeplitz[k] = m
+        return self._toeplitz[k]
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         """x (n, channels) raw EMG -> (n, channels) envelope, in the input's units."""
         x = np.abs(np.asarray(x, float))
         if x.ndim != 2 or x.shape[1] != self.channels:
             raise ValueError(f"expected (n, {self.channels}) samples, got {x.shape}")
-        y, self.zi = signal.lfilter(self.b, [1.0], x, axis=0, zi=self.zi)
+        s = np.concatenate([self.history, x])
+        if len(x) <= SMALL_CHUNK:
+            y = self._matrix(len(x)) @ s
+        else:
+            y = signal.lfilter(self.b, [1.0], s, axis=0)[len(self.history) :]
+        self.history = s[len(x) :]
         return y
 
 
 class RunningMedian:
-    """Median of the last ``size`` vectors (causal)."""
+    """Median of the last ``size`` vectors (causal), kept in a ring of rows."""
 
     def __init__(self, size: int) -> None:
         self.size = max(1, int(size))
-        self._buf: deque[np.ndarray] = deque(maxlen=self.size)
+        self.reset()
 
     def reset(self) -> None:
-        self._buf.clear()
+        self._ring: np.ndarray | None = None
+        self._count = 0
 
     def __call__(self, value: np.ndarray) -> np.ndarray:
-        self._buf.append(np.asarray(value, float))
-        return np.median(np.stack(self._buf), axis=0)
+        value = np.asarray(value, float)
+        if self._ring is None:
+            self._ring = np.empty((self.size, *value.shape))
+        self._ring[self._count % self.size] = value
+        self._count += 1
+        n = min(self._count, self.size)
+        rows = np.sort(self._ring[:n], axis=0)
+        if n % 2:
+            return rows[n // 2]
+        return (rows[n // 2 - 1] + rows[n // 2]) / 2

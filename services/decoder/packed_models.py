@@ -14,6 +14,8 @@ from sklearn.kernel_ridge import KernelRidge
 from sklearn.linear_model import Ridge
 from sklearn.pipeline import Pipeline
 
+from services.decoder.compiled import forest_proba, rbf_kernel_sum
+
 
 class PackedForest:
     """A RandomForestClassifier as padded node arrays (trees, nodes), fitted on features
@@ -21,15 +23,42 @@ class PackedForest:
     files written before it existed)."""
 
     def __init__(self, arrays: dict[str, np.ndarray]) -> None:
-        self.left = arrays["forest_left"]
-        self.right = arrays["forest_right"]
-        self.feature = arrays["forest_feature"]
-        self.threshold = arrays["forest_threshold"]
-        self.value = arrays["forest_value"]  # (trees, nodes, classes), leaf class fractions
+        self.left = np.ascontiguousarray(arrays["forest_left"], np.int32)
+        self.right = np.ascontiguousarray(arrays["forest_right"], np.int32)
+        self.feature = np.ascontiguousarray(arrays["forest_feature"], np.int32)
+        self.threshold = np.ascontiguousarray(arrays["forest_threshold"], float)
+        # (trees, nodes, classes), leaf class fractions
+        self.value = np.ascontiguousarray(arrays["forest_value"], float)
         self.classes = arrays["forest_classes"]
         self.depth = int(arrays["forest_depth"])
-        self.scale = arrays.get("forest_scale")
-        self._rows = np.arange(self.left.shape[0])
+        scale = arrays.get("forest_scale")  # absent in files written before it existed
+        features = len(scale) if scale is not None else int(self.feature.max()) + 1
+        self.scale = np.ones(features) if scale is None else np.asarray(scale, float)
+        self.features = features
+        self._check()
+
+    def _check(self) -> None:
+        """ValueError unless every walk stays inside the arrays and ends at a leaf: the
+        compiled walk trusts them (a file's digest proves no author)."""
+        shape = self.left.shape
+        if len(shape) != 2 or not shape[0] or not shape[1]:
+            raise ValueError(f"forest node arrays have shape {shape}, not (trees, nodes)")
+        if self.right.shape != shape or self.feature.shape != shape:
+            raise ValueError("forest node arrays differ in shape")
+        if self.threshold.shape != shape or self.value.shape[:2] != shape:
+            raise ValueError("forest thresholds or values do not match its nodes")
+        if self.value.ndim != 3 or self.value.shape[2] != len(self.classes):
+            raise ValueError("forest values do not have one column per class")
+        node = np.arange(shape[1])[None, :]
+        inner = self.left >= 0
+        if np.any(self.left[~inner] != -1) or np.any(
+            inner & ((self.left <= node) | (self.right <= node) | (self.right >= shape[1]))
+        ):
+            raise ValueError("forest children must come after their parent, inside the tree")
+        if np.any(self.left >= shape[1]) or np.any(inner & (self.feature >= self.features)):
+            raise ValueError("forest nodes point outside the tree or the features")
+        if np.any(self.feature < 0):
+            raise ValueError("forest nodes name negative features")
 
     @classmethod
     def from_sklearn(
@@ -66,7 +95,7 @@ class PackedForest:
         )
 
     def arrays(self) -> dict[str, np.ndarray]:
-        out = {
+        return {
             "forest_left": self.left,
             "forest_right": self.right,
             "forest_feature": self.feature,
@@ -74,31 +103,22 @@ class PackedForest:
             "forest_value": self.value,
             "forest_classes": self.classes,
             "forest_depth": np.asarray(self.depth),
+            "forest_scale": self.scale,
         }
-        if self.scale is not None:
-            out["forest_scale"] = self.scale
-        return out
 
-    def predict_proba(self, x: np.ndarray, batch: int = 4096) -> np.ndarray:
+    def predict_proba(self, x: np.ndarray) -> np.ndarray:
         """x (n, features) -> class probabilities (n, classes), as scikit-learn computes them.
 
-        Features are divided by ``scale``, then rounded to float32, as scikit-learn's trees do.
+        Features are divided by ``scale``, then rounded to float32, as scikit-learn's trees do;
+        the walk itself is compiled (compiled.py).
         """
         x = np.atleast_2d(np.asarray(x, float))
-        if self.scale is not None:
-            x = x / self.scale
-        x = x.astype(np.float32).astype(float)
+        if x.shape[1] != self.features:
+            raise ValueError(f"the forest takes {self.features} features, not {x.shape[1]}")
         out = np.empty((len(x), self.value.shape[2]))
-        trees = self._rows[None, :]
-        for start in range(0, len(x), batch):
-            xb = x[start : start + batch]
-            rows = np.arange(len(xb))[:, None]
-            node = np.zeros((len(xb), len(self._rows)), np.int32)
-            for _ in range(self.depth):
-                go_left = xb[rows, self.feature[trees, node]] <= self.threshold[trees, node]
-                nxt = np.where(go_left, self.left[trees, node], self.right[trees, node])
-                node = np.where(nxt >= 0, nxt, node)
-            out[start : start + batch] = self.value[trees, node].mean(axis=1)
+        forest_proba(
+            x, self.scale, self.left, self.right, self.feature, self.threshold, self.value, out
+        )
         return out
 
     def predict(self, x: np.ndarray) -> np.ndarray:
@@ -111,13 +131,16 @@ class PackedKernelRidge:
     Ridge (support = the Nystroem components, dual = normalization @ coef.T)."""
 
     def __init__(self, arrays: dict[str, np.ndarray]) -> None:
-        self.mean = arrays["krr_mean"]
-        self.scale = arrays["krr_scale"]
-        self.support = arrays["krr_support"]
+        self.mean = np.asarray(arrays["krr_mean"], float)
+        self.scale = np.asarray(arrays["krr_scale"], float)
+        self.support = np.asarray(arrays["krr_support"], float)
         self.dual = arrays["krr_dual"]
         self.gamma = float(arrays["krr_gamma"])
-        self.intercept = arrays["krr_intercept"]
-        self._sq = np.einsum("ij,ij->i", self.support, self.support)
+        self.intercept = np.asarray(arrays["krr_intercept"], float)
+        # exp(-gamma |z - s|^2) = exp(2 gamma z.s - gamma |s|^2 - gamma |z|^2): one product
+        self._twice_gamma_support_t = np.ascontiguousarray(2.0 * self.gamma * self.support.T)
+        self._minus_gamma_sq = -self.gamma * np.einsum("ij,ij->i", self.support, self.support)
+        self._dual = np.ascontiguousarray(self.dual, float)
 
     @classmethod
     def from_sklearn(cls, pipe: Pipeline) -> PackedKernelRidge:
@@ -175,6 +198,12 @@ class PackedKernelRidge:
 
     def predict(self, x: np.ndarray) -> np.ndarray:
         """x (n, features) -> (n, targets)."""
-        z = (np.atleast_2d(np.asarray(x, float)) - self.mean) / self.scale
-        d2 = np.einsum("ij,ij->i", z, z)[:, None] + self._sq[None, :] - 2.0 * z @ self.support.T
-        return np.exp(-self.gamma * np.maximum(d2, 0.0)) @ self.dual + self.intercept
+        x = np.atleast_2d(np.asarray(x, float))
+        if x.shape[1] != self.support.shape[1]:
+            raise ValueError(f"the regressor takes {self.support.shape[1]} features, not "
+                             f"{x.shape[1]}")  # fmt: skip
+        out = np.empty((len(x), self._dual.shape[1]))
+        g = self.gamma
+        rbf_kernel_sum(x, self.mean, self.scale, self._twice_gamma_support_t,
+                       self._minus_gamma_sq, g, self._dual, self.intercept, out)  # fmt: skip
+        return out

@@ -108,8 +108,8 @@ class HybridStateMachine:
                 self._direction = -1.0 if psi[0] >= hi else 1.0
         elif self.mode == "closing":
             psi[1] -= c.close_rate_per_s * dt
-        psi[1] = np.clip(psi[1], *c.sigma_limits)
-        psi[2] = np.clip(psi[2], *c.epsilon_limits)
+        psi[1] = min(max(psi[1], c.sigma_limits[0]), c.sigma_limits[1])
+        psi[2] = min(max(psi[2], c.epsilon_limits[0]), c.epsilon_limits[1])
         self._remember(psi)
         return psi.copy()
 

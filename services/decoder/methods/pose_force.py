@@ -136,8 +136,8 @@ class PoseForceMethod(DecoderMethod):
 
     def theta(self, pose_index: int, envelope_level: float) -> float:
         """Opening in [0, 1] of pose ``pose_index`` at contraction level ``envelope_level``."""
-        lo, hi = self.mvc_low_[pose_index], self.mvc_high_[pose_index]
-        return float(np.clip((envelope_level - lo) / max(hi - lo, 1e-9), 0.0, 1.0))
+        lo, hi = float(self.mvc_low_[pose_index]), float(self.mvc_high_[pose_index])
+        return min(max((envelope_level - lo) / max(hi - lo, 1e-9), 0.0), 1.0)
 
     def stepper(
         self,

@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from sklearn.ensemble import RandomForestClassifier
 from sklearn.kernel_ridge import KernelRidge
 from sklearn.pipeline import make_pipeline
@@ -11,7 +12,7 @@ def test_packed_forest_equals_scikit_learn():
     rng = np.random.default_rng(0)
     x = rng.normal(size=(600, 8)) * [1, 2, 3, 4, 5, 6, 7, 8]
     y = (x[:, 0] + x[:, 3] > 0).astype(int) + (x[:, 5] > 4)
-    rf = RandomForestClassifier(25, min_samples_leaf=3, random_state=0).fit(x, y)
+    rf = RandomForestClassifier(27, min_samples_leaf=3, random_state=0).fit(x, y)
     packed = PackedForest(PackedForest.from_sklearn(rf).arrays())
     test = rng.normal(size=(300, 8)) * [1, 2, 3, 4, 5, 6, 7, 8]
     np.testing.assert_allclose(packed.predict_proba(test), rf.predict_proba(test), atol=1e-12)
@@ -43,3 +44,24 @@ def test_packed_nystroem_ridge_equals_scikit_learn():
     packed = PackedKernelRidge(PackedKernelRidge.from_sklearn(pipe).arrays())
     test = rng.normal(size=(50, 8)) * 5
     np.testing.assert_allclose(packed.predict(test), pipe.predict(test), atol=1e-9)
+
+
+def test_packed_forest_refuses_arrays_whose_walk_could_leave_the_tree():
+    """The compiled walk trusts the node arrays, so a file's arrays are checked first."""
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(200, 4))
+    rf = RandomForestClassifier(4, random_state=0).fit(x, x[:, 0] > 0)
+    good = PackedForest.from_sklearn(rf).arrays()
+    inner = np.argwhere(good["forest_left"] >= 0)[0]
+    for key, value in (
+        ("forest_left", inner[1]),  # a loop back to itself
+        ("forest_right", good["forest_left"].shape[1]),  # past the end
+        ("forest_feature", 4),  # a fifth feature of four
+        ("forest_feature", -1),
+    ):
+        bad = {k: v.copy() for k, v in good.items()}
+        bad[key][tuple(inner)] = value
+        with pytest.raises(ValueError):
+            PackedForest(bad)
+    with pytest.raises(ValueError, match="takes 4 features, not 3"):
+        PackedForest(good).predict(x[:, :3])
