@@ -39,6 +39,7 @@ from services.decoder.learning import (
     emg_features,
     grow_forest,
     kernel_ridge,
+    random_forest,
     regression_mask,
     search_kernel_ridge,
     training_rows,
@@ -179,13 +180,7 @@ def classifiers(params: LearnerParams, channels: int, progress: Progress) -> dic
 
     def rf(x, y):
         xs, ys = training_rows(x, y, params, channels)
-        forest = RandomForestClassifier(
-            params.n_trees,
-            min_samples_leaf=params.min_samples_leaf,
-            n_jobs=-1,
-            random_state=params.seed,
-        )
-        return scaled_forest(forest, xs, ys, progress, channels)
+        return scaled_forest(random_forest(params), xs, ys, progress, channels)
 
     return {"SVM": svm, "RF": rf}
 

@@ -19,7 +19,11 @@ class EnvelopeStepper:
     computed as the fitted ``method``'s were (its ``rate_hz_``, ``channels_`` and learner
     settings: ``features``, ``filter_window_s``, ``filter_cutoff_hz``, ``feature_window_s``)."""
 
-    def __init__(self, method, median_window_s: float = MEDIAN_WINDOW_S) -> None:
+    def __init__(self, method, median_window_s: float | None = None) -> None:
+        """``median_window_s``: the running median's length (default: the method's own
+        ``median_window_s``, else the paper's)."""
+        if median_window_s is None:
+            median_window_s = getattr(method, "median_window_s", MEDIAN_WINDOW_S)
         self.method = method
         self.rate_hz, self.channels = method.rate_hz_, method.channels_
         self.filter = extractor(self.rate_hz, self.channels, LearnerParams.of(method.get_params()))

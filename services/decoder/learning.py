@@ -48,6 +48,7 @@ class LearnerParams:
     feature_window_s: float = 0.2
     n_trees: int = 100
     min_samples_leaf: int = 5
+    tree_max_samples: float | None = 0.4  # rows each tree draws, a fraction (None: all)
     rotation_augment: bool = True
     classifier_max_samples: int = 20_000
     krr_max_samples: int = 2000
@@ -184,13 +185,22 @@ def fit_classifier(
     """
     x, labels = training_rows(x, labels, params, channels)
     scale = block_scale(x, channels)
-    rf = RandomForestClassifier(
+    return PackedForest.from_sklearn(
+        grow_forest(random_forest(params), x / scale, labels, progress), scale
+    )
+
+
+def random_forest(params: LearnerParams) -> RandomForestClassifier:
+    """The unfitted random forest the settings describe: ``n_trees`` trees, each grown on a
+    bootstrap of ``tree_max_samples`` of the rows (0.4: the same accuracy as all rows in
+    less than half the time, and smaller trees to walk; bench/training_time.py)."""
+    return RandomForestClassifier(
         n_estimators=params.n_trees,
         min_samples_leaf=params.min_samples_leaf,
+        max_samples=params.tree_max_samples,
         n_jobs=-1,
         random_state=params.seed,
     )
-    return PackedForest.from_sklearn(grow_forest(rf, x / scale, labels, progress), scale)
 
 
 ALPHA_LIMITS = (1e-8, 1e4)  # how far the search may widen the grid

@@ -101,7 +101,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         dest="median_window_s",
         metavar="S",
-        help=f"median filter over the regressor's output (default {MEDIAN_WINDOW_S})",
+        help="median filter over the decoded output (default: the model's own, set by "
+        f"`teleop train --settings`; {MEDIAN_WINDOW_S} s in the paper setting)",
     )
     g.add_argument(
         "--stall-fingers",

@@ -21,6 +21,7 @@ from services.decoder.features import FEATURE_SETS
 from services.decoder.learning import KRR_SOLVERS, LearnerParams
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.pca import PcaMethod
+from services.decoder.settings import DECODER_SETTINGS
 
 _L = LearnerParams()
 
@@ -28,6 +29,7 @@ _L = LearnerParams()
 FLAGS = {
     "filter_window": "filter_window_s",
     "filter_cutoff": "filter_cutoff_hz",
+    "median_window": "median_window_s",
     "features": "features",
     "feature_window": "feature_window_s",
     "trees": "n_trees",
@@ -69,18 +71,21 @@ def build_parser() -> argparse.ArgumentParser:
     )
     g = ap.add_argument_group("method parameters (each method takes those it has)")
     g.add_argument(
-        "--filter-window",
-        type=float,
-        default=_L.filter_window_s,
-        metavar="S",
-        help="low-pass window",
+        "--settings",
+        choices=sorted(DECODER_SETTINGS),
+        default="paper",
+        help="EMG filter setting: paper (0.5 s envelope, 0.2 s median: an EMG step is "
+        "half-way after ~400 ms) or low-lag (0.1 s, 0.05 s: ~100 ms, a few percent more "
+        "error; bench/decoder_lag.py); the three flags below override its values",
     )
+    g.add_argument("--filter-window", type=float, metavar="S", help="envelope low-pass window")
+    g.add_argument("--filter-cutoff", type=float, metavar="HZ", help="envelope low-pass cutoff")
     g.add_argument(
-        "--filter-cutoff",
+        "--median-window",
         type=float,
-        default=_L.filter_cutoff_hz,
-        metavar="HZ",
-        help="low-pass cutoff",
+        metavar="S",
+        help="running median over the decoded output (the decoder's --median-window "
+        "overrides it when it runs the model)",
     )
     g.add_argument(
         "--features",
@@ -143,9 +148,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def method_params(args: argparse.Namespace, known: dict) -> dict:
-    params = {
-        p: getattr(args, f) for f, p in FLAGS.items() if p in known and getattr(args, f) is not None
-    }
+    params = {p: v for p, v in DECODER_SETTINGS[args.settings].items() if p in known}
+    params.update(
+        {
+            p: getattr(args, f)
+            for f, p in FLAGS.items()
+            if p in known and getattr(args, f) is not None
+        }
+    )
     if "rotation_augment" in known:
         params["rotation_augment"] = args.rotations == "on"
     if "human" in known:

@@ -61,10 +61,12 @@ class HybridMethod(DecoderMethod):
         self,
         filter_window_s=_L.filter_window_s,
         filter_cutoff_hz=_L.filter_cutoff_hz,
+        median_window_s=MEDIAN_WINDOW_S,
         features=_L.features,
         feature_window_s=_L.feature_window_s,
         n_trees=_L.n_trees,
         min_samples_leaf=_L.min_samples_leaf,
+        tree_max_samples=_L.tree_max_samples,
         rotation_augment=_L.rotation_augment,
         classifier_max_samples=_L.classifier_max_samples,
         krr_max_samples=_L.krr_max_samples,
@@ -79,10 +81,12 @@ class HybridMethod(DecoderMethod):
     ):
         self.filter_window_s = filter_window_s
         self.filter_cutoff_hz = filter_cutoff_hz
+        self.median_window_s = median_window_s
         self.features = features
         self.feature_window_s = feature_window_s
         self.n_trees = n_trees
         self.min_samples_leaf = min_samples_leaf
+        self.tree_max_samples = tree_max_samples
         self.rotation_augment = rotation_augment
         self.classifier_max_samples = classifier_max_samples
         self.krr_max_samples = krr_max_samples
@@ -139,7 +143,7 @@ class HybridMethod(DecoderMethod):
         }
         return self
 
-    def stepper(self, median_window_s: float = MEDIAN_WINDOW_S, **options: Any) -> HybridStepper:
+    def stepper(self, median_window_s: float | None = None, **options: Any) -> HybridStepper:
         """``options``: StateMachineConfig fields (spread_rate_per_s, close_rate_per_s,
         min_gesture_s, ...); the envelope's settling time is the filter window."""
         known = {f.name for f in fields(StateMachineConfig)}
@@ -169,7 +173,7 @@ class HybridStepper(EnvelopeStepper):
     machine -> psi."""
 
     def __init__(
-        self, method: HybridMethod, config: StateMachineConfig, median_window_s: float
+        self, method: HybridMethod, config: StateMachineConfig, median_window_s: float | None
     ) -> None:
         super().__init__(method, median_window_s)
         self.machine = HybridStateMachine(config)

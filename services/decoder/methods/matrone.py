@@ -120,10 +120,12 @@ class MatroneMethod(DecoderMethod):
         channels=None,
         filter_window_s=_L.filter_window_s,
         filter_cutoff_hz=_L.filter_cutoff_hz,
+        median_window_s=MEDIAN_WINDOW_S,
     ):
         self.channels = channels
         self.filter_window_s = filter_window_s
         self.filter_cutoff_hz = filter_cutoff_hz
+        self.median_window_s = median_window_s
 
     def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
         """X raw EMG (n, C); labels per sample: "normal" (or "rest") while the wrist rests, and
@@ -157,7 +159,7 @@ class MatroneMethod(DecoderMethod):
         """Envelope (n, C) -> (C1, C2) (n, 2), each in [-1, 1]."""
         return axes_of(self.levels(envelope))
 
-    def stepper(self, median_window_s: float = MEDIAN_WINDOW_S, **_: Any) -> MatroneStepper:
+    def stepper(self, median_window_s: float | None = None, **_: Any) -> MatroneStepper:
         return MatroneStepper(self, median_window_s)
 
     def to_arrays(self):
@@ -180,7 +182,7 @@ class MatroneStepper(EnvelopeStepper):
     """Per frame: envelope -> (C1, C2) -> median over ``median_window_s`` -> psi; the gesture
     is the most active motion above ACTIVE_LEVEL, else "rest"."""
 
-    def __init__(self, method: MatroneMethod, median_window_s: float) -> None:
+    def __init__(self, method: MatroneMethod, median_window_s: float | None) -> None:
         super().__init__(method, median_window_s)
 
     def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:

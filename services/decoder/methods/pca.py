@@ -64,6 +64,7 @@ class PcaMethod(DecoderMethod):
         calibration=None,
         filter_window_s=_L.filter_window_s,
         filter_cutoff_hz=_L.filter_cutoff_hz,
+        median_window_s=MEDIAN_WINDOW_S,
         features=_L.features,
         feature_window_s=_L.feature_window_s,
         krr_max_samples=_L.krr_max_samples,
@@ -80,6 +81,7 @@ class PcaMethod(DecoderMethod):
         self.calibration = calibration
         self.filter_window_s = filter_window_s
         self.filter_cutoff_hz = filter_cutoff_hz
+        self.median_window_s = median_window_s
         self.features = features
         self.feature_window_s = feature_window_s
         self.krr_max_samples = krr_max_samples
@@ -130,7 +132,7 @@ class PcaMethod(DecoderMethod):
     def subspace_truth(self, y: np.ndarray) -> np.ndarray:
         return self._human().to_subspace(np.asarray(y, float))
 
-    def stepper(self, median_window_s: float = MEDIAN_WINDOW_S, **_: Any) -> PcaStepper:
+    def stepper(self, median_window_s: float | None = None, **_: Any) -> PcaStepper:
         return PcaStepper(self, median_window_s)
 
     def to_arrays(self):
@@ -164,7 +166,7 @@ class PcaMethod(DecoderMethod):
 class PcaStepper(EnvelopeStepper):
     """One call per EMG frame: envelope -> KRR -> median -> back-projection -> psi."""
 
-    def __init__(self, method: PcaMethod, median_window_s: float) -> None:
+    def __init__(self, method: PcaMethod, median_window_s: float | None) -> None:
         super().__init__(method, median_window_s)
 
     def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:

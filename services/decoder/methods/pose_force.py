@@ -96,16 +96,20 @@ class PoseForceMethod(DecoderMethod):
         self,
         filter_window_s=_L.filter_window_s,
         filter_cutoff_hz=_L.filter_cutoff_hz,
+        median_window_s=MEDIAN_WINDOW_S,
         n_trees=_L.n_trees,
         min_samples_leaf=_L.min_samples_leaf,
+        tree_max_samples=_L.tree_max_samples,
         rotation_augment=_L.rotation_augment,
         classifier_max_samples=_L.classifier_max_samples,
         seed=_L.seed,
     ):
         self.filter_window_s = filter_window_s
         self.filter_cutoff_hz = filter_cutoff_hz
+        self.median_window_s = median_window_s
         self.n_trees = n_trees
         self.min_samples_leaf = min_samples_leaf
+        self.tree_max_samples = tree_max_samples
         self.rotation_augment = rotation_augment
         self.classifier_max_samples = classifier_max_samples
         self.seed = seed
@@ -141,7 +145,7 @@ class PoseForceMethod(DecoderMethod):
 
     def stepper(
         self,
-        median_window_s: float = MEDIAN_WINDOW_S,
+        median_window_s: float | None = None,
         vote_s: float = 0.3,
         switch_theta: float = 0.3,
         **_: Any,
@@ -171,7 +175,11 @@ class PoseForceStepper(EnvelopeStepper):
     ``switch_theta``) and theta (median over ``median_window_s``) -> psi."""
 
     def __init__(
-        self, method: PoseForceMethod, median_window_s: float, vote_s: float, switch_theta: float
+        self,
+        method: PoseForceMethod,
+        median_window_s: float | None,
+        vote_s: float,
+        switch_theta: float,
     ):
         super().__init__(method, median_window_s)
         self.vote_s, self.switch_theta = vote_s, switch_theta

@@ -156,3 +156,32 @@ def test_the_decoder_service_runs_a_plugin_with_trust(human, router, session, sp
     spawn("run", "emg_source", "--connect", router, "--after", "decoder")
     wait_for(lambda: len(got) >= 20, 30, "20 points from the plugin")
     assert got[-1].method == "constant" and got[-1].psi == pytest.approx([0.2, 0.4, 0.6])
+
+
+def test_train_settings_low_lag_sets_the_filters_and_the_model_keeps_its_median(human, tmp_path):
+    """`teleop train --settings low-lag`: the model's envelope and median are the short ones,
+    a flag still overrides one value, and the decoder's stepper uses the model's median."""
+    rec_path = record_synthetic(human, training_protocol(minutes=0.5), seed=34).save(
+        tmp_path / "s.mcap"
+    )
+    for extra, window in (([], 0.1), (["--filter-window", "0.2"], 0.2)):
+        model = tmp_path / "m.npz"
+        res = subprocess.run(
+            teleop("train", str(rec_path), "--method", "pca", "--out", str(model),
+                   "--settings", "low-lag", *extra),
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )  # fmt: skip
+        assert res.returncode == 0, res.stderr
+        method = load_method(model, "pca")
+        assert method.filter_window_s == window and method.filter_cutoff_hz == 5.0
+        assert method.median_window_s == 0.05
+        step = method.stepper()
+        step.step(np.zeros((2, 8)), False)
+        assert step.median.size == 5  # 0.05 s of frames of 2 samples at 200 Hz
+        step = method.stepper(median_window_s=0.2)
+        step.step(np.zeros((2, 8)), False)
+        assert step.median.size == 20
+    paper = method_class("pca")()
+    assert (paper.filter_window_s, paper.median_window_s) == (0.5, 0.2)
