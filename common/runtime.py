@@ -154,11 +154,13 @@ class ServiceRuntime:
         block: bool = False,
         after: tuple[str, ...] = (),
         clock: Any = None,
+        shared_loop: ServiceRuntime | None = None,
     ):
         """``block``: every stream is kept whole (--congestion block): publishers wait for
         slow subscribers and subscribers keep every message; ``after``: services whose
         liveliness :meth:`run` waits for before it dispatches anything; ``clock``:
-        ``monotonic()`` / ``time_ns()`` (default: the system's)."""
+        ``monotonic()`` / ``time_ns()`` (default: the system's); ``shared_loop``: the runtime
+        whose queue and loop this one uses (:meth:`serve_rig`)."""
         self.name = name
         self.bus = bus
         self.keys = keys
@@ -166,11 +168,13 @@ class ServiceRuntime:
         self.host = socket.gethostname()
         self.instance = instance or f"{self.host}-{os.getpid()}"
         self.info: dict[str, Any] = dict(info or {})
+        self._initial_info = dict(self.info)
         self.counters: Counter[str] = Counter(received=0, published=0, rejected=0, errors=0)
         self._count_lock = threading.Lock()  # received and rejected: counted by callbacks too
         self.latency: dict[str, LatencyRecorder] = {}
-        self.inbound = InboundQueue()
-        self._stop = threading.Event()
+        self.inbound = shared_loop.inbound if shared_loop else InboundQueue()
+        self._stop = shared_loop._stop if shared_loop else threading.Event()
+        self._siblings: list[ServiceRuntime] = []
         self._periodic: list[list] = []
         self._started = self.clock.monotonic()
         self._next_hb = self._started + HEARTBEAT_PERIOD_S
@@ -249,13 +253,13 @@ class ServiceRuntime:
             except (DecodeError, Rejected) as exc:
                 self._reject(str(exc))
                 return
-            self.inbound.put((cls, handler, msg), keep, key)
+            self.inbound.put((self, cls, handler, msg), keep, key)
 
         self._declared.append(self.bus.subscribe(key, on_payload))
 
     def post(self, fn: Callable[..., None], *args: object) -> None:
         """Run ``fn(*args)`` on the main loop; safe to call from any thread."""
-        self.inbound.put_control((None, fn, args))
+        self.inbound.put_control((self, None, fn, args))
 
     def every(self, period_s: float, fn: Callable[[], None]) -> None:
         """Run ``fn`` every ``period_s`` seconds on the main loop (absolute schedule)."""
@@ -341,14 +345,16 @@ class ServiceRuntime:
             if self.after:
                 self.wait_for(self.after)
             while not self._stop.is_set():
-                wait_s = max(0.0, self.next_due_s() - self.clock.monotonic())
+                due_s = min(rt.next_due_s() for rt in self._group())
+                wait_s = max(0.0, due_s - self.clock.monotonic())
                 try:
                     item = self.inbound.get(wait_s)
                 except TimeoutError:
                     item = None
                 if item is not None:
-                    self._dispatch(*item)
-                self.run_due()
+                    item[0]._dispatch(*item[1:])
+                for rt in self._group():
+                    rt.run_due()
         finally:
             self.close()
 
@@ -362,8 +368,28 @@ class ServiceRuntime:
             except TimeoutError:
                 return n
             if item is not None:
-                self._dispatch(*item)
+                item[0]._dispatch(*item[1:])
                 n += 1
+
+    def serve_rig(self, rig: str) -> ServiceRuntime:
+        """This service on one more rig, in this process: a runtime with the rig's keys, its
+        own liveliness token, heartbeat, counters and info, on this runtime's bus, queue and
+        loop (:meth:`run` dispatches for both; a stop, or a takeover on any rig, stops all)."""
+        sibling = ServiceRuntime(
+            self.name,
+            self.bus,
+            KeySpace(prefix=self.keys.prefix, rig=rig),
+            instance=self.instance,
+            info=dict(self._initial_info),
+            block=self.block,
+            clock=self.clock,
+            shared_loop=self,
+        )
+        self._siblings.append(sibling)
+        return sibling
+
+    def _group(self) -> list[ServiceRuntime]:
+        return [self, *self._siblings]
 
     def run_due(self) -> None:
         """Run the periodic tasks and the heartbeat that are due by the clock's now."""
@@ -440,8 +466,9 @@ class ServiceRuntime:
         killed) can leave zenoh's teardown waiting; then the process exits without it."""
         if self.bus.is_closed():
             return
-        while self._at_close:
-            self._guard(self._at_close.pop())
+        for rt in reversed(self._group()):
+            while rt._at_close:
+                rt._guard(rt._at_close.pop())
         closer = threading.Thread(target=self._close_bus, daemon=True)
         closer.start()
         closer.join(CLOSE_TIMEOUT_S)
@@ -452,10 +479,11 @@ class ServiceRuntime:
 
     def _close_bus(self) -> None:
         try:
-            self.publish_status()
-            self._token.undeclare()
-            for declared in self._declared:
-                declared.undeclare()
+            for rt in reversed(self._group()):
+                rt.publish_status()
+                rt._token.undeclare()
+                for declared in rt._declared:
+                    declared.undeclare()
         finally:
             self.bus.close()
 

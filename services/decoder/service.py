@@ -19,6 +19,7 @@ import numpy as np
 from common.arguments import ArgumentParser
 from common.calibration import CalibrationError
 from common.hand_model import HandModelError
+from common.keys import KeySpace
 from common.messages import EmgFrame, GloveFrame, RobotState, SubspacePoint
 from common.method_registry import ENTRY_POINT_GROUP, method_class, method_names
 from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
@@ -58,6 +59,21 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument(
         "--model", type=Path, metavar="FILE", help="model file from teleop train (all but glove)"
+    )
+    ap.add_argument(
+        "--rigs",
+        type=rig_list,
+        metavar="RIG,RIG,...",
+        help="serve these rigs from this one process, each with its own stream, state machine "
+        "and psi (default: --rig alone); --model is shared unless --rig-model names another",
+    )
+    ap.add_argument(
+        "--rig-model",
+        type=rig_model,
+        action="append",
+        default=[],
+        metavar="RIG=FILE",
+        help="the model of one of --rigs (repeat per rig; the others use --model)",
     )
     ap.add_argument(
         "--takeover",
@@ -113,6 +129,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_service_args(ap)
     return ap
+
+
+def rig_list(text: str) -> list[str]:
+    """``left,right`` -> ["left", "right"] (argparse type: each a valid key segment)."""
+    rigs = [r.strip() for r in text.split(",") if r.strip()]
+    if not rigs or len(set(rigs)) != len(rigs):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a list of distinct rig ids")
+    for rig in rigs:
+        try:
+            KeySpace(rig=rig)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from exc
+    return rigs
+
+
+def rig_model(text: str) -> tuple[str, Path]:
+    rig, sep, path = text.partition("=")
+    if not sep or not rig or not path:
+        raise argparse.ArgumentTypeError(f"{text!r} is not RIG=FILE")
+    return rig, Path(path)
 
 
 STEPPER_OPTIONS = ("spread_rate_per_s", "close_rate_per_s", "min_gesture_s", "median_window_s")
@@ -250,12 +286,13 @@ class GloveNode:
         self.out.put(self.stepper.step(msg.angles_rad, False), msg.seq, msg.stamp_ns, t)
 
 
-def build_method(args: argparse.Namespace) -> DecoderMethod:
-    """The method named by --method, loaded from --model or, for one that learns nothing,
-    configured from the flags."""
+def build_method(args: argparse.Namespace, model: Path | None = None) -> DecoderMethod:
+    """The method named by --method, loaded from ``model`` (default --model) or, for one
+    that learns nothing, configured from the flags."""
     cls = method_class(args.method)
-    if args.model is not None:
-        return load_method(args.model, args.method, args.trust)
+    model = model or args.model
+    if model is not None:
+        return load_method(model, args.method, args.trust)
     if cls.targets != "none":
         raise SystemExit(f"error: --method {args.method} needs --model FILE (from teleop train)")
     known = cls().get_params()
@@ -273,19 +310,42 @@ def attach(rt: ServiceRuntime, method: DecoderMethod, stepper, stall_fingers: in
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     setup_logging(args.log_level, "decoder")
+    rigs = args.rigs or [args.rig]
+    models = dict(args.rig_model)
+    unknown = sorted(set(models) - set(rigs))
+    if unknown:
+        raise SystemExit(f"error: --rig-model names {', '.join(unknown)}, not in --rigs")
+    options = {k: getattr(args, k) for k in STEPPER_OPTIONS if getattr(args, k) is not None}
+    methods: dict[Path | None, DecoderMethod] = {}
+    served = []
     try:
-        method = build_method(args)
-        options = {k: getattr(args, k) for k in STEPPER_OPTIONS if getattr(args, k) is not None}
-        stepper = method.stepper(**options)
+        for rig in rigs:
+            model = models.get(rig, args.model)
+            if model not in methods:
+                methods[model] = build_method(args, model)
+            method = methods[model]
+            served.append((rig, model, method, method.stepper(**options)))
     except (ArtifactError, CalibrationError, HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
-    info = {"method": method.name, "mode": "normal", "model": str(args.model or "-")}
-    rt = ServiceRuntime.from_args("decoder", args, info)
-    if args.takeover:
-        rt.take_over()
-    rt.allow_takeover()
-    attach(rt, method, stepper, args.stall_fingers)
-    rt.run()
+    args.rig = rigs[0]
+    runtime = None
+    for rig, model, method, stepper in served:
+        info = {"method": method.name, "mode": "normal", "model": str(model or "-")}
+        if len(rigs) > 1:
+            info["rigs"] = ",".join(rigs)
+        if runtime is None:
+            runtime = rt = ServiceRuntime.from_args("decoder", args, info)
+            if args.takeover:
+                rt.take_over()
+        else:
+            rt = runtime.serve_rig(rig)
+            rt.info.update(info)
+            if args.takeover:
+                rt.take_over()
+        rt.allow_takeover()
+        attach(rt, method, stepper, args.stall_fingers)
+    assert runtime is not None
+    runtime.run()
     return 0
 
 
