@@ -4,8 +4,10 @@ Run:  .venv/bin/python bench/decoder_frame_cost.py [--frames 4000] [--minutes 2]
 Trains each method on its synthetic training session (as `teleop demo` does), then times one
 decoder step per frame (features, models, median, state machine: all a live frame costs
 inside the decoder) over the session's own frames of 2 samples at 200 Hz, and prints the
-median and p99 per method. For Method 1 it also times the forest and kernel ridge it was
-packed from, called through scikit-learn on the same features, and prints the ratio.
+median and p99 per method, with warm caches (back to back) and cold ones (64 MB written
+between frames, as a service's caches are after its neighbours ran). For Method 1 it also
+times the forest and kernel ridge it was packed from, called through scikit-learn on the same
+features, and prints the ratio.
 """
 
 from __future__ import annotations
@@ -38,9 +40,15 @@ def pct(seconds: list[float]) -> str:
     return f"p50 {np.median(v):.3f} ms, p99 {np.percentile(v, 99):.3f} ms"
 
 
-def timed(step, frames) -> list[float]:
+def timed(step, frames, cold: bool = False) -> list[float]:
+    """Seconds per call; ``cold``: 64 MB written between calls, so that the models and the
+    interpreter come from memory, not the caches (a service between frames, with other
+    processes running)."""
+    junk = np.zeros(8_000_000) if cold else None
     out = []
     for f in frames:
+        if junk is not None:
+            junk += 1.0
         t = time.perf_counter()
         step(f)
         out.append(time.perf_counter() - t)
@@ -86,14 +94,16 @@ def main() -> None:
         frames = np.resize(frames, (args.frames, 2, rec.emg.shape[1]))
         step = model.stepper()
         results[name] = timed(lambda f, s=step: s.step(f, False), frames)
+        results[f"{name} (cold)"] = timed(lambda f, s=step: s.step(f, False), frames[:1000], True)
         if name == "hybrid":
             hybrid, hybrid_rec = model, rec
     glove = method_class("glove")().fit().stepper()
     angles = np.resize(hybrid_rec.glove_rad, (args.frames, hybrid_rec.glove_rad.shape[1]))
     results["glove"] = timed(lambda a: glove.step(a, False), angles)
+    results["glove (cold)"] = timed(lambda a: glove.step(a, False), angles[:1000], True)
     print("decoder step per frame (2 samples x 8 channels at 200 Hz; glove: one reading):")
     for name, values in results.items():
-        print(f"  {name:<11} {pct(values)}")
+        print(f"  {name:<18} {pct(values)}")
     sk = sklearn_cost(hybrid_rec, hm, hybrid, args.frames)
     print(f"  scikit-learn forest + kernel ridge predict only, one sample: {pct(sk)}")
     print(f"  ratio of medians, scikit-learn predict / whole hybrid step: "

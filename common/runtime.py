@@ -20,6 +20,7 @@ import argparse
 import atexit
 import contextlib
 import faulthandler
+import gc
 import io
 import logging
 import os
@@ -344,6 +345,10 @@ class ServiceRuntime:
         try:
             if self.after:
                 self.wait_for(self.after)
+            # what start-up loaded (libraries, models) stays: the collector's full passes then
+            # walk only what the loop allocates (they took milliseconds of the p99 before)
+            gc.collect()
+            gc.freeze()
             while not self._stop.is_set():
                 due_s = min(rt.next_due_s() for rt in self._group())
                 wait_s = max(0.0, due_s - self.clock.monotonic())
@@ -386,6 +391,8 @@ class ServiceRuntime:
             shared_loop=self,
         )
         self._siblings.append(sibling)
+        # heartbeats spread over the period (golden-ratio steps), not all due at one instant
+        sibling._next_hb += HEARTBEAT_PERIOD_S * ((len(self._siblings) * 0.618034) % 1.0)
         return sibling
 
     def _group(self) -> list[ServiceRuntime]:

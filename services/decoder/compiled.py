@@ -18,21 +18,21 @@ from numba import njit
 def forest_proba(
     x: np.ndarray,
     scale: np.ndarray,
-    left: np.ndarray,
-    right: np.ndarray,
-    feature: np.ndarray,
-    threshold: np.ndarray,
+    nodes: np.ndarray,
+    thresholds: np.ndarray,
     value: np.ndarray,
     out: np.ndarray,
 ) -> None:
     """Mean over trees of the leaf class fractions: x (n, features) float64, divided by
-    ``scale`` (features,) and rounded to float32 as scikit-learn's trees see it; node arrays
-    (trees, nodes), value (trees, nodes, classes); writes out (n, classes). A node whose
-    ``left`` is negative is a leaf; trees are summed in order, as scikit-learn sums them.
-    Four trees are walked side by side: their memory reads overlap instead of waiting on
-    each other (about twice as fast as one at a time)."""
-    trees, classes = left.shape[0], value.shape[2]
-    xs = np.empty(x.shape[1])
+    ``scale`` (features,) and rounded to float32 as scikit-learn's trees see it; ``nodes``
+    (trees, nodes, 4) int32 rows of (left, right, feature, -) and ``thresholds`` the same
+    memory as float32, its last column the threshold (one 16-byte row per node: a step of
+    the walk reads one cache line); value (trees, nodes, classes); writes out (n, classes).
+    A node whose left child is negative is a leaf; trees are summed in order, as
+    scikit-learn sums them. Four trees are walked side by side: their memory reads overlap
+    instead of waiting on each other."""
+    trees, classes = nodes.shape[0], value.shape[2]
+    xs = np.empty(x.shape[1], np.float32)
     for r in range(x.shape[0]):
         for f in range(x.shape[1]):
             xs[f] = np.float32(x[r, f] / scale[f])
@@ -41,17 +41,22 @@ def forest_proba(
         for t in range(0, trees - trees % 4, 4):
             n0 = n1 = n2 = n3 = 0
             while True:
-                d0, d1, d2, d3 = left[t, n0], left[t + 1, n1], left[t + 2, n2], left[t + 3, n3]
+                d0, d1 = nodes[t, n0, 0], nodes[t + 1, n1, 0]
+                d2, d3 = nodes[t + 2, n2, 0], nodes[t + 3, n3, 0]
                 if d0 < 0 and d1 < 0 and d2 < 0 and d3 < 0:
                     break
                 if d0 >= 0:
-                    n0 = d0 if xs[feature[t, n0]] <= threshold[t, n0] else right[t, n0]
+                    go = xs[nodes[t, n0, 2]] <= thresholds[t, n0, 3]
+                    n0 = d0 if go else nodes[t, n0, 1]
                 if d1 >= 0:
-                    n1 = d1 if xs[feature[t + 1, n1]] <= threshold[t + 1, n1] else right[t + 1, n1]
+                    go = xs[nodes[t + 1, n1, 2]] <= thresholds[t + 1, n1, 3]
+                    n1 = d1 if go else nodes[t + 1, n1, 1]
                 if d2 >= 0:
-                    n2 = d2 if xs[feature[t + 2, n2]] <= threshold[t + 2, n2] else right[t + 2, n2]
+                    go = xs[nodes[t + 2, n2, 2]] <= thresholds[t + 2, n2, 3]
+                    n2 = d2 if go else nodes[t + 2, n2, 1]
                 if d3 >= 0:
-                    n3 = d3 if xs[feature[t + 3, n3]] <= threshold[t + 3, n3] else right[t + 3, n3]
+                    go = xs[nodes[t + 3, n3, 2]] <= thresholds[t + 3, n3, 3]
+                    n3 = d3 if go else nodes[t + 3, n3, 1]
             for c in range(classes):
                 out[r, c] += value[t, n0, c]
                 out[r, c] += value[t + 1, n1, c]
@@ -59,8 +64,9 @@ def forest_proba(
                 out[r, c] += value[t + 3, n3, c]
         for t in range(trees - trees % 4, trees):
             n = 0
-            while left[t, n] >= 0:
-                n = left[t, n] if xs[feature[t, n]] <= threshold[t, n] else right[t, n]
+            while nodes[t, n, 0] >= 0:
+                go = xs[nodes[t, n, 2]] <= thresholds[t, n, 3]
+                n = nodes[t, n, 0] if go else nodes[t, n, 1]
             for c in range(classes):
                 out[r, c] += value[t, n, c]
         for c in range(classes):

@@ -36,6 +36,8 @@ class PackedForest:
         self.scale = np.ones(features) if scale is None else np.asarray(scale, float)
         self.features = features
         self._check()
+        self._nodes, self._thresholds = walk_nodes(self.left, self.right, self.feature,
+                                                   self.threshold)  # fmt: skip
 
     def _check(self) -> None:
         """ValueError unless every walk stays inside the arrays and ends at a leaf: the
@@ -116,13 +118,26 @@ class PackedForest:
         if x.shape[1] != self.features:
             raise ValueError(f"the forest takes {self.features} features, not {x.shape[1]}")
         out = np.empty((len(x), self.value.shape[2]))
-        forest_proba(
-            x, self.scale, self.left, self.right, self.feature, self.threshold, self.value, out
-        )
+        forest_proba(x, self.scale, self._nodes, self._thresholds, self.value, out)
         return out
 
     def predict(self, x: np.ndarray) -> np.ndarray:
         return self.classes[np.argmax(self.predict_proba(x), axis=1)]
+
+
+def walk_nodes(
+    left: np.ndarray, right: np.ndarray, feature: np.ndarray, threshold: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The node rows the compiled walk reads: (trees, nodes, 4) int32 of (left, right,
+    feature, threshold bits) and the same memory as float32. Each threshold is the largest
+    float32 not above it: for the float32 features the trees compare, x <= that float32
+    exactly when x <= the float64 threshold."""
+    nodes = np.zeros(left.shape + (4,), np.int32)
+    nodes[..., 0], nodes[..., 1], nodes[..., 2] = left, right, feature
+    view = nodes.view(np.float32)
+    t32 = threshold.astype(np.float32)
+    view[..., 3] = np.where(t32 > threshold, np.nextafter(t32, np.float32(-np.inf)), t32)
+    return nodes, view
 
 
 class PackedKernelRidge:

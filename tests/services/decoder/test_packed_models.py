@@ -65,3 +65,23 @@ def test_packed_forest_refuses_arrays_whose_walk_could_leave_the_tree():
             PackedForest(bad)
     with pytest.raises(ValueError, match="takes 4 features, not 3"):
         PackedForest(good).predict(x[:, :3])
+
+
+def test_packed_forest_decides_like_scikit_learn_at_the_thresholds():
+    """Features a float32 step either side of a split: the float32 thresholds of the
+    compiled walk decide exactly as scikit-learn's float64 ones."""
+    rng = np.random.default_rng(4)
+    x = rng.normal(size=(400, 3)).astype(np.float32).astype(float)
+    rf = RandomForestClassifier(8, random_state=0).fit(x, (x[:, 0] + x[:, 1] > 0).astype(int))
+    packed = PackedForest.from_sklearn(rf)
+    tree = rf.estimators_[0].tree_
+    inner = tree.children_left >= 0
+    rows = []
+    for f, t in zip(tree.feature[inner], tree.threshold[inner], strict=True):
+        for v in (np.float32(t), np.nextafter(np.float32(t), np.float32(-np.inf)),
+                  np.nextafter(np.float32(t), np.float32(np.inf))):  # fmt: skip
+            row = rng.normal(size=3)
+            row[f] = v
+            rows.append(row)
+    test = np.asarray(rows)
+    np.testing.assert_allclose(packed.predict_proba(test), rf.predict_proba(test), atol=1e-12)

@@ -1,0 +1,203 @@
+"""How many rigs one decoder process serves: the largest N whose every EMG frame is decoded with
+a p99 latency under 5 ms, and the largest without loss or backlog.
+
+Run:  .venv/bin/python bench/decoder_rigs.py [--rigs 10,20,30,40,50,60] [--seconds 8]
+        [--model model.npz --method hybrid] [--frames-per-s 100]
+One router (loopback, multicast off). For each N, in increasing order: one `teleop run decoder
+--rigs r0,...` with one shared model, a driver publishing Myo-like frames (2 samples x 8 int8,
+200 Hz, so 100 frames/s) for each of the N rigs, the rigs' phases spread over the frame
+period as independent armbands are, and a sink timing each psi from its frame's stamp (frame
+published -> psi received: two hops and the decoding). Prints p50 / p99 and the frames that got
+no psi, per N; the search stops at the first N with a missing psi or a p99 over 50 ms. The
+decoder runs Python's one thread at a time, so N is per core. Without --model a Method 1 model
+is trained first, as `teleop demo` does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from pipeline_latency import _popen, stop, teleop, train  # noqa: E402
+
+from teleop.processes import exit_on_sigterm, free_port, wait_for_port  # noqa: E402
+
+BACKLOG_MS = 50.0  # a p99 past this: the decoder no longer keeps up
+WARM_UP_S = 1.0
+
+
+def drive(endpoint: str, rigs: int, seconds: float, frames_per_s: float) -> None:
+    """Publish frames for ``rigs`` rigs; print the frames sent per rig after the warm-up."""
+    import msgpack
+    import zenoh
+
+    from common.codec import encoding_of
+    from common.messages import EmgFrame
+    from common.session import client_config
+
+    session = zenoh.open(client_config([endpoint]))
+    encoding = zenoh.Encoding(encoding_of(EmgFrame))
+    block = zenoh.CongestionControl.BLOCK
+    pubs = [
+        session.declare_publisher(f"teleop/r{i}/emg", encoding=encoding, express=True,
+                                  congestion_control=block)
+        for i in range(rigs)
+    ]  # fmt: skip
+    period = 1.0 / frames_per_s
+    t0 = time.monotonic() + 0.5
+    sent = [0] * rigs
+    counted = [0] * rigs
+    n = 0
+    while True:
+        rig, k = n % rigs, n // rigs
+        due = t0 + k * period + rig * period / rigs
+        if due - t0 > seconds:
+            break
+        time.sleep(max(0.0, due - time.monotonic()))
+        now = time.time_ns()
+        samples = [[random.randint(-128, 127) for _ in range(8)] for _ in range(2)]
+        frame = {"seq": sent[rig], "stamp_ns": now, "published_ns": now, "samples": samples,
+                 "rate_hz": 2 * frames_per_s, "channels": 8, "sample_type": "int8",
+                 "units": "counts"}  # fmt: skip
+        pubs[rig].put(msgpack.packb(frame))
+        sent[rig] += 1
+        if due - t0 >= WARM_UP_S:
+            counted[rig] += 1
+        n += 1
+    print(
+        json.dumps(
+            {"sent": sent, "counted_from_seq": [s - c for s, c in zip(sent, counted, strict=True)]}
+        )
+    )
+    session.close()
+
+
+def sink(endpoint: str, seconds: float) -> None:
+    """Print, per rig, the latencies (ms) of psi by source frame seq."""
+    import zenoh
+
+    from common.codec import decode_any
+    from common.session import client_config
+
+    session = zenoh.open(client_config([endpoint]))
+    out: dict[str, dict[int, float]] = {}
+
+    def on_psi(sample) -> None:
+        now = time.time_ns()
+        msg = decode_any(sample.payload.to_bytes(), str(sample.encoding))
+        rig = str(sample.key_expr).split("/")[1]
+        out.setdefault(rig, {})[msg.source_seq] = (now - msg.source_stamp_ns) / 1e6
+
+    session.declare_subscriber("teleop/*/subspace", on_psi)
+    time.sleep(seconds)
+    print(json.dumps(out))
+    session.close()
+
+
+def one_run(endpoint: str, n: int, model: Path, args) -> tuple[float, float, int]:
+    """(p50 ms, p99 ms, frames missing) for N rigs."""
+    rigs = ",".join(f"r{i}" for i in range(n))
+    decoder = _popen(teleop("run", "decoder", "--method", args.method, "--model", str(model),
+                            "--rigs", rigs, "--connect", endpoint,
+                            "--log-level", "ERROR"))  # fmt: skip
+    try:
+        wait_alive(endpoint, n)
+        here = [sys.executable, __file__]
+        sink_p = _popen([*here, "--role", "sink", endpoint, str(args.seconds + 3)],
+                        stdout=subprocess.PIPE, text=True)  # fmt: skip
+        time.sleep(1.0)  # the sink's subscriber is declared
+        driver = _popen([*here, "--role", "drive", endpoint, str(n), str(args.seconds),
+                         str(args.frames_per_s)], stdout=subprocess.PIPE, text=True)  # fmt: skip
+        sent = json.loads(driver.communicate()[0])
+        got = json.loads(sink_p.communicate()[0])
+    finally:
+        stop([decoder])
+    latencies, missing = [], 0
+    for i in range(n):
+        by_seq = got.get(f"r{i}", {})
+        for seq in range(sent["counted_from_seq"][i], sent["sent"][i]):
+            if str(seq) in by_seq:
+                latencies.append(by_seq[str(seq)])
+            else:
+                missing += 1
+    if not latencies:
+        return float("inf"), float("inf"), missing
+    p50, p99 = np.percentile(latencies, [50, 99])
+    return float(p50), float(p99), missing
+
+
+def wait_alive(endpoint: str, n: int, timeout_s: float = 60.0) -> None:
+    """Until the decoder's liveliness tokens of all n rigs are up."""
+    import zenoh
+
+    from common.session import client_config
+
+    session = zenoh.open(client_config([endpoint]))
+    try:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            alive = list(session.liveliness().get("teleop/*/alive/decoder/*"))
+            if len([r for r in alive if r.ok]) >= n:
+                return
+            time.sleep(0.2)
+        raise SystemExit(f"error: the decoder did not come up for {n} rigs")
+    finally:
+        session.close()
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--rigs", default="10,20,30,40,50,60,80", help="N to try, increasing")
+    ap.add_argument("--seconds", type=float, default=8.0, help="driven per N, s")
+    ap.add_argument("--frames-per-s", type=float, default=100.0, help="frames per rig per s")
+    ap.add_argument("--model", type=Path, help="decoder model (default: train Method 1)")
+    ap.add_argument("--method", default="hybrid")
+    ap.add_argument("--p99-limit", type=float, default=5.0, help="latency bound, ms")
+    ap.add_argument("--role", nargs="+", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.role:
+        role, endpoint, *rest = args.role
+        if role == "drive":
+            drive(endpoint, int(rest[0]), float(rest[1]), float(rest[2]))
+        else:
+            sink(endpoint, float(rest[0]))
+        return 0
+    exit_on_sigterm()
+    port = free_port()
+    endpoint = f"tcp/127.0.0.1:{port}"
+    best = {"p99": 0, "lossless": 0}
+    with tempfile.TemporaryDirectory() as d:
+        model = args.model or train(Path(d))
+        router = _popen(teleop("router", "--listen", endpoint), stdout=subprocess.DEVNULL)
+        try:
+            if not wait_for_port("127.0.0.1", port, 30):
+                raise SystemExit("error: the router did not come up")
+            for n in (int(x) for x in args.rigs.split(",")):
+                p50, p99, missing = one_run(endpoint, n, model, args)
+                print(f"N={n:<4} {n * args.frames_per_s:6.0f} frames/s  p50 {p50:6.2f} ms  "
+                      f"p99 {p99:6.2f} ms  missing {missing}", flush=True)  # fmt: skip
+                if missing or p99 > BACKLOG_MS:
+                    break
+                best["lossless"] = n
+                if p99 < args.p99_limit:
+                    best["p99"] = n
+        finally:
+            stop([router])
+    print(
+        f"one decoder process (one core): {best['p99']} rigs with p99 < {args.p99_limit} ms; "
+        f"{best['lossless']} rigs without loss or backlog (p99 < {BACKLOG_MS:.0f} ms)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
