@@ -2,7 +2,8 @@
 
 A random forest and an RBF kernel ridge are fitted with scikit-learn, then their learned
 parameters are copied into numpy arrays. Loading needs no pickle, and one-sample prediction
-costs tens of microseconds instead of milliseconds (docs/architecture.md, model cost).
+(compiled.py) costs tens of microseconds instead of milliseconds (docs/architecture.md, model
+cost).
 """
 
 from __future__ import annotations
