@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 from scipy import signal
 
 SMALL_CHUNK = 32  # chunks up to this many samples are filtered by one matrix product
@@ -14,7 +15,8 @@ class EnvelopeFilter:
     Causal and stateful: processing a stream in chunks gives the result of processing it at
     once (to rounding). The linear-phase FIR delays the envelope by ``window_s / 2``. The state
     is the last taps - 1 rectified samples; a live frame of k samples costs one (k, taps - 1 + k)
-    matrix product, a long chunk one ``scipy.signal.lfilter`` pass.
+    matrix product (k <= 32), or k windows of taps; a chunk longer than the filter one
+    ``scipy.signal.lfilter`` pass.
     """
 
     def __init__(
@@ -49,10 +51,13 @@ class EnvelopeFilter:
         if x.ndim != 2 or x.shape[1] != self.channels:
             raise ValueError(f"expected (n, {self.channels}) samples, got {x.shape}")
         s = np.concatenate([self.history, x])
+        taps = len(self.b)
         if len(x) <= SMALL_CHUNK:
             y = self._matrix(len(x)) @ s
+        elif len(x) <= taps:  # each output from its own window: O(k x taps), not O(taps^2)
+            y = sliding_window_view(s, taps, axis=0) @ self.b[::-1]
         else:
-            y = signal.lfilter(self.b, [1.0], s, axis=0)[len(self.history) :]
+            y = signal.lfilter(self.b, [1.0], s, axis=0)[taps - 1 :]
         self.history = s[len(x) :]
         return y
 

@@ -107,14 +107,15 @@ def test_a_trigno_stream_decodes_over_zenoh_and_other_units_are_refused(
     spawn("run", "decoder", "--model", str(model), *lossless)
     probe = session.declare_publisher(keys.emg)
     wait_for(lambda: probe.matching_status.matching, 60, "the decoder never subscribed")
-    src = spawn("run", "emg_source", "--amplifier", "trigno16", "--scenario", "grasp", *lossless)
+    src = spawn("run", "emg_source", "--amplifier", "trigno16", "--scenario", "grasp", *lossless,
+                "--after", "decoder")  # fmt: skip
     assert src.wait(120) == 0
     # a source's first frames may go before the router has told it of the decoder (#16):
     # every frame the decoder received is decoded, and nearly all of them arrived
     wait_for(
         lambda: seen["subspace"] == counters.get("received", -1) >= 0.95 * seen["emg"] > 100,
         60,
-        "the decoder to decode what it received",
+        lambda: f"the decoder to decode what it received: {dict(seen)}, {dict(counters)}",
     )
     assert counters["rejected"] == 0
     assert {(len(f.samples), f.channels, f.sample_type, f.units) for f in frames} == {

@@ -33,3 +33,15 @@ def test_running_median_window():
     m = RunningMedian(3)
     out = [float(m(np.array([v]))[0]) for v in (1, 100, 2, 3, 50, 4)]
     assert out == [1, 50.5, 2, 3, 3, 4]
+
+
+def test_envelope_chunks_of_every_size_equal_whole():
+    """Frames of a few samples, of up to the filter's length and longer take different
+    paths; all give the whole stream's envelope."""
+    rng = np.random.default_rng(2)
+    x = rng.normal(0, 30, size=(3000, 4))
+    whole = EnvelopeFilter(2000.0, 4, window_s=0.05, cutoff_hz=40.0)(x)  # 101 taps
+    for size in (1, 27, 33, 100, 101, 250):
+        f = EnvelopeFilter(2000.0, 4, window_s=0.05, cutoff_hz=40.0)
+        parts = np.concatenate([f(x[i : i + size]) for i in range(0, len(x), size)])
+        np.testing.assert_allclose(parts, whole, atol=1e-9)
