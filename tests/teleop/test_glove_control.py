@@ -40,6 +40,7 @@ def test_the_robot_hand_closes_when_the_operators_hand_closes(router, session, s
     spawn("run", "mapper", "--hand", "schunk_sdh", "--connect", router)
     spawn("run", "decoder", "--method", "glove", "--connect", router)
     wait_for(lambda: {"robot_bridge", "mapper", "decoder"} <= alive, 60, "the three services")
+    began = time.monotonic()
     source = spawn(
         "run", "emg_source", "--scenario", "close", "--glove-rate-hz", "100", "--connect", router
     )
@@ -51,8 +52,8 @@ def test_the_robot_hand_closes_when_the_operators_hand_closes(router, session, s
             return sum(t > ended for t, _ in states)
 
     wait_for(lambda: after_end() >= 25, 30, "half a second of robot states after the end")
-    with lock:
-        timeline = list(states)
+    with lock:  # from the operator's start: the wait for the services varies with the load
+        timeline = [(t, st) for t, st in states if t >= began]
     idx = [timeline[0][1].joint_names.index(j) for j in PROX]
 
     # what the hand did, not when: a busy machine delays every hop
