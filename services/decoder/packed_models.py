@@ -157,6 +157,14 @@ class PackedKernelRidge:
         self._twice_gamma_support_t = np.ascontiguousarray(2.0 * self.gamma * self.support.T)
         self._minus_gamma_sq = -self.gamma * np.einsum("ij,ij->i", self.support, self.support)
         self._dual = np.ascontiguousarray(self.dual, float)
+        m, f = self.support.shape if self.support.ndim == 2 else (0, 0)
+        if not m or self._dual.ndim != 2 or self._dual.shape[0] != m:
+            raise ValueError(f"kernel ridge support {self.support.shape} and dual "
+                             f"{self._dual.shape} do not match")  # fmt: skip
+        if self.mean.shape != (f,) or self.scale.shape != (f,):
+            raise ValueError("kernel ridge scaler does not match its support's features")
+        if self.intercept.shape != (self._dual.shape[1],):
+            raise ValueError("kernel ridge intercept does not match its targets")
 
     @classmethod
     def from_sklearn(cls, pipe: Pipeline) -> PackedKernelRidge:

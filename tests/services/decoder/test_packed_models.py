@@ -85,3 +85,19 @@ def test_packed_forest_decides_like_scikit_learn_at_the_thresholds():
             rows.append(row)
     test = np.asarray(rows)
     np.testing.assert_allclose(packed.predict_proba(test), rf.predict_proba(test), atol=1e-12)
+
+
+def test_packed_kernel_ridge_refuses_arrays_the_compiled_sum_would_overrun():
+    rng = np.random.default_rng(5)
+    x = rng.normal(size=(60, 3))
+    pipe = make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", gamma=0.5)).fit(x, x[:, :2])
+    good = PackedKernelRidge.from_sklearn(pipe).arrays()
+    for key, value in (
+        ("krr_dual", good["krr_dual"][:-1]),
+        ("krr_mean", good["krr_mean"][:2]),
+        ("krr_intercept", np.zeros(3)),
+    ):
+        with pytest.raises(ValueError):
+            PackedKernelRidge({**good, key: value})
+    with pytest.raises(ValueError, match="takes 3 features, not 2"):
+        PackedKernelRidge(good).predict(x[:, :2])
