@@ -169,7 +169,6 @@ class ServiceRuntime:
         self.host = socket.gethostname()
         self.instance = instance or f"{self.host}-{os.getpid()}"
         self.info: dict[str, Any] = dict(info or {})
-        self._initial_info = dict(self.info)
         self.counters: Counter[str] = Counter(received=0, published=0, rejected=0, errors=0)
         self._count_lock = threading.Lock()  # received and rejected: counted by callbacks too
         self.latency: dict[str, LatencyRecorder] = {}
@@ -376,7 +375,7 @@ class ServiceRuntime:
                 item[0]._dispatch(*item[1:])
                 n += 1
 
-    def serve_rig(self, rig: str) -> ServiceRuntime:
+    def serve_rig(self, rig: str, info: dict[str, Any] | None = None) -> ServiceRuntime:
         """This service on one more rig, in this process: a runtime with the rig's keys, its
         own liveliness token, heartbeat, counters and info, on this runtime's bus, queue and
         loop (:meth:`run` dispatches for both; a stop, or a takeover on any rig, stops all)."""
@@ -385,7 +384,7 @@ class ServiceRuntime:
             self.bus,
             KeySpace(prefix=self.keys.prefix, rig=rig),
             instance=self.instance,
-            info=dict(self._initial_info),
+            info=info,
             block=self.block,
             clock=self.clock,
             shared_loop=self,

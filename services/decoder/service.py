@@ -328,20 +328,17 @@ def main(argv: list[str] | None = None) -> int:
     except (ArtifactError, CalibrationError, HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
     args.rig = rigs[0]
-    runtime = None
+    runtime: ServiceRuntime | None = None
     for rig, model, method, stepper in served:
         info = {"method": method.name, "mode": "normal", "model": str(model or "-")}
         if len(rigs) > 1:
             info["rigs"] = ",".join(rigs)
         if runtime is None:
-            runtime = rt = ServiceRuntime.from_args("decoder", args, info)
-            if args.takeover:
-                rt.take_over()
+            rt = runtime = ServiceRuntime.from_args("decoder", args, info)
         else:
-            rt = runtime.serve_rig(rig)
-            rt.info.update(info)
-            if args.takeover:
-                rt.take_over()
+            rt = runtime.serve_rig(rig, info)
+        if args.takeover:
+            rt.take_over()
         rt.allow_takeover()
         attach(rt, method, stepper, args.stall_fingers)
     assert runtime is not None
