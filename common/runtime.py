@@ -60,7 +60,10 @@ def add_service_args(parser: argparse.ArgumentParser) -> None:
         "--instance", default=None, help="instance name in the liveliness key (default: host-pid)"
     )
     parser.add_argument(
-        "--log-level", default="INFO", choices=["DEBUG", "INFO", "WARNING", "ERROR"]
+        "--log-level",
+        default="INFO",
+        choices=["DEBUG", "INFO", "WARNING", "ERROR"],
+        help="the lowest level of log lines printed",
     )
     parser.add_argument(
         "--after",

@@ -30,7 +30,6 @@ def build_parser() -> argparse.ArgumentParser:
     ap = ArgumentParser(
         prog="teleop calibrate",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("--out", type=Path, required=True, help="calibration file to write (.json)")
     ap.add_argument("--hand", default="human_cyberglove22", help="human hand model of the glove")

@@ -4,14 +4,21 @@ from __future__ import annotations
 
 import importlib
 import sys
+from importlib import metadata
 
-SERVICES = ("emg_source", "decoder", "mapper", "robot_bridge")
+SERVICES = {
+    "emg_source": "EMG (synthetic operator, Myo, Trigno, replay) and glove frames onto zenoh",
+    "decoder": "EMG frames -> psi (alpha, sigma, epsilon), mode and gesture, with a trained model",
+    "mapper": "psi -> joint targets of the robot hand (the teleoperation subspace)",
+    "robot_bridge": "joint targets -> the hand: pybullet, a Schunk SDH2 or a ROS 2 robot",
+}
 COMMANDS = {
     "run": "run one service: teleop run <service> [options]",
     "router": "run the zenoh router the services connect to",
     "launch": "start the services of a launch spec (deploy/launch/*.toml), supervised",
     "ps": "list the live services: host, pid, method, uptime, rates",
     "spy": "print the messages under a key expression, decoded",
+    "view": "a live view of a rig in Foxglove: the hand in 3D, EMG, psi, latency",
     "methods": "list the decoding methods: input, training, how an operator uses each",
     "train": "fit a decoder model from a recording",
     "hands": "list the hand models with DOF, per-axis ranges and slopes",
@@ -29,6 +36,7 @@ _MODULES = {
     "launch": "teleop.launch",
     "ps": "teleop.ps",
     "spy": "teleop.spy",
+    "view": "teleop.view",
     "methods": "teleop.methods",
     "train": "services.decoder.train",
     "demo": "teleop.demo",
@@ -45,8 +53,21 @@ _MODULES = {
 USAGE = (
     "usage: teleop <command> [options]\n\ncommands:\n"
     + "\n".join(f"  {name:<15} {text}" for name, text in COMMANDS.items())
-    + f"\n\nservices: {', '.join(SERVICES)}\n`teleop <command> --help` tells more."
+    + f"\n\nservices: {', '.join(SERVICES)}\n`teleop <command> --help` tells more;"
+    " `teleop --version` prints the version."
 )
+RUN_USAGE = (
+    "usage: teleop run <service> [options]\n\nservices:\n"
+    + "\n".join(f"  {name:<15} {text}" for name, text in SERVICES.items())
+    + "\n\n`teleop run <service> --help` lists its options."
+)
+
+
+def version() -> str:
+    try:
+        return metadata.version("emg-subspace-teleop")
+    except metadata.PackageNotFoundError:
+        return "unknown (not installed)"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,10 +75,13 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         print(USAGE)
         return 0
+    if argv[0] == "--version":
+        print(f"teleop {version()}")
+        return 0
     command, rest = argv[0], argv[1:]
     if command == "run":
         if not rest or rest[0] in ("-h", "--help"):
-            print(f"usage: teleop run <service> [options]\nservices: {', '.join(SERVICES)}")
+            print(RUN_USAGE, file=sys.stdout if rest else sys.stderr)
             return 0 if rest else 2
         if rest[0] not in SERVICES:
             print(

@@ -42,7 +42,6 @@ def build_parser() -> argparse.ArgumentParser:
     ap = ArgumentParser(
         prog="teleop collect",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("--out", type=Path, required=True, help="file to write (.mcap)")
     ap.add_argument("--minutes", type=float, default=2.0, help="session length")

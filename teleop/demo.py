@@ -51,7 +51,6 @@ def build_parser() -> argparse.ArgumentParser:
     ap = ArgumentParser(
         prog="teleop demo",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("--out", type=Path, default=Path("demo_out"), help="output folder")
     ap.add_argument("--port", type=int, default=7447, help="router port on 127.0.0.1")
@@ -64,7 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="hybrid",
         help="decoder method; the operator grasps the way its card says to use it",
     )
-    ap.add_argument("--rig", default="rig0")
+    ap.add_argument("--rig", default="rig0", help="rig id in every key")
     ap.add_argument(
         "--in-process",
         action="store_true",

@@ -48,7 +48,6 @@ def build_parser() -> argparse.ArgumentParser:
             "folders of R_<rep>_C_<class>[_EMG].csv (split them with --train-reps / "
             "--test-reps and name their classes with --classes)."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     data = ap.add_mutually_exclusive_group(required=True)
     data.add_argument("--train", type=Path, nargs="+", metavar="FILE", help="one subject's data")

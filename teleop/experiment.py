@@ -55,15 +55,10 @@ from teleop.study_table import ordering, render, table, write_csv, write_json
 from teleop.supervisor import Supervisor
 
 
-class _HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
-    """The description as written, the defaults in the options' help."""
-
-
 def build_parser() -> argparse.ArgumentParser:
     ap = ArgumentParser(
         prog="teleop experiment",
         description=__doc__,
-        formatter_class=_HelpFormatter,
     )
     ap.add_argument("--operators", type=int, default=5, help="how many simulated novices")
     ap.add_argument(

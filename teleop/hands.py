@@ -21,7 +21,6 @@ def build_parser() -> argparse.ArgumentParser:
             "axis of T in radians, and for robot hands the slope R_robot / R_human that maps "
             "the human model's range onto the robot's."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument("models", nargs="*", help="hand names or model files (default: all bundled)")
     ap.add_argument("--human", default="human_cyberglove22", help="human model for the slopes")

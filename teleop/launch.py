@@ -25,7 +25,6 @@ def build_parser() -> argparse.ArgumentParser:
     ap = ArgumentParser(
         prog="teleop launch",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument(
         "spec", type=Path, help="launch spec (TOML), e.g. deploy/launch/one_machine.toml"

@@ -134,9 +134,7 @@ class Census:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = ArgumentParser(
-        prog="teleop ps", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    ap = ArgumentParser(prog="teleop ps", description=__doc__)
     ap.add_argument(
         "--wait", type=float, default=1.5, metavar="S", help="listen for heartbeats this long"
     )

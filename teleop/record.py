@@ -29,11 +29,15 @@ def build_parser() -> argparse.ArgumentParser:
             "Foxglove and the mcap tools read it. Other payloads are kept as raw bytes. Stops "
             "on Ctrl-C or after --duration."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument("out", type=Path, help="file to write (.mcap)")
     ap.add_argument(
-        "keyexprs", nargs="*", type=key_expression, default=["teleop/**"], metavar="KEYEXPR"
+        "keyexprs",
+        nargs="*",
+        type=key_expression,
+        default=["teleop/**"],
+        metavar="KEYEXPR",
+        help="key expressions to record",
     )
     ap.add_argument("--duration", type=float, default=0.0, metavar="S", help="0: until Ctrl-C")
     add_session_args(ap, connect_timeout_s=TOOL_CONNECT_TIMEOUT_S)

@@ -28,7 +28,6 @@ def build_parser() -> argparse.ArgumentParser:
             "spaced as they were received. Use --only to replay some keys, e.g. only the EMG "
             "into a new decoder."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument("file", type=Path, help="MCAP file")
     ap.add_argument(

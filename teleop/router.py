@@ -27,7 +27,6 @@ def build_parser() -> argparse.ArgumentParser:
             "hosts, listen on a reachable address, e.g. --listen tcp/0.0.0.0:7447. Its admin "
             "space (@/<zid>/router: locators, sessions) is on, so `teleop ps` lists it."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     add_session_args(ap, default_mode="router")
     ap.add_argument("--no-admin-space", action="store_true", help="turn the admin space off")

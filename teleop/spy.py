@@ -29,7 +29,6 @@ def build_parser() -> argparse.ArgumentParser:
             "Subscribe to KEYEXPR (e.g. 'teleop/**') and print each message as one JSON line: "
             "key, schema and the decoded fields. Undecodable payloads are printed as errors."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument("keyexpr", type=key_expression, help="zenoh key expression")
     ap.add_argument("--count", type=int, default=0, help="stop after N messages (0: never)")

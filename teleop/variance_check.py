@@ -43,7 +43,6 @@ def build_parser() -> argparse.ArgumentParser:
         + "\nThe recording needs rest (label normal or rest) and labelled wrist motions: e.g. "
         "`teleop collect --gestures flexion,extension,abduction,adduction` or the synthetic "
         "`--scenario wrist`.",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("recording", type=Path, help=".mcap recording, CSV folder or .mat")
     ap.add_argument(

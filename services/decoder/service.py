@@ -43,7 +43,6 @@ def build_parser() -> argparse.ArgumentParser:
             "`teleop variance-check`), pose_force Method 4, glove dataglove control. Train a "
             "model first with `teleop train --method NAME` (glove needs none)."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument(
         "--method",

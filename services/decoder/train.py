@@ -48,7 +48,6 @@ def build_parser() -> argparse.ArgumentParser:
             "one from `teleop collect` or `teleop run emg_source --scenario training --offline "
             "--save FILE`, and save the model for `teleop run decoder --model FILE`."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument(
         "recording",

@@ -51,7 +51,6 @@ def build_parser() -> argparse.ArgumentParser:
             "the robot's state (robot_bridge --scene pick_place) and picks and places each "
             "object with the gestures of --technique."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument(
         "--source", choices=SOURCES, default="synthetic", help="where the data comes from"
@@ -75,7 +74,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--hand", default="human", help="human hand model of the glove (name or file)")
     g = ap.add_argument_group("synthetic")
-    g.add_argument("--scenario", choices=SCENARIO_NAMES, default="free")
+    g.add_argument(
+        "--scenario",
+        choices=SCENARIO_NAMES,
+        default="free",
+        help="what the synthetic operator does (services/emg_source/scenarios.py)",
+    )
     g.add_argument(
         "--amplifier",
         choices=sorted(AMPLIFIERS),
@@ -148,11 +152,22 @@ def build_parser() -> argparse.ArgumentParser:
     g = ap.add_argument_group("myo")
     g.add_argument("--address", help="the band's Bluetooth address (default: find by --name)")
     g.add_argument("--name", default="Myo", help="the band's advertised name")
-    g.add_argument("--emg-mode", choices=["filtered", "raw"], default="filtered")
-    g.add_argument("--scan-timeout", type=float, default=10.0, metavar="S")
+    g.add_argument(
+        "--emg-mode",
+        choices=["filtered", "raw"],
+        default="filtered",
+        help="the band's EMG mode: filtered (its own filter) or raw (unfiltered); both 200 Hz",
+    )
+    g.add_argument(
+        "--scan-timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="seconds to look for the band over Bluetooth",
+    )
     g = ap.add_argument_group("cyberglove")
     g.add_argument("--port", help="serial device of the glove, e.g. /dev/ttyUSB0")
-    g.add_argument("--baud", type=int, default=115200)
+    g.add_argument("--baud", type=int, default=115200, help="serial speed of the glove, bit/s")
     add_reading_args(ap)
     add_service_args(ap)
     return ap

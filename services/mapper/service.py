@@ -23,7 +23,6 @@ def build_parser() -> argparse.ArgumentParser:
             "than --max-velocity (by the frames' source stamps). It refuses to run (exit 1) "
             "when the robot bridge of the rig drives other joints than the hand model's."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     bundled = ", ".join(sorted({p.stem for p in available_hands().values()}))
     ap.add_argument(

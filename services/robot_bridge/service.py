@@ -40,7 +40,6 @@ def build_parser() -> argparse.ArgumentParser:
             "--command-timeout and when its link drops (the bridge reconnects by itself); "
             "the status says so (info.robot)."
         ),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     ap.add_argument(
         "--backend",
@@ -71,7 +70,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="state publishing rate (default: 50 for pybullet, 25 for a real robot)",
     )
     ap.add_argument("--timestep", type=float, default=1 / 500, metavar="S", help="physics step")
-    ap.add_argument("--scene", choices=["grasp", "pick_place"], default="grasp")
+    ap.add_argument(
+        "--scene",
+        choices=["grasp", "pick_place"],
+        default="grasp",
+        help="grasp: one cylinder under the hand; pick_place: the study's objects (Table III)",
+    )
     ap.add_argument(
         "--objects", default="all", help="pick_place: all, a count, or names separated by commas"
     )

@@ -1,0 +1,86 @@
+"""A headless client of the Foxglove WebSocket protocol (``foxglove.sdk.v1``), as Foxglove itself
+speaks it: read the server's advertised channels, subscribe to all of them and decode each
+message by its channel's schema (JSON, or protobuf from the advertised FileDescriptorSet)."""
+
+from __future__ import annotations
+
+import asyncio
+import base64
+import json
+import struct
+import time
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+import websockets
+from google.protobuf import descriptor_pb2, descriptor_pool, json_format, message_factory
+
+SUBPROTOCOL = "foxglove.sdk.v1"
+MESSAGE_DATA = 0x01
+
+
+@dataclass
+class Received:
+    """Per topic: the schema name, and (log time ns, decoded message) in arrival order."""
+
+    schemas: dict[str, str] = field(default_factory=dict)
+    messages: dict[str, list[tuple[int, dict]]] = field(default_factory=lambda: defaultdict(list))
+    server_name: str = ""
+    other_ops: list[dict] = field(default_factory=list)
+
+
+def _protobuf_decoder(schema_name: str, schema_b64: str):
+    fds = descriptor_pb2.FileDescriptorSet.FromString(base64.b64decode(schema_b64))
+    pool = descriptor_pool.DescriptorPool()
+    for fd in fds.file:
+        pool.Add(fd)
+    cls = message_factory.GetMessageClass(pool.FindMessageTypeByName(schema_name))
+    return lambda data: json_format.MessageToDict(
+        cls.FromString(data), preserving_proto_field_name=True
+    )
+
+
+async def _collect(url: str, seconds: float, until) -> Received:
+    got = Received()
+    decoders: dict[int, tuple[str, object]] = {}
+    raw: list[bytes] = []  # decoded after the run: this loop only reads, as fast as it can
+    async with websockets.connect(
+        url, subprotocols=[SUBPROTOCOL], max_size=None, max_queue=None
+    ) as ws:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end and not (until and until(got)):
+            try:
+                frame = await asyncio.wait_for(ws.recv(), max(0.01, end - time.monotonic()))
+            except asyncio.TimeoutError:
+                break
+            if isinstance(frame, str):
+                op = json.loads(frame)
+                if op["op"] == "serverInfo":
+                    got.server_name = op["name"]
+                if op["op"] != "advertise":
+                    got.other_ops.append(op)
+                    continue
+                subs = []
+                for ch in op["channels"]:
+                    if ch["id"] in decoders:
+                        continue
+                    if ch["encoding"] == "json":
+                        decode = json.loads
+                    else:
+                        decode = _protobuf_decoder(ch["schemaName"], ch["schema"])
+                    decoders[ch["id"]] = (ch["topic"], decode)
+                    got.schemas[ch["topic"]] = ch["schemaName"]
+                    subs.append({"id": ch["id"], "channelId": ch["id"]})
+                await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+            elif frame[0] == MESSAGE_DATA:
+                raw.append(frame)
+    for frame in raw:
+        sub_id, log_time = struct.unpack_from("<IQ", frame, 1)
+        topic, decode = decoders[sub_id]
+        got.messages[topic].append((log_time, decode(frame[13:])))
+    return got
+
+
+def collect(url: str, seconds: float, until=None) -> Received:
+    """Everything the server sends for up to ``seconds`` s, or until ``until(received)``."""
+    return asyncio.run(_collect(url, seconds, until))

@@ -1,0 +1,66 @@
+"""One command line: every command and service has the same help style (each option explained,
+defaults said once, required options marked), `teleop --version`, `python -m teleop`, and
+`teleop run --help` lists the services with a line each."""
+
+import argparse
+import importlib
+import re
+import subprocess
+import sys
+from importlib import metadata
+from pathlib import Path
+
+import pytest
+
+from common.arguments import ArgumentParser, HelpFormatter
+from teleop.cli import _MODULES, SERVICES
+
+PARSERS = {name: module for name, module in _MODULES.items()} | {
+    f"run {s}": f"services.{s}.service" for s in SERVICES
+}
+
+
+@pytest.mark.parametrize("command", sorted(PARSERS))
+def test_every_option_has_help_and_says_its_default_once(command):
+    parser = importlib.import_module(PARSERS[command]).build_parser()
+    assert parser.formatter_class is HelpFormatter
+    text = parser.format_help()
+    for action in parser._actions:
+        if isinstance(action, argparse._HelpAction):
+            continue
+        assert action.help, f"{command}: {action.option_strings or action.dest} has no help"
+    for line in text.splitlines():
+        assert len(re.findall(r"\(default", line)) <= 1, f"{command}: {line}"
+    for action in parser._actions:
+        if action.required and action.option_strings:
+            assert "(required)" in HelpFormatter(command)._get_help_string(action)
+
+
+def test_the_formatter_marks_required_options_and_appends_defaults_once():
+    ap = ArgumentParser(prog="x")
+    ap.add_argument("--model", required=True, help="model file")
+    ap.add_argument("--rate", type=float, default=2.5, help="rate, Hz")
+    ap.add_argument("--rig", default="rig0", help="rig id (default: rig0)")
+    text = " ".join(ap.format_help().split())
+    assert "--model MODEL model file (required)" in text
+    assert "--rate RATE rate, Hz (default: 2.5)" in text
+    assert text.count("(default: rig0)") == 1
+
+
+def test_version_and_python_m_teleop():
+    want = f"teleop {metadata.version('emg-subspace-teleop')}"
+    script = str(Path(sys.executable).parent / "teleop")  # the installed console script
+    for argv in ([script, "--version"], [sys.executable, "-m", "teleop", "--version"]):
+        out = subprocess.run(argv, capture_output=True, text=True, timeout=60)
+        assert out.returncode == 0 and out.stdout.strip() == want, (argv, out)
+
+
+def test_run_help_lists_each_service_with_a_line():
+    out = subprocess.run(
+        [sys.executable, "-m", "teleop", "run", "--help"], capture_output=True, text=True
+    )
+    assert out.returncode == 0
+    for name, text in SERVICES.items():
+        assert re.search(rf"^\s+{name}\s+{re.escape(text)}$", out.stdout, re.M), out.stdout
+    bare = subprocess.run([sys.executable, "-m", "teleop", "run"], capture_output=True, text=True)
+    assert bare.returncode == 2 and "services:" in bare.stderr

@@ -1,0 +1,118 @@
+"""`teleop view` while `teleop demo` runs: a headless Foxglove WebSocket client receives the hand's
+joint states and link transforms, every EMG channel and psi at their rates."""
+
+import signal
+import subprocess
+import threading
+
+import pytest
+
+from services.robot_bridge.sdh_hand import SDH
+from tests.conftest import free_port, teleop, wait_for
+from tests.teleop.foxglove_client import collect
+
+pytestmark = [pytest.mark.realtime, pytest.mark.slow]
+
+
+def _lines(proc: subprocess.Popen) -> list[str]:
+    out: list[str] = []
+    threading.Thread(target=lambda: out.extend(proc.stdout), daemon=True).start()
+    return out
+
+
+def rate_hz(stamped: list[tuple[int, dict]]) -> float:
+    """Messages per second over their log times (the middle 80 %: start-up and the end cut)."""
+    times = sorted(t for t, _ in stamped)
+    lo, hi = times[len(times) // 10], times[-len(times) // 10 - 1]
+    n = len(times) - 2 * (len(times) // 10) - 1
+    return n * 1e9 / (hi - lo)
+
+
+def _stop(*procs: subprocess.Popen) -> None:
+    for proc in procs:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+    for proc in procs:
+        try:
+            proc.wait(30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+
+
+def test_a_foxglove_client_sees_the_hand_emg_and_psi_at_their_rates(tmp_path):
+    port, ws_port = free_port(), free_port()
+    view = subprocess.Popen(
+        teleop("view", "--connect", f"tcp/127.0.0.1:{port}", "--connect-timeout", "120",
+               "--port", str(ws_port)),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )  # fmt: skip
+    view_lines = _lines(view)
+    demo = None
+    try:
+        wait_for(lambda: any("serving at" in s for s in view_lines), 60, lambda: view_lines)
+        result = {}
+        # the client is connected before the demo starts, and reads until the demo has ended
+        client = threading.Thread(
+            target=lambda: result.update(
+                got=collect(f"ws://127.0.0.1:{ws_port}", 240, until=lambda _: demo_done.is_set())
+            )
+        )
+        demo_done = threading.Event()
+        client.start()
+        demo = subprocess.Popen(
+            teleop("demo", "--method", "glove", "--out", str(tmp_path), "--port", str(port)),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        demo_lines = _lines(demo)
+        demo.wait(240)
+        demo_done.set()
+        client.join(60)
+    finally:
+        _stop(*(p for p in (view, demo) if p is not None))
+    assert demo.returncode == 0, demo_lines[-5:]
+    wait_for(lambda: any("view stopped" in s for s in view_lines), 30, lambda: view_lines)
+    check_what_arrived(result["got"], view_lines)
+
+
+def check_what_arrived(got, view_lines: list[str]) -> None:
+    emg, psi, joints = "/rig0/emg", "/rig0/psi", "/rig0/hand/joint_states"
+    counts = {t: len(v) for t, v in got.messages.items()}
+    # the demo's grasp: ~6 s of operator at 200 EMG samples/s, psi and state at 50 Hz
+    assert len(got.messages[emg]) > 600 and len(got.messages[psi]) > 150, (counts, view_lines)
+    assert got.schemas[joints] == "foxglove.JointStates"
+    assert got.schemas["/tf"] == "foxglove.FrameTransforms"
+    assert got.schemas["/rig0/scene"] == "foxglove.SceneUpdate"
+
+    # the synthetic Myo: 200 samples/s on 8 channels; the glove decoder's psi and the bridge's
+    # state at 50 Hz (half of each is allowed for a loaded machine)
+    assert rate_hz(got.messages[emg]) > 100
+    assert rate_hz(got.messages[psi]) > 25
+    assert rate_hz(got.messages[joints]) > 25
+    assert all(set(m) == {f"ch{c}" for c in range(1, 9)} for _, m in got.messages[emg])
+    assert len({m["ch3"] for _, m in got.messages[emg]}) > 10  # a signal, not a constant
+    modes = {m["mode"] for _, m in got.messages[psi]}
+    assert modes <= {"normal", "spread", "closing", "holding"}
+    sigma = [m["sigma"] for _, m in got.messages[psi]]
+    assert max(sigma) - min(sigma) > 0.2, "psi never moved"  # normalised: ~1 per axis
+
+    names = [j["name"] for j in got.messages[joints][-1][1]["joints"]]
+    assert names == list(SDH.joint_names)
+    closing = [s[1]["joints"][1].get("position", 0.0) for s in got.messages[joints]]
+    assert max(closing) - min(closing) > 0.1, "the hand never moved"
+    frames = {t["child_frame_id"] for _, m in got.messages["/tf"] for t in m["transforms"]}
+    assert {"palm", "f1_distal", "thumb_distal"} <= frames
+    hand = {e["id"] for _, m in got.messages["/rig0/scene"] for e in m.get("entities", [])}
+    assert {"hand/palm", "hand/f1_distal", "table", "object"} <= hand
+    for service in ("emg_source", "decoder", "mapper", "robot_bridge"):
+        beats = got.messages[f"/rig0/status/{service}"]
+        assert beats and any(k.endswith("_hz") for k in beats[-1][1]), (service, counts, view_lines)
+    hops = {k for _, m in got.messages["/rig0/latency"] for k in m}
+    assert hops == {"emg_to_subspace_ms", "subspace_to_command_ms"}
+    assert all(v >= 0 for _, m in got.messages["/rig0/latency"] for v in m.values())
+    rates = [m for _, m in got.messages["/rig0/rates"]]
+    assert max(r.get("emg", 0) for r in rates) > 50, rates  # frames/s as the view receives them
+    assert max(r.get("state", 0) for r in rates) > 10, rates
