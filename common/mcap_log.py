@@ -4,6 +4,10 @@ as raw bytes on a channel whose message encoding is the zenoh encoding.
 
 ``log_time`` is when the sample was received (or, for synthetic sessions, its source time),
 ``publish_time`` the message's own ``published_ns`` when it has one.
+
+A file may also hold derived channels (``write_derived``: e.g. Foxglove's well-known schemas
+made from the traffic by `teleop record`); their channel metadata says ``derived``, and
+``read_mcap`` leaves them out, so a replay publishes only the traffic.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from common.messages import Message
 
 PROFILE = "teleop"
 JSON = "json"
+DERIVED = "derived"  # channel metadata key of a channel made from the traffic, not recorded
 
 
 class McapLogError(ValueError):
@@ -42,6 +47,7 @@ class McapLog:
         if metadata:
             self._w.add_metadata("teleop", {k: str(v) for k, v in metadata.items()})
         self._schemas: dict[str, int] = {}
+        self._derived_schemas: dict[tuple[str, str, bytes], int] = {}
         self._channels: dict[tuple[str, str], int] = {}
         self._seq: dict[int, int] = {}
         self.count = 0
@@ -65,8 +71,11 @@ class McapLog:
         publish = getattr(msg, "published_ns", log_time_ns)
         self._add(cid, log_time_ns, msg.model_dump_json().encode(), publish)
 
-    def write_sample(self, key: str, encoding: str, payload: bytes, log_time_ns: int) -> None:
-        """A raw zenoh sample: decoded into JSON when it is one of ours, else kept as bytes."""
+    def write_sample(
+        self, key: str, encoding: str, payload: bytes, log_time_ns: int
+    ) -> Message | None:
+        """A raw zenoh sample: decoded into JSON when it is one of ours (returned), else kept
+        as bytes (None returned)."""
         try:
             msg = decode_any(payload, encoding)
         except DecodeError:
@@ -76,8 +85,30 @@ class McapLog:
                 payload,
                 log_time_ns,
             )
-            return
+            return None
         self.write_message(key, msg, log_time_ns)
+        return msg
+
+    def write_derived(
+        self,
+        topic: str,
+        schema: tuple[str, str, bytes],
+        message_encoding: str,
+        data: bytes,
+        log_time_ns: int,
+        made_by: str,
+    ) -> None:
+        """A message made from the traffic (``schema``: name, encoding, definition bytes) on
+        its own channel, marked ``derived`` = ``made_by``."""
+        sid = self._derived_schemas.get(schema)
+        if sid is None:
+            sid = self._w.register_schema(*schema)
+            self._derived_schemas[schema] = sid
+        cid = self._channels.get((topic, message_encoding))
+        if cid is None:
+            cid = self._w.register_channel(topic, message_encoding, sid, {DERIVED: made_by})
+            self._channels[(topic, message_encoding)] = cid
+        self._add(cid, log_time_ns, data, log_time_ns)
 
     def _add(self, cid: int, log_time: int, data: bytes, publish_time: int) -> None:
         seq = self._seq.get(cid, 0)
@@ -116,6 +147,8 @@ def read_mcap(
         try:
             reader = make_reader(fh)
             for _, channel, m in reader.iter_messages(topics=topics, log_time_order=log_time_order):
+                if DERIVED in channel.metadata:
+                    continue
                 encoding = channel.metadata.get("zenoh_encoding", channel.message_encoding)
                 if channel.message_encoding == JSON and encoding.startswith(BASE_ENCODING):
                     cls = schema_for(encoding)

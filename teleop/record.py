@@ -1,4 +1,7 @@
-"""`teleop record OUT.mcap [KEYEXPR...]`: record zenoh traffic to MCAP (opens in Foxglove)."""
+"""`teleop record OUT.mcap [KEYEXPR...]`: record zenoh traffic to MCAP (opens in Foxglove):
+every sample as it came, and beside it what `teleop view` shows live (Foxglove's well-known
+schemas: the hand's joint states, transforms and scene, a plottable series per EMG channel,
+psi, latency, rates, log), on channels `teleop replay` leaves out."""
 
 from __future__ import annotations
 
@@ -18,6 +21,12 @@ from common.session import (
     key_expression,
     session_from_args,
 )
+from teleop.view_topics import TrafficView, ViewMessage
+
+
+def write_view(log: McapLog, m: ViewMessage) -> None:
+    schema = (m.schema_name, m.schema_encoding, m.schema_data)
+    log.write_derived(m.topic, schema, m.message_encoding, m.data, m.log_time_ns, "teleop view")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -25,9 +34,11 @@ def build_parser() -> argparse.ArgumentParser:
         prog="teleop record",
         description=(
             "Record every message under the key expressions (default 'teleop/**') to an MCAP "
-            "file: one channel per key, JSON messages with a JSON schema per message type, so "
-            "Foxglove and the mcap tools read it. Other payloads are kept as raw bytes. Stops "
-            "on Ctrl-C or after --duration."
+            "file: one channel per key, JSON messages with a JSON schema per message type; "
+            "other payloads are kept as raw bytes. Beside them, unless --raw, the topics of "
+            "`teleop view` (/tf, /<rig>/scene, /<rig>/hand/joint_states, /<rig>/emg, "
+            "/<rig>/psi, /<rig>/latency, /log...), so Foxglove shows the hand in 3D and plots "
+            "every signal without set-up. Stops on Ctrl-C or after --duration."
         ),
     )
     ap.add_argument("out", type=Path, help="file to write (.mcap)")
@@ -40,6 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="key expressions to record",
     )
     ap.add_argument("--duration", type=float, default=0.0, metavar="S", help="0: until Ctrl-C")
+    ap.add_argument(
+        "--raw", action="store_true", help="only the traffic, without the Foxglove view topics"
+    )
     add_session_args(ap, connect_timeout_s=TOOL_CONNECT_TIMEOUT_S)
     return ap
 
@@ -54,24 +68,33 @@ def record(args: argparse.Namespace, stop: list) -> Counter:
     subs = [session.declare_subscriber(k, on_sample) for k in args.keyexprs]
     log = McapLog(args.out, {"recorded_by": "teleop record", "keyexprs": ",".join(args.keyexprs)})
     counts: Counter = Counter()
+    view = None if args.raw else TrafficView()
+
+    def write(t: int, key: str, enc: str, payload: bytes) -> None:
+        msg = log.write_sample(key, enc, payload, t)
+        counts[key] += 1
+        if view is None or msg is None:
+            return
+        for m in view.add(key, msg, t) + view.tick(t):
+            write_view(log, m)
+
     deadline = time.monotonic() + args.duration if args.duration > 0 else float("inf")
     print(f"recording {', '.join(args.keyexprs)} to {args.out} (Ctrl-C to stop)", flush=True)
     try:
         while not stop and time.monotonic() < deadline:
             try:
-                t, key, enc, payload = samples.get(timeout=0.1)
+                item = samples.get(timeout=0.1)
             except queue.Empty:
                 continue
-            log.write_sample(key, enc, payload, t)
-            counts[key] += 1
+            write(*item)
     finally:
         for sub in subs:
             sub.undeclare()
         while not samples.empty():
-            t, key, enc, payload = samples.get()
-            log.write_sample(key, enc, payload, t)
-            counts[key] += 1
+            write(*samples.get())
         log.close()
+        if view is not None:
+            view.close()
         session.close()
     return counts
 

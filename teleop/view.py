@@ -23,7 +23,7 @@ from common.session import (
     keyspace_from_args,
     session_from_args,
 )
-from teleop.view_topics import RigView, ViewMessage
+from teleop.view_topics import TrafficView, ViewMessage
 
 log = logging.getLogger("teleop.view")
 QUEUE_SAMPLES = 10_000  # samples waiting for the view; beyond it the oldest are dropped
@@ -79,7 +79,7 @@ class LiveView:
 
     def __init__(self, args: argparse.Namespace) -> None:
         self.keys = keyspace_from_args(args)
-        self.view = RigView(self.keys.rig)
+        self.view = TrafficView()
         self.context = Context()
         self.server = foxglove.start_server(
             name=f"teleop view {self.keys.root}",
@@ -117,8 +117,7 @@ class LiveView:
                 self.bad += 1
                 log.warning("%s: undecodable payload (%s), %d so far", key, exc, self.bad)
             else:
-                tail = key[len(self.keys.root) + 1 :]
-                for m in self.view.add(tail, msg, t_ns):
+                for m in self.view.add(key, msg, t_ns):
                     self.sink.log(m)
         for m in self.view.tick(time.time_ns()):
             self.sink.log(m)
@@ -128,6 +127,7 @@ class LiveView:
             self.sub.undeclare()
             self.session.close()
         self.server.stop()
+        self.view.close()
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -47,6 +47,7 @@ from foxglove.messages import (
 )
 
 from common import scene
+from common.keys import TOPICS
 from common.messages import (
     CalibrationPrompt,
     EmgFrame,
@@ -156,10 +157,16 @@ class RigView:
     def topic(self, tail: str) -> str:
         return f"/{self.rig}/{tail}"
 
+    def frame(self, link: str) -> str:
+        """A link's frame id: ``<rig>/<link>`` (rigs share the ``world`` frame)."""
+        return f"{self.rig}/{link}"
+
     def add(self, topic: str, msg: Message, received_ns: int) -> list[ViewMessage]:
         """``topic`` is the key's last part(s) after the rig: ``emg``, ``status/decoder``..."""
         kind = topic.split("/", 1)[0]
         self._counts[topic] = self._counts.get(topic, 0) + 1
+        if self._rates_since_ns is None:
+            self._rates_since_ns = received_ns
         handler = {
             EmgFrame: self._emg,
             GloveFrame: self._glove,
@@ -177,7 +184,6 @@ class RigView:
 
     def tick(self, now_ns: int) -> list[ViewMessage]:
         if self._rates_since_ns is None:
-            self._rates_since_ns = now_ns
             return []
         span_ns = now_ns - self._rates_since_ns
         if span_ns < RATES_PERIOD_NS:
@@ -208,7 +214,7 @@ class RigView:
                 "teleop.EmgSample",
                 schema,
                 dict(zip(names, row, strict=True)),
-                round(t_ns - (n - 1 - i) * period_ns),
+                t_ns - round((n - 1 - i) * period_ns),
             )
             for i, row in enumerate(msg.samples)
         ]
@@ -284,7 +290,7 @@ class RigView:
                 FrameTransform(
                     timestamp=stamp,
                     parent_frame_id=PosedHand.BASE,
-                    child_frame_id=link,
+                    child_frame_id=self.frame(link),
                     translation=Vector3(x=pos[0], y=pos[1], z=pos[2]),
                     rotation=Quaternion(x=q[0], y=q[1], z=q[2], w=q[3]),
                 )
@@ -403,3 +409,36 @@ class RigView:
     def _calibration(self, msg: CalibrationPrompt, t_ns: int) -> list[ViewMessage]:
         text = f"pose {msg.index + 1}/{msg.total} {msg.pose} ({msg.phase}): {msg.instruction}"
         return [self._log(LogLevel.Info, text, "calibration", t_ns)]
+
+
+def split_key(key: str) -> tuple[str, str] | None:
+    """``(rig, tail)`` of a key ``<prefix>/<rig>/<topic>[/...]`` (the prefix may have several
+    segments); None for a key outside that space."""
+    parts = key.split("/")
+    for i in range(1, len(parts) - 1):
+        if parts[i + 1] in TOPICS or parts[i + 1] == "status":
+            return parts[i], "/".join(parts[i + 1 :])
+    return None
+
+
+class TrafficView:
+    """:class:`RigView` s of every rig seen, by key: ``add(key, msg, received_ns)``."""
+
+    def __init__(self) -> None:
+        self.rigs: dict[str, RigView] = {}
+
+    def add(self, key: str, msg: Message, received_ns: int) -> list[ViewMessage]:
+        where = split_key(key)
+        if where is None:
+            return []
+        rig, tail = where
+        if rig not in self.rigs:
+            self.rigs[rig] = RigView(rig)
+        return self.rigs[rig].add(tail, msg, received_ns)
+
+    def tick(self, now_ns: int) -> list[ViewMessage]:
+        return [m for view in self.rigs.values() for m in view.tick(now_ns)]
+
+    def close(self) -> None:
+        for view in self.rigs.values():
+            view.hand.close()

@@ -1,12 +1,16 @@
-"""`teleop view` while `teleop demo` runs: a headless Foxglove WebSocket client receives the hand's
-joint states and link transforms, every EMG channel and psi at their rates."""
+"""`teleop view` and `teleop record` while `teleop demo` runs: a headless Foxglove WebSocket client
+receives the hand's joint states and link transforms, every EMG channel and psi at their rates;
+the recording has the same topics in Foxglove's schemas beside the traffic."""
 
 import signal
 import subprocess
 import threading
+from collections import Counter
 
 import pytest
+from mcap.reader import make_reader
 
+from common.mcap_log import read_mcap
 from services.robot_bridge.sdh_hand import SDH
 from tests.conftest import free_port, teleop, wait_for
 from tests.teleop.foxglove_client import collect
@@ -48,7 +52,15 @@ def test_a_foxglove_client_sees_the_hand_emg_and_psi_at_their_rates(tmp_path):
         stderr=subprocess.STDOUT,
         text=True,
     )  # fmt: skip
-    view_lines = _lines(view)
+    recording = tmp_path / "session.mcap"
+    recorder = subprocess.Popen(
+        teleop("record", str(recording), "--connect", f"tcp/127.0.0.1:{port}",
+               "--connect-timeout", "120"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )  # fmt: skip
+    view_lines, record_lines = _lines(view), _lines(recorder)
     demo = None
     try:
         wait_for(lambda: any("serving at" in s for s in view_lines), 60, lambda: view_lines)
@@ -72,10 +84,36 @@ def test_a_foxglove_client_sees_the_hand_emg_and_psi_at_their_rates(tmp_path):
         demo_done.set()
         client.join(60)
     finally:
-        _stop(*(p for p in (view, demo) if p is not None))
+        _stop(*(p for p in (view, recorder, demo) if p is not None))
     assert demo.returncode == 0, demo_lines[-5:]
     wait_for(lambda: any("view stopped" in s for s in view_lines), 30, lambda: view_lines)
     check_what_arrived(result["got"], view_lines)
+    assert recorder.returncode == 0, record_lines
+    check_the_recording(recording)
+
+
+def check_the_recording(path) -> None:
+    """The file opens with the mcap reader: Foxglove's schemas on the view's topics, as many
+    of them as the traffic it was made from, which a replay gets back alone."""
+    counts, schemas = Counter(), {}
+    with path.open("rb") as fh:
+        for schema, channel, _ in make_reader(fh).iter_messages():
+            counts[channel.topic] += 1
+            schemas[channel.topic] = (schema.name, schema.encoding, channel.message_encoding)
+    assert schemas["/rig0/hand/joint_states"] == ("foxglove.JointStates", "protobuf", "protobuf")
+    assert schemas["/tf"] == ("foxglove.FrameTransforms", "protobuf", "protobuf")
+    assert schemas["/rig0/scene"][0] == "foxglove.SceneUpdate"
+    assert schemas["/rig0/emg"] == ("teleop.EmgSample", "jsonschema", "json")
+    assert schemas["/rig0/psi"] == ("teleop.Psi", "jsonschema", "json")
+    assert schemas["teleop/rig0/emg"][1:] == ("jsonschema", "json")
+    frames = [m.message for m in read_mcap(path) if m.key == "teleop/rig0/emg"]
+    assert counts["/rig0/emg"] == sum(len(f.samples) for f in frames) > 600
+    assert counts["/rig0/psi"] == counts["teleop/rig0/subspace"] > 150
+    assert counts["/rig0/hand/joint_states"] == counts["teleop/rig0/state"] > 150
+    assert counts["/rig0/hand/targets"] == counts["teleop/rig0/command"]
+    assert 0 < counts["/tf"] <= counts["teleop/rig0/state"]
+    assert counts["/log"] >= 4  # each service coming up, at least
+    assert {m.key for m in read_mcap(path)} == {t for t in counts if not t.startswith("/")}
 
 
 def check_what_arrived(got, view_lines: list[str]) -> None:
@@ -104,7 +142,7 @@ def check_what_arrived(got, view_lines: list[str]) -> None:
     closing = [s[1]["joints"][1].get("position", 0.0) for s in got.messages[joints]]
     assert max(closing) - min(closing) > 0.1, "the hand never moved"
     frames = {t["child_frame_id"] for _, m in got.messages["/tf"] for t in m["transforms"]}
-    assert {"palm", "f1_distal", "thumb_distal"} <= frames
+    assert {"rig0/palm", "rig0/f1_distal", "rig0/thumb_distal"} <= frames
     hand = {e["id"] for _, m in got.messages["/rig0/scene"] for e in m.get("entities", [])}
     assert {"hand/palm", "hand/f1_distal", "table", "object"} <= hand
     for service in ("emg_source", "decoder", "mapper", "robot_bridge"):
