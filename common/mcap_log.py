@@ -24,11 +24,11 @@ from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
 from common.codec import BASE_ENCODING, DecodeError, decode_any, encode, encoding_of, schema_for
+from common.mcap_ros2 import DERIVED, ZENOH_KEY, raw_payload
 from common.messages import Message
 
 PROFILE = "teleop"
 JSON = "json"
-DERIVED = "derived"  # channel metadata key of a channel made from the traffic, not recorded
 
 
 class McapLogError(ValueError):
@@ -149,6 +149,9 @@ def read_mcap(
             for _, channel, m in reader.iter_messages(topics=topics, log_time_order=log_time_order):
                 if DERIVED in channel.metadata:
                     continue
+                if channel.message_encoding == "cdr" and ZENOH_KEY in channel.metadata:
+                    yield _from_ros2(channel.metadata, m.log_time, m.data, payloads)
+                    continue
                 encoding = channel.metadata.get("zenoh_encoding", channel.message_encoding)
                 if channel.message_encoding == JSON and encoding.startswith(BASE_ENCODING):
                     cls = schema_for(encoding)
@@ -160,6 +163,17 @@ def read_mcap(
                     yield Logged(channel.topic, m.log_time, encoding, bytes(m.data), None)
         except (McapError, ValueError, DecodeError, EOFError, struct.error) as exc:
             raise McapLogError(f"{path} is not a readable MCAP file: {exc}") from exc
+
+
+def _from_ros2(metadata: dict[str, str], log_time_ns: int, cdr: bytes, payloads: bool) -> Logged:
+    """A sample a ROS 2 profile file carries as UInt8MultiArray (common/mcap_ros2.py)."""
+    key, encoding = metadata[ZENOH_KEY], metadata.get("zenoh_encoding", "")
+    payload = raw_payload(cdr)
+    msg = None
+    if encoding.startswith(BASE_ENCODING):
+        msg = decode_any(payload, encoding)
+        encoding, payload = encoding_of(type(msg)), encode(msg) if payloads else b""
+    return Logged(key, log_time_ns, encoding, payload if payloads or msg is None else b"", msg)
 
 
 def read_metadata(path: str | Path) -> dict[str, str]:

@@ -14,19 +14,67 @@ from collections import Counter
 from pathlib import Path
 
 from common.arguments import ArgumentParser
+from common.codec import DecodeError, decode_any
 from common.mcap_log import McapLog
+from common.mcap_ros2 import Ros2McapLog
 from common.session import (
     TOOL_CONNECT_TIMEOUT_S,
     add_session_args,
     key_expression,
     session_from_args,
 )
+from teleop.ros2_topics import ros2_messages
 from teleop.view_topics import TrafficView, ViewMessage
 
 
 def write_view(log: McapLog, m: ViewMessage) -> None:
     schema = (m.schema_name, m.schema_encoding, m.schema_data)
     log.write_derived(m.topic, schema, m.message_encoding, m.data, m.log_time_ns, "teleop view")
+
+
+class FoxgloveRecording:
+    """The default profile: the traffic as JSON (common/mcap_log.py) and the view's topics."""
+
+    def __init__(self, path: Path, metadata: dict[str, str], raw: bool) -> None:
+        self.log = McapLog(path, metadata)
+        self.view = None if raw else TrafficView()
+
+    def write(self, t_ns: int, key: str, encoding: str, payload: bytes) -> None:
+        msg = self.log.write_sample(key, encoding, payload, t_ns)
+        if self.view is not None and msg is not None:
+            for m in self.view.add(key, msg, t_ns) + self.view.tick(t_ns):
+                write_view(self.log, m)
+
+    def close(self) -> None:
+        self.log.close()
+        if self.view is not None:
+            self.view.close()
+
+
+class Ros2Recording:
+    """``--profile ros2``: CDR everywhere (common/mcap_ros2.py), standard ROS 2 messages made
+    from the traffic (teleop/ros2_topics.py)."""
+
+    def __init__(self, path: Path, metadata: dict[str, str], raw: bool) -> None:
+        self.log = Ros2McapLog(path, metadata)
+        self.raw = raw
+
+    def write(self, t_ns: int, key: str, encoding: str, payload: bytes) -> None:
+        self.log.write_sample(key, encoding, payload, t_ns)
+        if self.raw:
+            return
+        try:
+            msg = decode_any(payload, encoding)
+        except DecodeError:
+            return
+        for m in ros2_messages(key, msg, t_ns):
+            self.log.write(m, "teleop record")
+
+    def close(self) -> None:
+        self.log.close()
+
+
+PROFILES = {"foxglove": FoxgloveRecording, "ros2": Ros2Recording}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -38,7 +86,10 @@ def build_parser() -> argparse.ArgumentParser:
             "other payloads are kept as raw bytes. Beside them, unless --raw, the topics of "
             "`teleop view` (/tf, /<rig>/scene, /<rig>/hand/joint_states, /<rig>/emg, "
             "/<rig>/psi, /<rig>/latency, /log...), so Foxglove shows the hand in 3D and plots "
-            "every signal without set-up. Stops on Ctrl-C or after --duration."
+            "every signal without set-up. With --profile ros2 every channel is a ROS 2 message "
+            "(sensor_msgs/JointState, geometry_msgs/PoseStamped, ...; the traffic as "
+            "std_msgs/UInt8MultiArray), so `ros2 bag info` and `ros2 bag play` read the file. "
+            "`teleop replay` reads both. Stops on Ctrl-C or after --duration."
         ),
     )
     ap.add_argument("out", type=Path, help="file to write (.mcap)")
@@ -52,8 +103,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--duration", type=float, default=0.0, metavar="S", help="0: until Ctrl-C")
     ap.add_argument(
-        "--raw", action="store_true", help="only the traffic, without the Foxglove view topics"
+        "--profile",
+        choices=sorted(PROFILES),
+        default="foxglove",
+        help="foxglove: JSON traffic and Foxglove's schemas; ros2: ROS 2 messages (CDR)",
     )
+    ap.add_argument("--raw", action="store_true", help="only the traffic, no topics made from it")
     add_session_args(ap, connect_timeout_s=TOOL_CONNECT_TIMEOUT_S)
     return ap
 
@@ -66,17 +121,13 @@ def record(args: argparse.Namespace, stop: list) -> Counter:
         samples.put((time.time_ns(), str(s.key_expr), str(s.encoding), s.payload.to_bytes()))
 
     subs = [session.declare_subscriber(k, on_sample) for k in args.keyexprs]
-    log = McapLog(args.out, {"recorded_by": "teleop record", "keyexprs": ",".join(args.keyexprs)})
+    metadata = {"recorded_by": "teleop record", "keyexprs": ",".join(args.keyexprs)}
+    recording = PROFILES[args.profile](args.out, metadata, args.raw)
     counts: Counter = Counter()
-    view = None if args.raw else TrafficView()
 
     def write(t: int, key: str, enc: str, payload: bytes) -> None:
-        msg = log.write_sample(key, enc, payload, t)
+        recording.write(t, key, enc, payload)
         counts[key] += 1
-        if view is None or msg is None:
-            return
-        for m in view.add(key, msg, t) + view.tick(t):
-            write_view(log, m)
 
     deadline = time.monotonic() + args.duration if args.duration > 0 else float("inf")
     print(f"recording {', '.join(args.keyexprs)} to {args.out} (Ctrl-C to stop)", flush=True)
@@ -92,9 +143,7 @@ def record(args: argparse.Namespace, stop: list) -> Counter:
             sub.undeclare()
         while not samples.empty():
             write(*samples.get())
-        log.close()
-        if view is not None:
-            view.close()
+        recording.close()
         session.close()
     return counts
 
