@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import zenoh
+from tqdm import tqdm
 
 from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode
@@ -176,13 +177,15 @@ def _train_operator(args, op: int, methods: list[str], models) -> None:
 
 class Progress:
     """Counts the trials as they end (over zenoh: TaskEvent on <prefix>/*/task; in process:
-    the sessions' results), with the real-time factor and an ETA."""
+    the sessions' results), with the real-time factor and an ETA: a tqdm bar on a terminal,
+    one line per trial otherwise (logs)."""
 
     def __init__(self, total: int) -> None:
         self.total, self.done, self.sim_s = total, 0, 0.0
         self.started = time.monotonic()
         self.lock = threading.Lock()
         self.tty = sys.stdout.isatty()
+        self.bar = tqdm(total=total, unit="trial", file=sys.stdout, disable=not self.tty)
 
     def on_sample(self, sample: zenoh.Sample) -> None:
         try:
@@ -208,18 +211,22 @@ class Progress:
 
     def show(self, line: str) -> None:
         wall = time.monotonic() - self.started
-        frac = self.done / max(self.total, 1)
-        bar = "#" * round(30 * frac) + "." * (30 - round(30 * frac))
-        eta = wall / frac - wall if frac > 0 else float("nan")
         speed = self.sim_s / wall if wall > 0 else 0.0
+        if self.tty:
+            self.bar.write(line)
+            self.bar.set_postfix_str(f"{speed:.1f}x real time", refresh=False)
+            self.bar.update(self.done - self.bar.n)
+            return
+        frac = self.done / max(self.total, 1)
+        eta = wall / frac - wall if frac > 0 else float("nan")
         status = (
-            f"[{bar}] {self.done}/{self.total} trials, {wall / 60:.1f} min, "
+            f"{self.done}/{self.total} trials, {wall / 60:.1f} min, "
             f"eta {eta / 60:.1f} min, {speed:.1f}x real time"
         )
-        if self.tty:
-            print(f"\r\033[K{line}\n{status}", end="", flush=True)
-        else:
-            print(f"{line} | {status}", flush=True)
+        print(f"{line} | {status}", flush=True)
+
+    def close(self) -> None:
+        self.bar.close()
 
 
 @dataclass(frozen=True)
@@ -394,12 +401,12 @@ def run_study(args, run: StudyRun) -> list[dict]:
     run.out.mkdir(parents=True, exist_ok=True)
     run.model.save(run.constants_file)
     progress = Progress(len(run.sessions) * (run.n_objects + args.practice))
-    if args.in_process:
-        trials = run_in_process(args, run, progress)
-    else:
-        trials = run_over_zenoh(args, run, progress)
-    print(flush=True)
-    return trials
+    try:
+        if args.in_process:
+            return run_in_process(args, run, progress)
+        return run_over_zenoh(args, run, progress)
+    finally:
+        progress.close()
 
 
 def write_report(args, run: StudyRun, trials: list[dict], wall_s: float, extra: str = "") -> list:
