@@ -2,14 +2,16 @@
 same shape measured in the same run: the anchor of the pipeline's latency figures.
 
 Run:  .venv/bin/python bench/pipeline_latency.py [--alternations 3] [--seconds 20]
-        [--model model.npz --method hybrid]
+        [--model model.npz --method hybrid] [--view]
 One router (teleop router, loopback, multicast off). Each alternation runs first the bare
 chain (bench/zenoh_chain.py: a source of Myo-like 2 x 8 int8 frames at 100 frames/s, two relays
 that only msgpack-decode and re-encode, a sink; 3 hops), then the real pipeline (emg_source,
 decoder, mapper, robot_bridge; a sink beside the bridge times each command from the EMG frame
 it came from; 3 hops). Without --model a Method 1 model is trained first on a 2-minute
 synthetic session, as `teleop demo` does. Prints p50 / p99 per run, then the medians over the
-alternations and the pipeline's ratio to the bare chain.
+alternations and the pipeline's ratio to the bare chain. With --view each alternation also
+runs the pipeline with `teleop view` attached and a Foxglove client subscribed to all of it,
+and prints that run's ratio to the plain pipeline.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -81,7 +84,19 @@ def bare_chain(endpoint: str, seconds: float) -> tuple[float, float, int]:
 FRAMES_TO_SKIP = 100  # the first second of each run: routes and caches settling
 
 
-def pipeline(endpoint: str, seconds: float, model: Path, method: str, logs: Path) -> tuple:
+def watch(url: str, seconds: float) -> threading.Thread:
+    """A Foxglove client subscribed to everything `teleop view` serves, for ``seconds`` s."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's tests/
+    from tests.teleop.foxglove_client import collect  # the suite's client (websockets)
+
+    t = threading.Thread(target=collect, args=(url, seconds), daemon=True)
+    t.start()
+    return t
+
+
+def pipeline(
+    endpoint: str, seconds: float, model: Path, method: str, logs: Path, view: bool = False
+) -> tuple:
     conn = ["--connect", endpoint]
     services = [
         ["run", "robot_bridge", *conn],
@@ -90,11 +105,17 @@ def pipeline(endpoint: str, seconds: float, model: Path, method: str, logs: Path
         ["run", "emg_source", "--scenario", "free", "--after", "robot_bridge,mapper,decoder",
          *conn],
     ]  # fmt: skip
+    ws_port = free_port()
+    if view:
+        services.insert(0, ["view", "--port", str(ws_port), *conn])
     procs = []
     for i, args in enumerate(services):
         log = (logs / f"{i}.log").open("w")
         procs.append(_popen(teleop(*args), stdout=log, stderr=subprocess.STDOUT))
     try:
+        if view:
+            wait_for_port("127.0.0.1", ws_port, 30)
+            watch(f"ws://127.0.0.1:{ws_port}", seconds + 8.0)
         time.sleep(4.0)  # start-up; the sink skips its first second of commands too
         sink = _popen(
             [sys.executable, CHAIN, "pipeline-sink", endpoint, "teleop/rig0/emg",
@@ -124,11 +145,18 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=20.0, help="measured per run, s")
     ap.add_argument("--model", type=Path, help="decoder model (default: train Method 1)")
     ap.add_argument("--method", default="hybrid")
+    ap.add_argument(
+        "--view",
+        action="store_true",
+        help="also run the pipeline with `teleop view` attached and a Foxglove client on it",
+    )
     args = ap.parse_args()
     exit_on_sigterm()  # Ctrl-C or SIGTERM: the finally blocks stop the children
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
     runs: dict[str, list[tuple[float, float, int]]] = {"bare chain": [], "pipeline": []}
+    if args.view:
+        runs["with view"] = []
     with tempfile.TemporaryDirectory() as d:
         folder = Path(d)
         model = args.model or train(folder)
@@ -140,6 +168,9 @@ def main() -> int:
                 runs["bare chain"].append(bare_chain(endpoint, args.seconds))
                 runs["pipeline"].append(pipeline(endpoint, args.seconds, model, args.method,
                                                  folder))  # fmt: skip
+                if args.view:
+                    runs["with view"].append(pipeline(endpoint, args.seconds, model,
+                                                      args.method, folder, view=True))  # fmt: skip
                 for name, r in runs.items():
                     p50, p99, n = r[-1]
                     print(f"#{i + 1} {name:<11} p50 {p50:6.2f} ms  p99 {p99:6.2f} ms  ({n})",
@@ -152,6 +183,9 @@ def main() -> int:
         print(f"  {name:<11} p50 {p50:6.2f} ms  p99 {p99:6.2f} ms")
     ratio = [med["pipeline"][k] / med["bare chain"][k] for k in (0, 1)]
     print(f"  pipeline / bare chain: p50 {ratio[0]:.1f}x  p99 {ratio[1]:.1f}x")
+    if args.view:
+        ratio = [med["with view"][k] / med["pipeline"][k] for k in (0, 1)]
+        print(f"  with view / pipeline:  p50 {ratio[0]:.2f}x  p99 {ratio[1]:.2f}x")
     return 0
 
 

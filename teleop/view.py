@@ -7,10 +7,12 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import queue
 import signal
 import sys
 import time
+from pathlib import Path
 
 import foxglove
 from foxglove import Channel, Context, Schema
@@ -23,6 +25,8 @@ from common.session import (
     keyspace_from_args,
     session_from_args,
 )
+from teleop.view_hand import PosedHand
+from teleop.view_snapshot import ViewHistory, render_snapshot
 from teleop.view_topics import TrafficView, ViewMessage
 
 log = logging.getLogger("teleop.view")
@@ -49,6 +53,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--port", type=int, default=8765, help="WebSocket port (0: any free port, printed)"
     )
     ap.add_argument("--duration", type=float, default=0.0, metavar="S", help="0: until Ctrl-C")
+    ap.add_argument(
+        "--snapshot",
+        type=Path,
+        metavar="PNG",
+        help="on exit, draw a still of the view (hand, EMG, psi, mode, rates) into PNG",
+    )
+    ap.add_argument(
+        "--nice",
+        type=int,
+        default=10,
+        help="lower this process's CPU priority by N, so services on the same machine go first",
+    )
     add_session_args(ap, connect_timeout_s=TOOL_CONNECT_TIMEOUT_S)
     return ap
 
@@ -93,6 +109,7 @@ class LiveView:
         self.samples: queue.Queue = queue.Queue(maxsize=QUEUE_SAMPLES)
         self.dropped = self.bad = 0
         self.session = self.sub = None
+        self.history = ViewHistory() if args.snapshot else None
 
     def connect(self, args: argparse.Namespace) -> None:
         self.session = session_from_args(args)
@@ -119,6 +136,8 @@ class LiveView:
             else:
                 for m in self.view.add(key, msg, t_ns):
                     self.sink.log(m)
+                if self.history is not None and key.startswith(self.keys.root + "/"):
+                    self.history.add(msg, t_ns)
         for m in self.view.tick(time.time_ns()):
             self.sink.log(m)
 
@@ -133,6 +152,8 @@ class LiveView:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    if args.nice:
+        os.nice(args.nice)
     stop: list = []
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
@@ -153,6 +174,12 @@ def main(argv: list[str] | None = None) -> int:
         while not stop and time.monotonic() < deadline:
             live.step(0.1)
     finally:
+        if args.snapshot:
+            hand = PosedHand()
+            title = f"teleop view {live.keys.root}, {time.strftime('%Y-%m-%d %H:%M:%S')}"
+            render_snapshot(live.history, hand, title, args.snapshot)
+            hand.close()
+            print(f"wrote {args.snapshot}", flush=True)
         live.close()
     served = ", ".join(f"{t} {n}" for t, n in sorted(live.sink.counts.items()))
     print(f"view stopped: {live.dropped} samples dropped, {live.bad} undecodable; served {served}")

@@ -8,10 +8,11 @@ import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from services.robot_bridge.sim import GANTRY, urdf_path
+from services.robot_bridge.sim import GANTRY, SimConfig, urdf_path
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]  # x, y, z, w
@@ -101,6 +102,7 @@ class PosedHand:
             self.joint_index[info[1].decode()] = i
             self.link_index[info[12].decode()] = i
         self.links = [self.BASE, *self.link_index]
+        self._scene: tuple[int, int] | None = None
 
     def link_poses(
         self, positions_rad: Mapping[str, float], wrist_m: Sequence[float]
@@ -117,6 +119,46 @@ class PosedHand:
             state = self.p.getLinkState(self.body, i, computeForwardKinematics=True)
             poses[link] = (tuple(state[4]), tuple(state[5]))
         return poses
+
+    def render(
+        self,
+        object_m: Sequence[float] | None = None,
+        width_px: int = 480,
+        height_px: int = 480,
+    ) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 of the hand as last posed, the table and, if
+        given, the object (robot_bridge's cylinder) centred at ``object_m``; pybullet's CPU
+        renderer (headless). The camera looks at the palm from the front and above."""
+        if self._scene is None:
+            self._scene = self._build_scene()
+        table, obj = self._scene
+        far = (0.0, 0.0, -10.0)
+        self.p.resetBasePositionAndOrientation(obj, object_m or far, (0, 0, 0, 1))
+        palm = self.p.getLinkState(
+            self.body, self.link_index["palm"], computeForwardKinematics=True
+        )
+        target = np.asarray(palm[4]) - (0.0, 0.0, 0.08)
+        view = self.p.computeViewMatrixFromYawPitchRoll(target, 0.55, 35.0, -25.0, 0.0, 2)
+        proj = self.p.computeProjectionMatrixFOV(50.0, width_px / height_px, 0.05, 5.0)
+        _, _, rgba, _, _ = self.p.getCameraImage(
+            width_px, height_px, view, proj, renderer=pybullet.ER_TINY_RENDERER
+        )
+        return np.asarray(rgba, np.uint8).reshape(height_px, width_px, 4)[:, :, :3]
+
+    def _build_scene(self) -> tuple[int, int]:
+        sim = SimConfig()
+        half = (0.4, 0.4, sim.table_top_z_m / 2)
+        table_shape = self.p.createVisualShape(
+            pybullet.GEOM_BOX, halfExtents=half, rgbaColor=(0.6, 0.45, 0.3, 1)
+        )
+        table = self.p.createMultiBody(0, -1, table_shape, (0, 0, half[2]))
+        obj_shape = self.p.createVisualShape(
+            pybullet.GEOM_CYLINDER,
+            radius=sim.object_radius_m,
+            length=sim.object_height_m,
+            rgbaColor=(0.2, 0.5, 0.9, 1),
+        )
+        return table, self.p.createMultiBody(0, -1, obj_shape, (0, 0, -10))
 
     def close(self) -> None:
         self.p.disconnect()

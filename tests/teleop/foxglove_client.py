@@ -1,12 +1,14 @@
 """A headless client of the Foxglove WebSocket protocol (``foxglove.sdk.v1``), as Foxglove itself
 speaks it: read the server's advertised channels, subscribe to all of them and decode each
-message by its channel's schema (JSON, or protobuf from the advertised FileDescriptorSet)."""
+message by its channel's schema (JSON, or protobuf from the advertised FileDescriptorSet).
+``other_ops`` keeps the server's other JSON messages (serverInfo, status)."""
 
 from __future__ import annotations
 
 import asyncio
 import base64
 import json
+import re
 import struct
 import time
 from collections import defaultdict
@@ -40,6 +42,13 @@ def _protobuf_decoder(schema_name: str, schema_b64: str):
     )
 
 
+async def _subscribe(ws, channel_ids: list[int]) -> None:
+    """One subscription per channel (its id = the channel's), each in its own message."""
+    for cid in channel_ids:
+        subs = [{"id": cid, "channelId": cid}]
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+
+
 async def _collect(url: str, seconds: float, until) -> Received:
     got = Received()
     decoders: dict[int, tuple[str, object]] = {}
@@ -51,16 +60,21 @@ async def _collect(url: str, seconds: float, until) -> Received:
         while time.monotonic() < end and not (until and until(got)):
             try:
                 frame = await asyncio.wait_for(ws.recv(), max(0.01, end - time.monotonic()))
-            except asyncio.TimeoutError:
-                break
+            except (asyncio.TimeoutError, websockets.ConnectionClosed):
+                break  # the time is up, or the server went away
             if isinstance(frame, str):
                 op = json.loads(frame)
                 if op["op"] == "serverInfo":
                     got.server_name = op["name"]
                 if op["op"] != "advertise":
                     got.other_ops.append(op)
+                    # a subscription sent right after its channel's advertisement can come back
+                    # "Unknown channel ID" from a busy server: ask again
+                    unknown = re.fullmatch(r"Unknown channel ID: (\d+)", op.get("message", ""))
+                    if unknown and int(unknown[1]) in decoders:
+                        await _subscribe(ws, [int(unknown[1])])
                     continue
-                subs = []
+                new = []
                 for ch in op["channels"]:
                     if ch["id"] in decoders:
                         continue
@@ -70,8 +84,8 @@ async def _collect(url: str, seconds: float, until) -> Received:
                         decode = _protobuf_decoder(ch["schemaName"], ch["schema"])
                     decoders[ch["id"]] = (ch["topic"], decode)
                     got.schemas[ch["topic"]] = ch["schemaName"]
-                    subs.append({"id": ch["id"], "channelId": ch["id"]})
-                await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+                    new.append(ch["id"])
+                await _subscribe(ws, new)
             elif frame[0] == MESSAGE_DATA:
                 raw.append(frame)
     for frame in raw:

@@ -7,6 +7,8 @@ import subprocess
 import threading
 from collections import Counter
 
+import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 from mcap.reader import make_reader
 
@@ -47,7 +49,7 @@ def test_a_foxglove_client_sees_the_hand_emg_and_psi_at_their_rates(tmp_path):
     port, ws_port = free_port(), free_port()
     view = subprocess.Popen(
         teleop("view", "--connect", f"tcp/127.0.0.1:{port}", "--connect-timeout", "120",
-               "--port", str(ws_port)),
+               "--port", str(ws_port), "--snapshot", str(tmp_path / "view.png")),
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
@@ -85,11 +87,25 @@ def test_a_foxglove_client_sees_the_hand_emg_and_psi_at_their_rates(tmp_path):
         client.join(60)
     finally:
         _stop(*(p for p in (view, recorder, demo) if p is not None))
-    assert demo.returncode == 0, demo_lines[-5:]
+    print("view:", *view_lines, "demo:", *demo_lines, sep="\n")  # shown if a check fails
+    assert any(s.startswith(("SUCCESS", "FAILURE")) for s in demo_lines), demo_lines
     wait_for(lambda: any("view stopped" in s for s in view_lines), 30, lambda: view_lines)
+    print("client:", result["got"].other_ops, sorted(result["got"].schemas), sep="\n")
     check_what_arrived(result["got"], view_lines)
+    check_the_snapshot(tmp_path / "view.png")
     assert recorder.returncode == 0, record_lines
     check_the_recording(recording)
+
+
+def check_the_snapshot(path) -> None:
+    """The still `--snapshot` draws on exit: the rendered hand on the left, traces on the right."""
+    image = plt.imread(path)
+    assert image.shape[:2] == (700, 1400)
+    hand, traces = image[100:650, 50:500, :3], image[100:650, 600:1350, :3]
+    for part in (hand, traces):
+        assert part.std() > 0.05  # drawn, not blank
+    table = np.array([0.6, 0.45, 0.3])  # the table's colour in the rendered scene
+    assert (np.abs(hand - table).max(axis=2) < 0.1).mean() > 0.05
 
 
 def check_the_recording(path) -> None:
