@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
 import statistics
 import subprocess
@@ -94,6 +95,12 @@ def watch(url: str, seconds: float) -> threading.Thread:
     return t
 
 
+def cpu_s(pid: int) -> float:
+    """CPU time (user + system, s) a process has used so far (Linux /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def pipeline(
     endpoint: str, seconds: float, model: Path, method: str, logs: Path, view: bool = False
 ) -> tuple:
@@ -117,6 +124,7 @@ def pipeline(
             wait_for_port("127.0.0.1", ws_port, 30)
             watch(f"ws://127.0.0.1:{ws_port}", seconds + 8.0)
         time.sleep(4.0)  # start-up; the sink skips its first second of commands too
+        cpu0, t0 = cpu_s(procs[0].pid), time.monotonic()
         sink = _popen(
             [sys.executable, CHAIN, "pipeline-sink", endpoint, "teleop/rig0/emg",
              "teleop/rig0/command", str(seconds)],
@@ -124,6 +132,9 @@ def pipeline(
             text=True,
         )  # fmt: skip
         out, _ = sink.communicate()
+        if view:
+            share = (cpu_s(procs[0].pid) - cpu0) / (time.monotonic() - t0)
+            print(f"   teleop view used {100 * share:.0f} % of a core", flush=True)
     finally:
         stop(procs)
     return figures(json.loads(out)[FRAMES_TO_SKIP:])

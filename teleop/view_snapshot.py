@@ -19,7 +19,7 @@ class ViewHistory:
     """The last ``span_s`` seconds of one rig's EMG and psi (times: arrival, ns), its latest
     joint angles, wrist and object positions, and each service's rates."""
 
-    def __init__(self, span_s: float = 8.0) -> None:
+    def __init__(self, span_s: float = 20.0) -> None:
         self.span_ns = round(span_s * 1e9)
         self.emg: deque[tuple[int, list[float]]] = deque()
         self.psi: deque[tuple[int, list[float], str]] = deque()
@@ -94,11 +94,11 @@ def render_snapshot(history: ViewHistory, hand: PosedHand, title: str, path: Pat
     ax_mode.set_yticklabels(MODES)
     ax_mode.set_title("decoder mode")
     ax_mode.set_xlabel("time, s (0: the latest sample)")
-    rates = "; ".join(
-        f"{svc}: " + ", ".join(f"{k} {v:.0f} Hz" for k, v in sorted(r.items()))
+    rates = ", ".join(
+        f"{svc} {r.get('published', max(r.values(), default=0.0)):.0f} Hz"
         for svc, r in sorted(history.rates_hz.items())
     )
-    fig.suptitle(f"{title}\n{rates}", fontsize=10)
+    fig.suptitle(f"{title}\npublished: {rates}", fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
