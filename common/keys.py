@@ -116,3 +116,13 @@ class KeySpace:
     @property
     def everything(self) -> str:
         return f"{self.root}/**"
+
+
+def split_key(key: str) -> tuple[str, str] | None:
+    """``(rig, tail)`` of a key ``<prefix>/<rig>/<topic>[/...]`` (the prefix may have several
+    segments); None for a key outside that space."""
+    parts = key.split("/")
+    for i in range(1, len(parts) - 1):
+        if parts[i + 1] in TOPICS or parts[i + 1] == "status":
+            return parts[i], "/".join(parts[i + 1 :])
+    return None

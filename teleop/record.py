@@ -24,10 +24,10 @@ from common.session import (
     session_from_args,
 )
 from teleop.ros2_topics import ros2_messages
-from teleop.view_topics import TrafficView, ViewMessage
 
 
-def write_view(log: McapLog, m: ViewMessage) -> None:
+def write_view(log: McapLog, m) -> None:
+    """A ``teleop.view_topics.ViewMessage`` onto its derived channel."""
     schema = (m.schema_name, m.schema_encoding, m.schema_data)
     log.write_derived(m.topic, schema, m.message_encoding, m.data, m.log_time_ns, "teleop view")
 
@@ -36,6 +36,8 @@ class FoxgloveRecording:
     """The default profile: the traffic as JSON (common/mcap_log.py) and the view's topics."""
 
     def __init__(self, path: Path, metadata: dict[str, str], raw: bool) -> None:
+        from teleop.view_topics import TrafficView  # pybullet: loaded only when it is used
+
         self.log = McapLog(path, metadata)
         self.view = None if raw else TrafficView()
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from common.keys import split_key
 from common.mcap_ros2 import Ros2Message, ros_topic
 from common.messages import EmgFrame, HandCommand, Message, RobotState, SubspacePoint, TrackerPose
 from services.robot_bridge.ros2_wire import (
@@ -27,7 +28,6 @@ from services.robot_bridge.ros2_wire import (
     pose_stamped,
     store,
 )
-from teleop.view_topics import split_key
 
 VECTOR3_STAMPED = "geometry_msgs/msg/Vector3Stamped"
 FLOAT32_ARRAY = "std_msgs/msg/Float32MultiArray"

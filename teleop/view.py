@@ -13,6 +13,7 @@ import signal
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import foxglove
 from foxglove import Channel, Context, Schema
@@ -25,9 +26,9 @@ from common.session import (
     keyspace_from_args,
     session_from_args,
 )
-from teleop.view_hand import PosedHand
-from teleop.view_snapshot import ViewHistory, render_snapshot
-from teleop.view_topics import TrafficView, ViewMessage
+
+if TYPE_CHECKING:
+    from teleop.view_topics import ViewMessage
 
 log = logging.getLogger("teleop.view")
 QUEUE_SAMPLES = 10_000  # samples waiting for the view; beyond it the oldest are dropped
@@ -94,6 +95,10 @@ class LiveView:
     ``connect`` joins zenoh (waiting for the router as any tool does), ``step`` moves samples."""
 
     def __init__(self, args: argparse.Namespace) -> None:
+        # pybullet (its banner) only once the command line is read
+        from teleop.view_snapshot import ViewHistory
+        from teleop.view_topics import TrafficView
+
         self.keys = keyspace_from_args(args)
         self.view = TrafficView()
         self.context = Context()
@@ -175,6 +180,9 @@ def main(argv: list[str] | None = None) -> int:
             live.step(0.1)
     finally:
         if args.snapshot:
+            from teleop.view_hand import PosedHand
+            from teleop.view_snapshot import render_snapshot
+
             hand = PosedHand()
             title = f"teleop view {live.keys.root}, {time.strftime('%Y-%m-%d %H:%M:%S')}"
             render_snapshot(live.history, hand, title, args.snapshot)

@@ -12,7 +12,8 @@ import numpy as np
 from common import scene
 from common.messages import EmgFrame, Message, RobotState, Status, SubspacePoint
 from teleop.view_hand import PosedHand
-from teleop.view_topics import MODES, SIM
+from teleop.view_scene import object_position_m
+from teleop.view_topics import MODES
 
 
 class ViewHistory:
@@ -42,11 +43,7 @@ class ViewHistory:
             if task is not None:
                 if task.wrist_position_m is not None:
                     self.wrist_m = tuple(task.wrist_position_m)
-                if task.object_position_m is not None:
-                    self.object_m = tuple(task.object_position_m)
-                else:
-                    x, y = scene.OBJECT_XY_M
-                    self.object_m = (x, y, SIM.table_top_z_m + task.object_height_m)
+                self.object_m = object_position_m(task)
         elif isinstance(msg, Status):
             self.rates_hz[msg.service] = dict(msg.rates_hz)
         for buf in (self.emg, self.psi):

@@ -28,26 +28,20 @@ from dataclasses import dataclass
 from typing import Any
 
 from foxglove.messages import (
-    Color,
-    CubePrimitive,
-    CylinderPrimitive,
     FrameTransform,
     FrameTransforms,
     JointState,
     JointStates,
     Log,
     LogLevel,
-    Pose,
     Quaternion,
-    SceneEntity,
     SceneUpdate,
-    SpherePrimitive,
     Timestamp,
     Vector3,
 )
 
 from common import scene
-from common.keys import TOPICS
+from common.keys import split_key
 from common.messages import (
     CalibrationPrompt,
     EmgFrame,
@@ -60,10 +54,9 @@ from common.messages import (
     SubspacePoint,
     TaskEvent,
 )
-from services.robot_bridge.sim import SimConfig
-from teleop.view_hand import PosedHand, Visual
+from teleop.view_hand import PosedHand
+from teleop.view_scene import hand_entities, object_entity, table_entity
 
-SIM = SimConfig()  # robot_bridge's default scene: the table and the object when no trial runs
 MODES = ("normal", "spread", "closing", "holding")
 TF_PERIOD_NS = 33_000_000  # /tf and the object at most ~30 Hz: plenty for a 3D panel
 SCENE_PERIOD_NS = 1_000_000_000  # the static shapes again every second, for late joiners
@@ -113,29 +106,6 @@ def _json(topic: str, name: str, schema: bytes, body: dict, log_time_ns: int) ->
     return ViewMessage(
         topic, name, "jsonschema", schema, "json", json.dumps(body).encode(), log_time_ns
     )
-
-
-def _pose(position: tuple[float, ...], xyzw: tuple[float, ...]) -> Pose:
-    x, y, z = position
-    qx, qy, qz, qw = xyzw
-    return Pose(position=Vector3(x=x, y=y, z=z), orientation=Quaternion(x=qx, y=qy, z=qz, w=qw))
-
-
-def _colour(rgba: tuple[float, ...]) -> Color:
-    r, g, b, a = rgba
-    return Color(r=r, g=g, b=b, a=a)
-
-
-def _primitive(v: Visual) -> tuple[str, Any]:
-    pose, colour = _pose(v.position_m, v.orientation_xyzw), _colour(v.rgba)
-    size = Vector3(x=v.size_m[0], y=v.size_m[1], z=v.size_m[2])
-    if v.kind == "box":
-        return "cubes", CubePrimitive(pose=pose, size=size, color=colour)
-    if v.kind == "cylinder":
-        return "cylinders", CylinderPrimitive(
-            pose=pose, size=size, bottom_scale=1.0, top_scale=1.0, color=colour
-        )
-    return "spheres", SpherePrimitive(pose=pose, size=size, color=colour)
 
 
 class RigView:
@@ -306,75 +276,11 @@ class RigView:
         entities = []
         if t_ns - self._last_scene_ns >= SCENE_PERIOD_NS:
             self._last_scene_ns = t_ns
-            by_link: dict[str, dict[str, list]] = {}
-            for v in self.hand.visuals:
-                field, prim = _primitive(v)
-                by_link.setdefault(v.link, {}).setdefault(field, []).append(prim)
-            for link, prims in by_link.items():
-                entities.append(
-                    SceneEntity(
-                        timestamp=stamp,
-                        frame_id=link,
-                        id=f"hand/{link}",
-                        frame_locked=True,
-                        **prims,
-                    )
-                )
-            half = 0.4  # the simulator's table: 0.8 m square
-            table = CubePrimitive(
-                pose=_pose((0.0, 0.0, SIM.table_top_z_m / 2), (0, 0, 0, 1)),
-                size=Vector3(x=2 * half, y=2 * half, z=SIM.table_top_z_m),
-                color=_colour((0.6, 0.45, 0.3, 1.0)),
-            )
-            entities.append(
-                SceneEntity(timestamp=stamp, frame_id=PosedHand.BASE, id="table", cubes=[table])
-            )
-        task = msg.task
-        if task is not None:
-            entities.append(self._object(task, stamp))
+            entities += hand_entities(self.hand.visuals, self.frame, stamp)
+            entities.append(table_entity(stamp))
+        if msg.task is not None:
+            entities.append(object_entity(msg.task, stamp))
         return SceneUpdate(entities=entities)
-
-    def _object(self, task, stamp: Timestamp) -> SceneEntity:
-        colour = _colour((0.2, 0.5, 0.9, 1.0) if not task.lifted else (0.2, 0.8, 0.3, 1.0))
-        if task.object_position_m is not None and task.object_extent_m is not None:
-            pos, ext = task.object_position_m, task.object_extent_m
-            prim = CubePrimitive(
-                pose=_pose(tuple(pos), (0, 0, 0, 1)),
-                size=Vector3(x=ext[0], y=ext[1], z=ext[2]),
-                color=colour,
-            )
-            cubes, cylinders = [prim], []
-        else:  # robot_bridge's default scene: the cylinder at the table's centre
-            x, y = scene.OBJECT_XY_M
-            z = scene.TABLE_TOP_Z_M + task.object_height_m
-            prim = CylinderPrimitive(
-                pose=_pose((x, y, z), (0, 0, 0, 1)),
-                size=Vector3(
-                    x=2 * SIM.object_radius_m, y=2 * SIM.object_radius_m, z=SIM.object_height_m
-                ),
-                bottom_scale=1.0,
-                top_scale=1.0,
-                color=colour,
-            )
-            cubes, cylinders = [], [prim]
-        spheres = []
-        if task.goal_position_m is not None:
-            g = tuple(task.goal_position_m)
-            spheres.append(
-                SpherePrimitive(
-                    pose=_pose(g, (0, 0, 0, 1)),
-                    size=Vector3(x=0.03, y=0.03, z=0.03),
-                    color=_colour((0.9, 0.2, 0.2, 0.6)),
-                )
-            )
-        return SceneEntity(
-            timestamp=stamp,
-            frame_id=PosedHand.BASE,
-            id="object",
-            cubes=cubes,
-            cylinders=cylinders,
-            spheres=spheres,
-        )
 
     def _status(self, msg: Status, t_ns: int) -> list[ViewMessage]:
         body: dict[str, float] = {f"{k}_hz": v for k, v in msg.rates_hz.items()}
@@ -409,16 +315,6 @@ class RigView:
     def _calibration(self, msg: CalibrationPrompt, t_ns: int) -> list[ViewMessage]:
         text = f"pose {msg.index + 1}/{msg.total} {msg.pose} ({msg.phase}): {msg.instruction}"
         return [self._log(LogLevel.Info, text, "calibration", t_ns)]
-
-
-def split_key(key: str) -> tuple[str, str] | None:
-    """``(rig, tail)`` of a key ``<prefix>/<rig>/<topic>[/...]`` (the prefix may have several
-    segments); None for a key outside that space."""
-    parts = key.split("/")
-    for i in range(1, len(parts) - 1):
-        if parts[i + 1] in TOPICS or parts[i + 1] == "status":
-            return parts[i], "/".join(parts[i + 1 :])
-    return None
 
 
 class TrafficView:

@@ -5,6 +5,7 @@ defaults said once, required options marked), `teleop --version`, `python -m tel
 import argparse
 import importlib
 import re
+import socket
 import subprocess
 import sys
 from importlib import metadata
@@ -14,6 +15,7 @@ import pytest
 
 from common.arguments import ArgumentParser, HelpFormatter
 from teleop.cli import _MODULES, SERVICES
+from tests.conftest import teleop
 
 PARSERS = {name: module for name, module in _MODULES.items()} | {
     f"run {s}": f"services.{s}.service" for s in SERVICES
@@ -64,3 +66,22 @@ def test_run_help_lists_each_service_with_a_line():
         assert re.search(rf"^\s+{name}\s+{re.escape(text)}$", out.stdout, re.M), out.stdout
     bare = subprocess.run([sys.executable, "-m", "teleop", "run"], capture_output=True, text=True)
     assert bare.returncode == 2 and "services:" in bare.stderr
+
+
+def test_view_and_record_say_what_is_wrong():
+    for argv, code, why in [
+        (("view", "--port", "abc"), 2, "invalid int value: 'abc'"),
+        (("record", "x.mcap", "--profile", "ros1"), 2, "invalid choice: 'ros1'"),
+    ]:
+        res = subprocess.run(teleop(*argv), capture_output=True, text=True, timeout=60)
+        assert res.returncode == code and why in res.stderr, (argv, res.stderr)
+        assert len(res.stderr.strip().splitlines()) == 1, res.stderr
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        res = subprocess.run(
+            teleop("view", "--port", str(port)), capture_output=True, text=True, timeout=60
+        )
+    assert res.returncode == 1 and f"cannot serve on 127.0.0.1:{port}" in res.stderr
+    assert "Traceback" not in res.stderr

@@ -10,12 +10,13 @@ import pytest
 from google.protobuf import descriptor_pb2, descriptor_pool, json_format, message_factory
 from mcap.reader import make_reader
 
+from common.keys import split_key
 from common.mcap_log import McapLog, read_mcap
 from common.messages import EmgFrame, HandCommand, RobotState, SubspacePoint, TaskState
 from services.robot_bridge.sdh_hand import SDH
 from teleop.record import write_view
 from teleop.view_hand import PosedHand
-from teleop.view_topics import TrafficView, split_key
+from teleop.view_topics import TrafficView
 
 T0 = 1_700_000_000_000_000_000
 N = len(SDH.joint_names)
@@ -122,6 +123,23 @@ def _proto(schema_name: str, schema_data: bytes, data: bytes) -> dict:
         pool.Add(fd)
     cls = message_factory.GetMessageClass(pool.FindMessageTypeByName(schema_name))
     return json_format.MessageToDict(cls.FromString(data), preserving_proto_field_name=True)
+
+
+def test_the_hands_shapes_hang_in_the_frames_tf_moves():
+    view = TrafficView()
+    try:
+        out = view.add("teleop/left/state", state(0, 0.3), T0)
+    finally:
+        view.close()
+    decoded = {m.topic: _proto(m.schema_name, m.schema_data, m.data) for m in out}
+    frames = {t["child_frame_id"] for t in decoded["/tf"]["transforms"]}
+    assert {t["parent_frame_id"] for t in decoded["/tf"]["transforms"]} == {"world"}
+    entities = {e["id"]: e for e in decoded["/left/scene"]["entities"]}
+    hand = [e for name, e in entities.items() if name.startswith("hand/")]
+    assert len(hand) >= 10 and all(e["frame_id"] in frames for e in hand)
+    assert entities["hand/palm"]["frame_id"] == "left/palm"
+    assert entities["hand/palm"]["cylinders"] and entities["hand/f1_distal"]["cubes"]
+    assert entities["object"]["cylinders"][0]["pose"]["position"]["z"] == pytest.approx(0.46)
 
 
 def test_a_recording_has_foxglove_channels_beside_the_traffic_and_replays_only_the_traffic(
