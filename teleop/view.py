@@ -137,11 +137,12 @@ class LiveView:
                 msg = decode_any(payload, encoding)
             except DecodeError as exc:
                 self.bad += 1
-                log.warning("%s: undecodable payload (%s), %d so far", key, exc, self.bad)
+                if self.bad in (1, 10) or self.bad % 1000 == 0:  # counted, logged sparingly
+                    log.warning("%s: undecodable payload (%s), %d so far", key, exc, self.bad)
             else:
                 for m in self.view.add(key, msg, t_ns):
                     self.sink.log(m)
-                if self.history is not None and key.startswith(self.keys.root + "/"):
+                if self.history is not None:
                     self.history.add(msg, t_ns)
         for m in self.view.tick(time.time_ns()):
             self.sink.log(m)
@@ -155,7 +156,10 @@ class LiveView:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.snapshot and args.snapshot.suffix.lower() != ".png":
+        parser.error(f"--snapshot {args.snapshot} should end in .png")
     logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
     if args.nice:
         os.nice(args.nice)
@@ -179,16 +183,20 @@ def main(argv: list[str] | None = None) -> int:
         while not stop and time.monotonic() < deadline:
             live.step(0.1)
     finally:
-        if args.snapshot:
-            from teleop.view_hand import PosedHand
-            from teleop.view_snapshot import render_snapshot
-
-            hand = PosedHand()
-            title = f"teleop view {live.keys.root}, {time.strftime('%Y-%m-%d %H:%M:%S')}"
-            render_snapshot(live.history, hand, title, args.snapshot)
-            hand.close()
-            print(f"wrote {args.snapshot}", flush=True)
         live.close()
+    if args.snapshot:
+        from teleop.view_hand import PosedHand
+        from teleop.view_snapshot import render_snapshot
+
+        hand = PosedHand()
+        title = f"teleop view {live.keys.root}, {time.strftime('%Y-%m-%d %H:%M:%S')}"
+        try:
+            render_snapshot(live.history, hand, title, args.snapshot)
+        except OSError as exc:
+            raise SystemExit(f"teleop view: error: cannot write {args.snapshot}: {exc}") from exc
+        finally:
+            hand.close()
+        print(f"wrote {args.snapshot}", flush=True)
     served = ", ".join(f"{t} {n}" for t, n in sorted(live.sink.counts.items()))
     print(f"view stopped: {live.dropped} samples dropped, {live.bad} undecodable; served {served}")
     return 0

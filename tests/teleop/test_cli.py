@@ -72,6 +72,7 @@ def test_view_and_record_say_what_is_wrong():
     for argv, code, why in [
         (("view", "--port", "abc"), 2, "invalid int value: 'abc'"),
         (("record", "x.mcap", "--profile", "ros1"), 2, "invalid choice: 'ros1'"),
+        (("view", "--snapshot", "view.jpg"), 2, "should end in .png"),
     ]:
         res = subprocess.run(teleop(*argv), capture_output=True, text=True, timeout=60)
         assert res.returncode == code and why in res.stderr, (argv, res.stderr)

@@ -95,8 +95,10 @@ def test_demo_grasps_and_spy_decodes_every_message_type(tmp_path):
     assert abs(frames["commands"] - frames["decoded"]) <= 0.1 * frames["decoded"]
     # the bridge supersedes commands it has no tick for when the machine is busy
     assert frames["applied"] > 0.5 * frames["commands"]
-    for hop in ("input_to_decoder", "decoder_to_mapper", "mapper_to_bridge", "source_to_applied"):
-        assert summary["latency_ms"][hop]["count"] > 1000
+    least = {"input_to_decoder": 1000, "decoder_to_mapper": 1000, "mapper_to_bridge": 1000}
+    least["source_to_applied"] = 0.5 * frames["commands"]  # as many as were applied, above
+    for hop, n in least.items():
+        assert summary["latency_ms"][hop]["count"] > n, (hop, summary["latency_ms"][hop], frames)
         assert 0 < summary["latency_ms"][hop]["p50_ms"] <= summary["latency_ms"][hop]["p99_ms"]
     assert summary["decoder_compute_ms"]["p50_ms"] > 0
     assert all(v == 0 for v in summary["rejected"].values())
