@@ -17,14 +17,13 @@ import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO
 
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.writer import CompressionType, Writer
 
 from common.codec import BASE_ENCODING, DecodeError, decode_any, encode, encoding_of, schema_for
-from common.mcap_ros2 import DERIVED, ZENOH_KEY, raw_payload
+from common.mcap_file import DERIVED, ZENOH_ENCODING, McapFile
+from common.mcap_ros2 import ZENOH_KEY, raw_payload
 from common.messages import Message
 
 PROFILE = "teleop"
@@ -39,18 +38,12 @@ class McapLog:
     """Writes zenoh samples (or messages) to an MCAP file."""
 
     def __init__(self, path: str | Path, metadata: dict[str, str] | None = None) -> None:
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._fh: IO[bytes] = self.path.open("wb")
-        self._w = Writer(self._fh, compression=CompressionType.LZ4)
-        self._w.start(profile=PROFILE, library="emg-subspace-teleop")
-        if metadata:
-            self._w.add_metadata("teleop", {k: str(v) for k, v in metadata.items()})
+        self._file = McapFile(path, PROFILE, metadata)
+        self.path = self._file.path
+        self._w = self._file.writer
         self._schemas: dict[str, int] = {}
         self._derived_schemas: dict[tuple[str, str, bytes], int] = {}
         self._channels: dict[tuple[str, str], int] = {}
-        self._seq: dict[int, int] = {}
-        self.count = 0
 
     def _schema(self, cls: type[Message]) -> int:
         name = f"{cls.SCHEMA}/{cls.VERSION}"
@@ -62,7 +55,7 @@ class McapLog:
     def _channel(self, key: str, encoding: str, schema_id: int) -> int:
         msg_enc = JSON if schema_id else encoding
         if (key, msg_enc) not in self._channels:
-            cid = self._w.register_channel(key, msg_enc, schema_id, {"zenoh_encoding": encoding})
+            cid = self._w.register_channel(key, msg_enc, schema_id, {ZENOH_ENCODING: encoding})
             self._channels[(key, msg_enc)] = cid
         return self._channels[(key, msg_enc)]
 
@@ -110,15 +103,16 @@ class McapLog:
             self._channels[(topic, message_encoding)] = cid
         self._add(cid, log_time_ns, data, log_time_ns)
 
+    @property
+    def count(self) -> int:
+        """Messages written so far."""
+        return self._file.count
+
     def _add(self, cid: int, log_time: int, data: bytes, publish_time: int) -> None:
-        seq = self._seq.get(cid, 0)
-        self._seq[cid] = seq + 1
-        self._w.add_message(cid, log_time, data, publish_time, sequence=seq)
-        self.count += 1
+        self._file.add(cid, log_time, data, publish_time)
 
     def close(self) -> None:
-        self._w.finish()
-        self._fh.close()
+        self._file.close()
 
 
 @dataclass(frozen=True)
@@ -152,7 +146,7 @@ def read_mcap(
                 if channel.message_encoding == "cdr" and ZENOH_KEY in channel.metadata:
                     yield _from_ros2(channel.metadata, m.log_time, m.data, payloads)
                     continue
-                encoding = channel.metadata.get("zenoh_encoding", channel.message_encoding)
+                encoding = channel.metadata.get(ZENOH_ENCODING, channel.message_encoding)
                 if channel.message_encoding == JSON and encoding.startswith(BASE_ENCODING):
                     cls = schema_for(encoding)
                     msg = cls.model_validate_json(m.data)
@@ -167,7 +161,7 @@ def read_mcap(
 
 def _from_ros2(metadata: dict[str, str], log_time_ns: int, cdr: bytes, payloads: bool) -> Logged:
     """A sample a ROS 2 profile file carries as UInt8MultiArray (common/mcap_ros2.py)."""
-    key, encoding = metadata[ZENOH_KEY], metadata.get("zenoh_encoding", "")
+    key, encoding = metadata[ZENOH_KEY], metadata.get(ZENOH_ENCODING, "")
     payload = raw_payload(cdr)
     msg = None
     if encoding.startswith(BASE_ENCODING):

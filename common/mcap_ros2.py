@@ -11,17 +11,15 @@ import re
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import IO
 
 import numpy as np
-from mcap.writer import CompressionType, Writer
 from rosbags.typesys import Stores, get_typestore
+
+from common.mcap_file import DERIVED, ZENOH_ENCODING, McapFile
 
 PROFILE = "ros2"
 RAW_TYPE = "std_msgs/msg/UInt8MultiArray"
-ZENOH_KEY = "zenoh_key"
-ZENOH_ENCODING = "zenoh_encoding"
-DERIVED = "derived"  # channel metadata key of a channel made from the traffic, not recorded
+ZENOH_KEY = "zenoh_key"  # channel metadata: the key of the traffic a raw channel carries
 
 
 @lru_cache(maxsize=1)
@@ -58,17 +56,12 @@ class Ros2McapLog:
     """Writes :class:`Ros2Message` s and raw zenoh samples to an MCAP file, ROS 2 profile."""
 
     def __init__(self, path: str | Path, metadata: dict[str, str] | None = None) -> None:
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._fh: IO[bytes] = self.path.open("wb")
-        self._w = Writer(self._fh, compression=CompressionType.LZ4)
-        self._w.start(profile=PROFILE, library="emg-subspace-teleop")
-        if metadata:
-            self._w.add_metadata("teleop", {k: str(v) for k, v in metadata.items()})
+        self._file = McapFile(path, PROFILE, metadata)
+        self.path = self._file.path
+        self._w = self._file.writer
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}  # by topic
         self._raw_channels: dict[str, int] = {}  # by zenoh key
-        self._seq: dict[int, int] = {}
         self._raw = store().types[RAW_TYPE]
         self._layout = store().types["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
 
@@ -85,9 +78,7 @@ class Ros2McapLog:
         return self._channels[topic]
 
     def _add(self, cid: int, log_time_ns: int, data: bytes) -> None:
-        seq = self._seq.get(cid, 0)
-        self._seq[cid] = seq + 1
-        self._w.add_message(cid, log_time_ns, data, log_time_ns, sequence=seq)
+        self._file.add(cid, log_time_ns, data, log_time_ns)
 
     def write_sample(self, key: str, encoding: str, payload: bytes, log_time_ns: int) -> None:
         cid = self._raw_channels.get(key)
@@ -106,5 +97,4 @@ class Ros2McapLog:
         self._add(self._channel(m.topic, m.msgtype, {DERIVED: made_by}), m.log_time_ns, m.data)
 
     def close(self) -> None:
-        self._w.finish()
-        self._fh.close()
+        self._file.close()

@@ -27,6 +27,8 @@ from teleop.view_hand import PosedHand, Visual
 SIM = SimConfig()  # robot_bridge's default scene: the table and the object when no trial runs
 TABLE_HALF_M = 0.4  # the simulator's table: 0.8 m square
 IDENTITY = (0.0, 0.0, 0.0, 1.0)
+# where robot_bridge puts the wrist when nothing says otherwise: above the object, m
+DEFAULT_WRIST_M = (*scene.OBJECT_XY_M, SIM.table_top_z_m + scene.APPROACH_HEIGHT_M)
 
 
 def pose(position: tuple[float, ...], xyzw: tuple[float, ...] = IDENTITY) -> Pose:

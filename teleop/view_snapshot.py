@@ -9,11 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from common import scene
 from common.messages import EmgFrame, Message, RobotState, Status, SubspacePoint
 from teleop.view_hand import PosedHand
-from teleop.view_scene import object_position_m
-from teleop.view_topics import MODES
+from teleop.view_scene import DEFAULT_WRIST_M, object_position_m
+from teleop.view_topics import MODES, sample_times_ns
 
 
 class ViewHistory:
@@ -25,16 +24,13 @@ class ViewHistory:
         self.emg: deque[tuple[int, list[float]]] = deque()
         self.psi: deque[tuple[int, list[float], str]] = deque()
         self.joints: dict[str, float] = {}
-        self.wrist_m = (*scene.OBJECT_XY_M, scene.TABLE_TOP_Z_M + scene.APPROACH_HEIGHT_M)
+        self.wrist_m = DEFAULT_WRIST_M
         self.object_m: tuple[float, ...] | None = None
         self.rates_hz: dict[str, dict[str, float]] = {}
 
     def add(self, msg: Message, t_ns: int) -> None:
         if isinstance(msg, EmgFrame):
-            period_ns = 1e9 / msg.rate_hz
-            n = len(msg.samples)
-            for i, row in enumerate(msg.samples):
-                self.emg.append((t_ns - round((n - 1 - i) * period_ns), row))
+            self.emg.extend(zip(sample_times_ns(msg, t_ns), msg.samples, strict=True))
         elif isinstance(msg, SubspacePoint):
             self.psi.append((t_ns, list(msg.psi), msg.mode))
         elif isinstance(msg, RobotState):

@@ -25,6 +25,7 @@ from __future__ import annotations
 import json
 from collections import OrderedDict
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 from foxglove.messages import (
@@ -40,7 +41,6 @@ from foxglove.messages import (
     Vector3,
 )
 
-from common import scene
 from common.keys import split_key
 from common.messages import (
     CalibrationPrompt,
@@ -55,7 +55,7 @@ from common.messages import (
     TaskEvent,
 )
 from teleop.view_hand import PosedHand
-from teleop.view_scene import hand_entities, object_entity, table_entity
+from teleop.view_scene import DEFAULT_WRIST_M, hand_entities, object_entity, table_entity
 
 MODES = ("normal", "spread", "closing", "holding")
 TF_PERIOD_NS = 33_000_000  # /tf and the object at most ~30 Hz: plenty for a 3D panel
@@ -91,6 +91,20 @@ _PSI_SCHEMA = _number_object(
 _OPEN_OBJECT = json.dumps({"type": "object", "additionalProperties": {"type": "number"}}).encode()
 
 
+@lru_cache(maxsize=8)
+def _emg_schema(channels: int) -> tuple[list[str], bytes]:
+    """The field names ``ch1``.. and the JSON schema of one EMG sample of ``channels``."""
+    names = [f"ch{c + 1}" for c in range(channels)]
+    return names, _number_object("teleop.EmgSample", names)
+
+
+def sample_times_ns(msg: EmgFrame, received_ns: int) -> list[int]:
+    """When each sample of a frame received at ``received_ns`` was taken, on the receiver's
+    clock: the last at arrival, the others 1/rate apart before it (ns)."""
+    period_ns, n = 1e9 / msg.rate_hz, len(msg.samples)
+    return [received_ns - round((n - 1 - i) * period_ns) for i in range(n)]
+
+
 def _stamp(ns: int) -> Timestamp:
     return Timestamp(ns // 1_000_000_000, ns % 1_000_000_000)
 
@@ -115,7 +129,7 @@ class RigView:
     def __init__(self, rig: str, hand: PosedHand | None = None) -> None:
         self.rig = rig
         self.hand = hand or PosedHand()
-        self.wrist_m = (*scene.OBJECT_XY_M, scene.TABLE_TOP_Z_M + scene.APPROACH_HEIGHT_M)
+        self.wrist_m = DEFAULT_WRIST_M
         self._emg_published: OrderedDict[int, int] = OrderedDict()
         self._mode: str | None = None
         self._services: set[str] = set()
@@ -123,6 +137,17 @@ class RigView:
         self._counts: dict[str, int] = {}
         self._rates_since_ns: int | None = None
         self._joints: dict[str, float] = {}
+        self._handlers = {
+            EmgFrame: self._emg,
+            GloveFrame: self._glove,
+            SubspacePoint: self._psi,
+            HandCommand: self._command,
+            RobotState: self._state,
+            Status: self._status,
+            TaskEvent: self._task_event,
+            GestureLabel: self._gesture,
+            CalibrationPrompt: self._calibration,
+        }
 
     def topic(self, tail: str) -> str:
         return f"/{self.rig}/{tail}"
@@ -137,17 +162,7 @@ class RigView:
         self._counts[topic] = self._counts.get(topic, 0) + 1
         if self._rates_since_ns is None:
             self._rates_since_ns = received_ns
-        handler = {
-            EmgFrame: self._emg,
-            GloveFrame: self._glove,
-            SubspacePoint: self._psi,
-            HandCommand: self._command,
-            RobotState: self._state,
-            Status: self._status,
-            TaskEvent: self._task_event,
-            GestureLabel: self._gesture,
-            CalibrationPrompt: self._calibration,
-        }.get(type(msg))
+        handler = self._handlers.get(type(msg))
         if handler is None or (kind == "status") != isinstance(msg, Status):
             return []
         return handler(msg, received_ns)
@@ -174,19 +189,16 @@ class RigView:
         self._emg_published[msg.seq] = msg.published_ns
         while len(self._emg_published) > _REMEMBERED:
             self._emg_published.popitem(last=False)
-        names = [f"ch{c + 1}" for c in range(msg.channels)]
-        schema = _number_object("teleop.EmgSample", names)
-        period_ns = 1e9 / msg.rate_hz
-        n = len(msg.samples)
+        names, schema = _emg_schema(msg.channels)
         return [
             _json(
                 self.topic("emg"),
                 "teleop.EmgSample",
                 schema,
                 dict(zip(names, row, strict=True)),
-                t_ns - round((n - 1 - i) * period_ns),
+                t,
             )
-            for i, row in enumerate(msg.samples)
+            for t, row in zip(sample_times_ns(msg, t_ns), msg.samples, strict=True)
         ]
 
     def _glove(self, msg: GloveFrame, t_ns: int) -> list[ViewMessage]:
