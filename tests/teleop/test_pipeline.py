@@ -13,7 +13,9 @@ import pytest
 from tests.conftest import free_port, teleop
 from tests.netcheck import zenoh_multicast_in_use
 
-pytestmark = pytest.mark.realtime
+# the demos with everything attached (this spy, test_view's view, recorder and client) take
+# turns: side by side on 2 cores the bridge misses half of its control ticks
+pytestmark = [pytest.mark.realtime, pytest.mark.xdist_group("full_demo")]
 
 SERVICES = ("emg_source", "decoder", "mapper", "robot_bridge")
 

@@ -17,7 +17,8 @@ from services.robot_bridge.sdh_hand import SDH
 from tests.conftest import free_port, teleop, wait_for
 from tests.teleop.foxglove_client import collect
 
-pytestmark = [pytest.mark.realtime, pytest.mark.slow]
+# one at a time with test_pipeline's demo (see there)
+pytestmark = [pytest.mark.realtime, pytest.mark.slow, pytest.mark.xdist_group("full_demo")]
 
 
 def _lines(proc: subprocess.Popen) -> list[str]:
