@@ -3,7 +3,8 @@
 Free motion with a prompted gesture every ``--interval`` seconds: the terminal counts down,
 says when to hold and when to relax, and the gesture labels are published on the ``gesture``
 key and written with the EMG and the glove to one MCAP file that `teleop train` reads. At the
-end it checks that EMG and glove both arrived at their rates.
+end it checks that EMG and glove both arrived at their rates. The session starts with the
+first EMG frame (the armband may come up after the command).
 """
 
 from __future__ import annotations
@@ -62,6 +63,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--rate-tolerance", type=float, default=0.05, help="EMG rate tolerance (fraction)"
     )
     ap.add_argument("--min-glove-hz", type=float, default=20.0, help="0: the glove is optional")
+    ap.add_argument(
+        "--wait",
+        type=float,
+        default=30.0,
+        metavar="S",
+        help="how long to wait for the first EMG frame before the session starts",
+    )
     add_session_args(ap)
     return ap
 
@@ -132,8 +140,28 @@ class Collector:
         if show:
             print(flush=True)
 
+    def wait_for_emg(self, stop: list) -> bool:
+        """Block until the first EMG frame arrives (True) or ``--wait`` seconds pass (False)."""
+        a = self.args
+        print(f"waiting for EMG on {self.keys.emg} (up to {a.wait:g} s)", flush=True)
+        t_end = time.monotonic() + a.wait
+        while not stop and not self.emg_rate and time.monotonic() < t_end:
+            self.drain()
+            time.sleep(0.02)
+        return bool(self.emg_rate)
+
     def run(self, stop: list) -> int:
         a = self.args
+        if not self.wait_for_emg(stop):
+            if not stop:
+                print(
+                    f"error: no EMG arrived within {a.wait:g} s: is the emg_source running on "
+                    "this rig?",
+                    file=sys.stderr,
+                )
+            return 1
+        self.counts["glove"] = 0
+        self.emg_samples = 0
         holds = training_schedule(a.minutes, a.interval, a.hold, a.repeats, gestures(a))
         print(
             f"{a.minutes:g} min: move your hand freely at a moderate pace, over its whole range; "
@@ -159,12 +187,9 @@ class Collector:
     def check(self, elapsed: float) -> int:
         a = self.args
         problems = []
-        if not self.emg_rate:
-            problems.append("no EMG arrived: is the emg_source running on this rig?")
-        else:
-            rate = self.emg_samples / elapsed
-            if abs(rate / self.emg_rate - 1) > a.rate_tolerance:
-                problems.append(f"EMG arrived at {rate:.1f} Hz, expected {self.emg_rate:.0f} Hz")
+        rate = self.emg_samples / elapsed
+        if abs(rate / self.emg_rate - 1) > a.rate_tolerance:
+            problems.append(f"EMG arrived at {rate:.1f} Hz, expected {self.emg_rate:.0f} Hz")
         glove_hz = self.counts["glove"] / elapsed
         if a.min_glove_hz > 0 and glove_hz < a.min_glove_hz:
             problems.append(f"glove arrived at {glove_hz:.1f} Hz, need {a.min_glove_hz:.0f} Hz")

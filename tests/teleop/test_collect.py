@@ -73,6 +73,8 @@ def test_collect_reports_missing_data(router, tmp_path):
             "1",
             "--countdown",
             "0.5",
+            "--wait",
+            "1",
             "--connect",
             router,
         ),
@@ -80,7 +82,7 @@ def test_collect_reports_missing_data(router, tmp_path):
         text=True,
         timeout=60,
     )
-    assert res.returncode == 1 and "no EMG arrived" in res.stderr
+    assert res.returncode == 1 and "no EMG arrived within 1 s" in res.stderr
 
 
 @pytest.mark.slow
