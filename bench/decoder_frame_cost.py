@@ -4,8 +4,11 @@ Run:  .venv/bin/python bench/decoder_frame_cost.py [--frames 4000] [--minutes 2]
 Trains each method on its synthetic training session (as `teleop demo` does), then times one
 decoder step per frame (features, models, median, state machine: all a live frame costs
 inside the decoder) over the session's own frames of 2 samples at 200 Hz, and prints the
-median and p99 per method, with warm caches (back to back) and cold ones (64 MB written
-between frames, as a service's caches are after its neighbours ran). For Method 1 it also
+median and p99 per method, with warm caches (back to back), paced as live (one frame every
+10 ms, the process idle in between, as a decoder between Myo frames) and with cold caches (64 MB
+written between frames). The paced rows have a floor: one empty compiled call and one small
+numpy call timed the same way say what any call costs on this machine after 10 ms of other
+work, before any arithmetic. For Method 1 it also
 times the forest and kernel ridge it was packed from, called through scikit-learn on the same
 features, and prints the ratio.
 """
@@ -16,6 +19,7 @@ import argparse
 import time
 
 import numpy as np
+from numba import njit
 from threadpoolctl import threadpool_limits
 
 from common.hand_model import load_hand
@@ -40,15 +44,24 @@ def pct(seconds: list[float]) -> str:
     return f"p50 {np.median(v):.3f} ms, p99 {np.percentile(v, 99):.3f} ms"
 
 
-def timed(step, frames, cold: bool = False) -> list[float]:
+PACE_S = 0.01  # a Myo frame of 2 samples every 10 ms
+
+
+@njit(cache=True)
+def _empty(x: np.ndarray) -> None:
+    """The floor of a compiled call: does nothing with x."""
+
+
+def timed(step, frames, cold: bool = False, paced: bool = False) -> list[float]:
     """Seconds per call; ``cold``: 64 MB written between calls, so that the models and the
-    interpreter come from memory, not the caches (a service between frames, with other
-    processes running)."""
+    interpreter come from memory, not the caches; ``paced``: one call every ``PACE_S``."""
     junk = np.zeros(8_000_000) if cold else None
     out = []
     for f in frames:
         if junk is not None:
             junk += 1.0
+        if paced:
+            time.sleep(PACE_S)
         t = time.perf_counter()
         step(f)
         out.append(time.perf_counter() - t)
@@ -94,16 +107,23 @@ def main() -> None:
         frames = np.resize(frames, (args.frames, 2, rec.emg.shape[1]))
         step = model.stepper()
         results[name] = timed(lambda f, s=step: s.step(f, False), frames)
+        results[f"{name} (paced)"] = timed(
+            lambda f, s=step: s.step(f, False), frames[:500], paced=True
+        )
         results[f"{name} (cold)"] = timed(lambda f, s=step: s.step(f, False), frames[:1000], True)
         if name == "hybrid":
             hybrid, hybrid_rec = model, rec
     glove = method_class("glove")().fit().stepper()
     angles = np.resize(hybrid_rec.glove_rad, (args.frames, hybrid_rec.glove_rad.shape[1]))
     results["glove"] = timed(lambda a: glove.step(a, False), angles)
+    results["glove (paced)"] = timed(lambda a: glove.step(a, False), angles[:500], paced=True)
     results["glove (cold)"] = timed(lambda a: glove.step(a, False), angles[:1000], True)
+    _empty(angles[0])
+    results["floor: empty compiled call (paced)"] = timed(_empty, angles[:500], paced=True)
+    results["floor: one np.add (paced)"] = timed(lambda a: np.add(a, 1.0), angles[:500], paced=True)
     print("decoder step per frame (2 samples x 8 channels at 200 Hz; glove: one reading):")
     for name, values in results.items():
-        print(f"  {name:<18} {pct(values)}")
+        print(f"  {name:<36} {pct(values)}")
     sk = sklearn_cost(hybrid_rec, hm, hybrid, args.frames)
     print(f"  scikit-learn forest + kernel ridge predict only, one sample: {pct(sk)}")
     print(f"  ratio of medians, scikit-learn predict / whole hybrid step: "

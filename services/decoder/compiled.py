@@ -108,3 +108,84 @@ def rbf_kernel_sum(
             k = math.exp(min(a[j], 0.0))
             for t in range(out.shape[1]):
                 out[r, t] += k * dual[j, t]
+
+
+@njit(cache=True, nogil=True)
+def envelope_frame(x: np.ndarray, history: np.ndarray, b_rev: np.ndarray, out: np.ndarray) -> None:
+    """One short frame of the rectified, FIR-filtered EMG envelope, in place: x (k, C) raw
+    samples, history (taps - 1, C) the last rectified samples (shifted on by k), b_rev
+    (taps,) the taps reversed; writes out (k, C). Row i is sum_j b_rev[j] * |s|[i + j] over
+    the history followed by the frame, as ``EnvelopeFilter``'s matrix product."""
+    k, channels = x.shape
+    h = history.shape[0]
+    for i in range(k):
+        lead = max(h - i, 0)
+        for c in range(channels):
+            acc = 0.0
+            for j in range(lead):
+                acc += b_rev[j] * history[i + j, c]
+            for j in range(lead, h + 1):
+                acc += b_rev[j] * abs(x[i + j - h, c])
+            out[i, c] = acc
+    if k >= h:
+        for r in range(h):
+            for c in range(channels):
+                history[r, c] = abs(x[k - h + r, c])
+    else:
+        for r in range(h - k):
+            for c in range(channels):
+                history[r, c] = history[r + k, c]
+        for r in range(k):
+            for c in range(channels):
+                history[h - k + r, c] = abs(x[r, c])
+
+
+@njit(cache=True, nogil=True)
+def median_push(ring: np.ndarray, count: int, value: np.ndarray, out: np.ndarray) -> None:
+    """Store ``value`` (d,) as the ``count``-th row of ``ring`` (size, d) (its oldest row
+    replaced once full) and write the median per column of the rows kept into out (d,)."""
+    size = ring.shape[0]
+    ring[count % size] = value
+    n = min(count + 1, size)
+    column = np.empty(n)
+    for d in range(ring.shape[1]):
+        for r in range(n):
+            column[r] = ring[r, d]
+        column.sort()
+        if n % 2:
+            out[d] = column[n // 2]
+        else:
+            out[d] = 0.5 * (column[n // 2 - 1] + column[n // 2])
+
+
+@njit(cache=True, nogil=True)
+def frame_step(
+    x: np.ndarray,
+    history: np.ndarray,
+    b_rev: np.ndarray,
+    envelope: np.ndarray,
+    forest_scale: np.ndarray,
+    nodes: np.ndarray,
+    thresholds: np.ndarray,
+    value: np.ndarray,
+    proba: np.ndarray,
+    krr_mean: np.ndarray,
+    krr_scale: np.ndarray,
+    twice_gamma_support_t: np.ndarray,
+    minus_gamma_sq: np.ndarray,
+    gamma: float,
+    dual: np.ndarray,
+    intercept: np.ndarray,
+    regression: np.ndarray,
+) -> None:
+    """A live frame in one call: :func:`envelope_frame` of x (k, C) into envelope (k, C),
+    then on its newest row :func:`forest_proba` into proba (1, classes) unless the forest
+    has no trees, and :func:`rbf_kernel_sum` into regression (1, targets) unless the kernel
+    ridge has no targets."""
+    envelope_frame(x, history, b_rev, envelope)
+    last = envelope[envelope.shape[0] - 1 :]
+    if nodes.shape[0]:
+        forest_proba(last, forest_scale, nodes, thresholds, value, proba)
+    if regression.shape[1]:
+        rbf_kernel_sum(last, krr_mean, krr_scale, twice_gamma_support_t, minus_gamma_sq,
+                       gamma, dual, intercept, regression)  # fmt: skip

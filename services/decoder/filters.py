@@ -6,7 +6,9 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import signal
 
-SMALL_CHUNK = 32  # chunks up to this many samples are filtered by one matrix product
+from services.decoder.compiled import envelope_frame, median_push
+
+SMALL_CHUNK = 32  # chunks up to this many samples are filtered by one compiled pass
 
 
 class EnvelopeFilter:
@@ -14,9 +16,9 @@ class EnvelopeFilter:
 
     Causal and stateful: processing a stream in chunks gives the result of processing it at
     once (to rounding). The linear-phase FIR delays the envelope by ``window_s / 2``. The state
-    is the last taps - 1 rectified samples; a live frame of k samples costs one (k, taps - 1 + k)
-    matrix product (k <= 32), or k windows of taps; a chunk longer than the filter one
-    ``scipy.signal.lfilter`` pass.
+    is the last taps - 1 rectified samples; a live frame of k samples costs k x taps
+    multiply-adds per channel in one compiled call (k <= 32), or k windows of taps; a chunk
+    longer than the filter one ``scipy.signal.lfilter`` pass.
     """
 
     def __init__(
@@ -29,32 +31,25 @@ class EnvelopeFilter:
         self.fs_hz = fs_hz
         self.channels = channels
         self.delay_s = (taps - 1) / 2 / fs_hz
-        self._toeplitz: dict[int, np.ndarray] = {}
+        self.b_rev = np.ascontiguousarray(self.b[::-1])
         self.reset()
 
     def reset(self) -> None:
         self.history = np.zeros((len(self.b) - 1, self.channels))
 
-    def _matrix(self, k: int) -> np.ndarray:
-        """(k, taps - 1 + k): row i holds the reversed taps under samples i .. i + taps - 1."""
-        if k not in self._toeplitz:
-            taps = len(self.b)
-            m = np.zeros((k, taps - 1 + k))
-            for i in range(k):
-                m[i, i : i + taps] = self.b[::-1]
-            self._toeplitz[k] = m
-        return self._toeplitz[k]
-
     def __call__(self, x: np.ndarray) -> np.ndarray:
         """x (n, channels) raw EMG -> (n, channels) envelope, in the input's units."""
-        x = np.abs(np.asarray(x, float))
+        x = np.asarray(x, float)
         if x.ndim != 2 or x.shape[1] != self.channels:
             raise ValueError(f"expected (n, {self.channels}) samples, got {x.shape}")
+        if len(x) <= SMALL_CHUNK:
+            y = np.empty_like(x)
+            envelope_frame(x, self.history, self.b_rev, y)
+            return y
+        x = np.abs(x)
         s = np.concatenate([self.history, x])
         taps = len(self.b)
-        if len(x) <= SMALL_CHUNK:
-            y = self._matrix(len(x)) @ s
-        elif len(x) <= taps:  # each output from its own window: O(k x taps), not O(taps^2)
+        if len(x) <= taps:  # each output from its own window: O(k x taps), not O(taps^2)
             y = sliding_window_view(s, taps, axis=0) @ self.b[::-1]
         else:
             y = signal.lfilter(self.b, [1.0], s, axis=0)[taps - 1 :]
@@ -74,13 +69,11 @@ class RunningMedian:
         self._count = 0
 
     def __call__(self, value: np.ndarray) -> np.ndarray:
+        """value (d,) -> the median (d,) of it and the ``size - 1`` before it."""
         value = np.asarray(value, float)
         if self._ring is None:
-            self._ring = np.empty((self.size, *value.shape))
-        self._ring[self._count % self.size] = value
+            self._ring = np.empty((self.size, len(value)))
+        out = np.empty(len(value))
+        median_push(self._ring, self._count, value, out)
         self._count += 1
-        n = min(self._count, self.size)
-        rows = np.sort(self._ring[:n], axis=0)
-        if n % 2:
-            return rows[n // 2]
-        return (rows[n // 2 - 1] + rows[n // 2]) / 2
+        return out

@@ -119,8 +119,12 @@ class PackedForest:
         if x.shape[1] != self.features:
             raise ValueError(f"the forest takes {self.features} features, not {x.shape[1]}")
         out = np.empty((len(x), self.value.shape[2]))
-        forest_proba(x, self.scale, self._nodes, self._thresholds, self.value, out)
+        forest_proba(x, *self.walk_arrays(), out)
         return out
+
+    def walk_arrays(self) -> tuple[np.ndarray, ...]:
+        """(scale, nodes, thresholds, value): what the compiled walk reads (compiled.py)."""
+        return self.scale, self._nodes, self._thresholds, self.value
 
     def predict(self, x: np.ndarray) -> np.ndarray:
         return self.classes[np.argmax(self.predict_proba(x), axis=1)]
@@ -227,7 +231,11 @@ class PackedKernelRidge:
             raise ValueError(f"the regressor takes {self.support.shape[1]} features, not "
                              f"{x.shape[1]}")  # fmt: skip
         out = np.empty((len(x), self._dual.shape[1]))
-        g = self.gamma
-        rbf_kernel_sum(x, self.mean, self.scale, self._twice_gamma_support_t,
-                       self._minus_gamma_sq, g, self._dual, self.intercept, out)  # fmt: skip
+        rbf_kernel_sum(x, *self.kernel_arrays(), out)
         return out
+
+    def kernel_arrays(self) -> tuple:
+        """(mean, scale, 2 gamma support.T, -gamma |support|^2, gamma, dual, intercept): what
+        the compiled kernel sum reads (compiled.py)."""
+        return (self.mean, self.scale, self._twice_gamma_support_t, self._minus_gamma_sq,
+                self.gamma, self._dual, self.intercept)  # fmt: skip

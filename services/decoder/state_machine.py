@@ -78,11 +78,12 @@ class HybridStateMachine:
     def step(self, gesture: str, regression: np.ndarray, stalled: bool, dt: float) -> np.ndarray:
         """gesture: classifier label; regression: (sigma, epsilon); dt: frame period (s)."""
         c = self.config
+        sigma_in, epsilon_in = float(regression[0]), float(regression[1])
         if self.psi is None:
-            self.psi = np.array([c.alpha_limits[0], regression[0], regression[1]], float)
+            self.psi = np.array([c.alpha_limits[0], sigma_in, epsilon_in], float)
         confirmed, onset = self._debounce(gesture, dt)
         self._clock += dt
-        psi = self.psi
+        alpha, sigma, epsilon = self.psi.tolist()
         was_free = self.mode == "normal"
         if onset:
             self.mode = "normal" if self.mode in ("closing", "holding") else "closing"
@@ -94,27 +95,28 @@ class HybridStateMachine:
             self.mode = "closing"
 
         if was_free and self.mode != "normal":
-            psi[1], psi[2] = self._before(self._clock - self.config.freeze_lookback_s)
+            sigma, epsilon = self._before(self._clock - self.config.freeze_lookback_s)
         if not was_free and self.mode == "normal":
             self._free_since = self._clock
         settled = self._clock - self._free_since >= self.config.settle_s - 1e-9
         if self.mode == "normal" and gesture == NORMAL and settled:
-            psi[1], psi[2] = regression[0], regression[1]
+            sigma, epsilon = sigma_in, epsilon_in
         elif self.mode == "spread":
             lo, hi = c.alpha_limits
-            psi[0] += self._direction * c.spread_rate_per_s * dt
-            if psi[0] >= hi or psi[0] <= lo:
-                psi[0] = min(max(psi[0], lo), hi)
-                self._direction = -1.0 if psi[0] >= hi else 1.0
+            alpha += self._direction * c.spread_rate_per_s * dt
+            if alpha >= hi or alpha <= lo:
+                alpha = min(max(alpha, lo), hi)
+                self._direction = -1.0 if alpha >= hi else 1.0
         elif self.mode == "closing":
-            psi[1] -= c.close_rate_per_s * dt
-        psi[1] = min(max(psi[1], c.sigma_limits[0]), c.sigma_limits[1])
-        psi[2] = min(max(psi[2], c.epsilon_limits[0]), c.epsilon_limits[1])
-        self._remember(psi)
-        return psi.copy()
+            sigma -= c.close_rate_per_s * dt
+        sigma = min(max(sigma, c.sigma_limits[0]), c.sigma_limits[1])
+        epsilon = min(max(epsilon, c.epsilon_limits[0]), c.epsilon_limits[1])
+        self.psi = np.array((alpha, sigma, epsilon))
+        self._remember(sigma, epsilon)
+        return self.psi.copy()
 
-    def _remember(self, psi: np.ndarray) -> None:
-        self._history.append((self._clock, float(psi[1]), float(psi[2])))
+    def _remember(self, sigma: float, epsilon: float) -> None:
+        self._history.append((self._clock, sigma, epsilon))
         horizon = self._clock - self.config.freeze_lookback_s - self.config.min_gesture_s - 1.0
         while self._history and self._history[0][0] < horizon:
             self._history.popleft()

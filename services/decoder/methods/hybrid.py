@@ -19,6 +19,7 @@ import numpy as np
 
 from common.method_card import Instructions, MethodCard
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
+from services.decoder.frame_models import FrameResult
 from services.decoder.learning import (
     LearnerParams,
     emg_features,
@@ -178,10 +179,10 @@ class HybridStepper(EnvelopeStepper):
         super().__init__(method, median_window_s)
         self.machine = HybridStateMachine(config)
 
-    def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:
-        assert self.median is not None
+    def decode(self, frame: FrameResult, k: int, stalled: bool) -> Decoded:
+        assert self.median is not None and frame.proba is not None
         m = self.method
-        gesture = m.label_names_[int(m.forest_.predict(envelope)[0])]
-        regression = self.median(m.krr_.predict(envelope)[0])
+        gesture = m.label_names_[int(m.forest_.classes[frame.proba.argmax()])]
+        regression = self.median(frame.regression)
         psi = self.machine.step(gesture, regression, stalled, k / self.rate_hz)
         return Decoded(psi, self.machine.mode, gesture)

@@ -27,6 +27,7 @@ import numpy as np
 
 from common.method_card import Instructions, MethodCard
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
+from services.decoder.frame_models import FrameResult
 from services.decoder.learning import (
     LearnerParams,
     emg_features,
@@ -185,9 +186,9 @@ class MatroneStepper(EnvelopeStepper):
     def __init__(self, method: MatroneMethod, median_window_s: float | None) -> None:
         super().__init__(method, median_window_s)
 
-    def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:
+    def decode(self, frame: FrameResult, k: int, stalled: bool) -> Decoded:
         assert self.median is not None
-        a = self.method.levels(envelope)[0]
+        a = self.method.levels(frame.envelope)[0]
         c = self.median(axes_of(a))
         best = int(np.argmax(a))
         gesture = MOTIONS[best] if a[best] > ACTIVE_LEVEL else "rest"

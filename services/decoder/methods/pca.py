@@ -21,6 +21,7 @@ from common.hand_model import load_hand
 from common.method_card import Instructions, MethodCard
 from common.subspace import PcaBasis, SubspaceMap
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
+from services.decoder.frame_models import FrameResult
 from services.decoder.learning import (
     LearnerParams,
     emg_features,
@@ -169,7 +170,7 @@ class PcaStepper(EnvelopeStepper):
     def __init__(self, method: PcaMethod, median_window_s: float | None) -> None:
         super().__init__(method, median_window_s)
 
-    def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:
+    def decode(self, frame: FrameResult, k: int, stalled: bool) -> Decoded:
         assert self.median is not None
-        coords = self.median(self.method.krr_.predict(envelope)[0])
+        coords = self.median(frame.regression)
         return Decoded(self.method.basis_.to_subspace(coords), "normal", "none")

@@ -21,6 +21,7 @@ import numpy as np
 
 from common.method_card import Instructions, MethodCard
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
+from services.decoder.frame_models import FrameResult
 from services.decoder.learning import (
     LearnerParams,
     emg_features,
@@ -186,13 +187,14 @@ class PoseForceStepper(EnvelopeStepper):
         self._votes: list[int] = []
         self._pose: int | None = None
 
-    def decode(self, envelope: np.ndarray, k: int, stalled: bool) -> Decoded:
-        assert self.median is not None
+    def decode(self, frame: FrameResult, k: int, stalled: bool) -> Decoded:
+        assert self.median is not None and frame.proba is not None
         m = self.method
         vote_n = max(1, round(self.vote_s * self.frames_per_s))
-        self._votes = (self._votes + [int(m.forest_.predict(envelope)[0])])[-vote_n:]
+        vote = int(m.forest_.classes[frame.proba.argmax()])
+        self._votes = (self._votes + [vote])[-vote_n:]
         voted = int(np.bincount(self._votes).argmax())
-        lv = float(level(envelope)[0])
+        lv = float(level(frame.envelope)[0])
         if self._pose is None or m.theta(voted, lv) > self.switch_theta:
             self._pose = voted
         theta = float(self.median(np.array([m.theta(self._pose, lv)]))[0])
