@@ -61,7 +61,7 @@ class Bench:
             self.step()
             return predicate()
 
-        return wait_for(check, timeout, what)
+        return wait_for(check, timeout, lambda: self.explain(what))
 
     def drive(self, targets_deg: dict[str, float], predicate, what: str, timeout: float = 20.0):
         """Command ``targets_deg`` every control period (as a running pipeline does) until
@@ -72,7 +72,14 @@ class Bench:
             self.step()
             return predicate()
 
-        return wait_for(check, timeout, what)
+        return wait_for(check, timeout, lambda: self.explain(what))
+
+    def explain(self, what: str) -> str:
+        """``what`` and the bridge's and the fake hand's state, for a failure message."""
+        position = [round(v, 2) for v in self.fw.position]
+        target = [round(v, 2) for v in self.fw.target]
+        return (f"{what}; robot {self.robot!r}, counters {dict(self.rt.counters)}, "
+                f"hand at {position}, target {target}")  # fmt: skip
 
     def send(self, targets_deg: dict[str, float]) -> None:
         self.rig.put(KEYS.command, command(self.seq, targets_deg))
