@@ -30,9 +30,10 @@ class EnvelopeStepper:
             median_window_s = getattr(method, "median_window_s", MEDIAN_WINDOW_S)
         self.method = method
         self.rate_hz, self.channels = method.rate_hz_, method.channels_
-        self.filter = extractor(self.rate_hz, self.channels, LearnerParams.of(method.get_params()))
         self.models = FrameModels(
-            self.filter, getattr(method, "forest_", None), getattr(method, "krr_", None)
+            extractor(self.rate_hz, self.channels, LearnerParams.of(method.get_params())),
+            getattr(method, "forest_", None),
+            getattr(method, "krr_", None),
         )
         self.median_window_s = median_window_s
         self.median: RunningMedian | None = None

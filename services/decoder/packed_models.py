@@ -129,6 +129,10 @@ class PackedForest:
     def predict(self, x: np.ndarray) -> np.ndarray:
         return self.classes[np.argmax(self.predict_proba(x), axis=1)]
 
+    def class_of(self, proba: np.ndarray) -> int:
+        """The class :meth:`predict` gives for one sample's probabilities (classes,)."""
+        return int(self.classes[proba.argmax()])
+
 
 def walk_nodes(
     left: np.ndarray, right: np.ndarray, feature: np.ndarray, threshold: np.ndarray

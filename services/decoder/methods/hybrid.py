@@ -182,7 +182,7 @@ class HybridStepper(EnvelopeStepper):
     def decode(self, frame: FrameResult, k: int, stalled: bool) -> Decoded:
         assert self.median is not None and frame.proba is not None
         m = self.method
-        gesture = m.label_names_[int(m.forest_.classes[frame.proba.argmax()])]
+        gesture = m.label_names_[m.forest_.class_of(frame.proba)]
         regression = self.median(frame.regression)
         psi = self.machine.step(gesture, regression, stalled, k / self.rate_hz)
         return Decoded(psi, self.machine.mode, gesture)

@@ -191,8 +191,7 @@ class PoseForceStepper(EnvelopeStepper):
         assert self.median is not None and frame.proba is not None
         m = self.method
         vote_n = max(1, round(self.vote_s * self.frames_per_s))
-        vote = int(m.forest_.classes[frame.proba.argmax()])
-        self._votes = (self._votes + [vote])[-vote_n:]
+        self._votes = (self._votes + [m.forest_.class_of(frame.proba)])[-vote_n:]
         voted = int(np.bincount(self._votes).argmax())
         lv = float(level(frame.envelope)[0])
         if self._pose is None or m.theta(voted, lv) > self.switch_theta:
