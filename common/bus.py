@@ -74,10 +74,12 @@ class _Entry:
     target: object
     owner: MemoryBus
     entries: list[_Entry]
+    network: MemoryNetwork
 
     def undeclare(self) -> None:
         if self in self.entries:
             self.entries.remove(self)
+            self.network.routes.clear()
 
 
 @dataclass
@@ -87,6 +89,15 @@ class MemoryNetwork:
     subscribers: list[_Entry] = field(default_factory=list)
     tokens: list[_Entry] = field(default_factory=list)
     queryables: list[_Entry] = field(default_factory=list)
+    # concrete key -> the subscribers it reaches; cleared whenever a declaration changes
+    routes: dict[str, list[_Entry]] = field(default_factory=dict)
+
+    def subscribers_of(self, key: str) -> list[_Entry]:
+        """The subscribers whose key expression holds concrete ``key``."""
+        found = self.routes.get(key)
+        if found is None:
+            found = self.routes[key] = [e for e in self.subscribers if key_matches(e.key, key)]
+        return found
 
 
 class _MemoryPublisher:
@@ -98,7 +109,7 @@ class _MemoryPublisher:
 
     @property
     def matching(self) -> bool:
-        return any(key_matches(e.key, self.key) for e in self.bus.network.subscribers)
+        return bool(self.bus.network.subscribers_of(self.key))
 
 
 class MemoryBus:
@@ -113,9 +124,8 @@ class MemoryBus:
 
     def put(self, key: str, payload: bytes, encoding: str) -> None:
         """Deliver ``payload`` to every subscriber whose key expression holds ``key``."""
-        for e in list(self.network.subscribers):
-            if key_matches(e.key, key):
-                e.target(key, payload, encoding)  # type: ignore[operator]
+        for e in self.network.subscribers_of(key):  # a new list whenever declarations change
+            e.target(key, payload, encoding)  # type: ignore[operator]
 
     def subscribe(self, key: str, on_payload: OnPayload) -> Declared:
         return self._declare(self.network.subscribers, key, on_payload)
@@ -134,8 +144,9 @@ class MemoryBus:
         return [r for r in replies if r is not None]
 
     def _declare(self, entries: list[_Entry], key: str, target: object) -> Declared:
-        entry = _Entry(key, target, self, entries)
+        entry = _Entry(key, target, self, entries, self.network)
         entries.append(entry)
+        self.network.routes.clear()
         return entry
 
     def is_closed(self) -> bool:
@@ -145,4 +156,5 @@ class MemoryBus:
         """Undeclare everything this participant declared."""
         for entries in (self.network.subscribers, self.network.tokens, self.network.queryables):
             entries[:] = [e for e in entries if e.owner is not self]
+        self.network.routes.clear()
         self._closed = True

@@ -84,7 +84,9 @@ class InboundQueue:
     def get(self, timeout_s: float | None = None) -> Any:
         """The oldest item; raises TimeoutError when none came within ``timeout_s``."""
         with self._cond:
-            if not self._items and not self._cond.wait_for(lambda: self._items, timeout_s):
+            if not self._items and (
+                timeout_s == 0.0 or not self._cond.wait_for(lambda: self._items, timeout_s)
+            ):
                 raise TimeoutError
             entry = self._items.popleft()
             if isinstance(entry, _Slot):

@@ -2,7 +2,7 @@
 
 import pytest
 
-from common.bus import key_matches
+from common.bus import MemoryBus, MemoryNetwork, key_matches
 from common.codec import encode
 from common.messages import Status, SubspacePoint
 from common.runtime import Rejected
@@ -30,6 +30,34 @@ def psi(seq: int, value=(0.1, 0.2, 0.3)) -> SubspacePoint:
 )
 def test_key_expressions(pattern, key, hit):
     assert key_matches(pattern, key) is hit
+
+
+def test_the_memory_bus_follows_subscriptions_as_they_come_and_go():
+    """A key's subscribers are looked up once and kept: every declaration, undeclaration and
+    close must still change who a put reaches."""
+    net = MemoryNetwork()
+    bus, other = MemoryBus(net), MemoryBus(net)
+    got: list[tuple[str, bytes]] = []
+    pub = bus.publisher("teleop/rig0/emg", "e", True, False)
+    assert not pub.matching
+    pub.put(b"0")
+    first = other.subscribe("teleop/*/emg", lambda k, p, e: got.append(("first", p)))
+    assert pub.matching
+    pub.put(b"1")
+    second = other.subscribe("teleop/rig0/**", lambda k, p, e: got.append(("second", p)))
+    other.subscribe("teleop/rig1/emg", lambda k, p, e: got.append(("rig1", p)))
+    pub.put(b"2")
+    first.undeclare()
+    pub.put(b"3")
+    second.undeclare()
+    assert not pub.matching
+    other.subscribe("teleop/rig0/emg", lambda k, p, e: got.append(("third", p)))
+    pub.put(b"4")
+    other.close()
+    pub.put(b"5")
+    assert got == [
+        ("first", b"1"), ("first", b"2"), ("second", b"2"), ("second", b"3"), ("third", b"4")
+    ]  # fmt: skip
 
 
 def test_handlers_run_one_at_a_time_bad_input_is_counted():
