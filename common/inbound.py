@@ -6,6 +6,9 @@ slows the sender through zenoh's congestion control instead of losing data, and 
 stalled for ``block_timeout_s`` makes it drop (counted). ``latest`` (robot state, commands,
 tracker poses, status) keeps only the newest message of its stream waiting: a newer one
 replaces the older (counted as replaced), so a slow loop acts on fresh data, not a backlog.
+Once the loop has ended (:meth:`InboundQueue.close`) nothing waits for room any more: a message
+still arriving is dropped at once (counted), so zenoh's threads, and with them the process, can
+end even when the loop stopped behind a full queue.
 """
 
 from __future__ import annotations
@@ -44,6 +47,8 @@ class InboundQueue:
         self.peak = 0
         self.replaced = 0
         self.dropped = 0
+        self.closed = False
+        self.waiting = 0  # callers waiting for room now
 
     @property
     def depth(self) -> int:
@@ -65,15 +70,26 @@ class InboundQueue:
                 deadline = time.monotonic() + self.block_timeout_s
                 while self._kept >= self.max_depth:
                     left = deadline - time.monotonic()
-                    if left <= 0:
+                    if left <= 0 or self.closed:
                         self.dropped += 1
                         return False
-                    self._cond.wait(left)
+                    self.waiting += 1
+                    try:
+                        self._cond.wait(left)
+                    finally:
+                        self.waiting -= 1
                 self._kept += 1
                 self._items.append(item)
             self.peak = max(self.peak, len(self._items))
             self._cond.notify_all()
             return True
+
+    def close(self) -> None:
+        """The loop has ended: release every caller waiting for room, and make later ones
+        drop at once instead of waiting."""
+        with self._cond:
+            self.closed = True
+            self._cond.notify_all()
 
     def put_control(self, item: Any) -> None:
         """Queue a control item (a posted call, the stop marker): never bounded or dropped."""

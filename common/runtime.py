@@ -363,6 +363,7 @@ class ServiceRuntime:
                 for rt in self._group():
                     rt.run_due()
         finally:
+            self.inbound.close()  # callbacks stop waiting for a loop that is gone
             self.close()
 
     def process(self) -> int:

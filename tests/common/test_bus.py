@@ -1,11 +1,15 @@
 """The runtime's bus: key expressions, the in-memory bus, and a runtime driven by hand."""
 
+import threading
+
 import pytest
 
 from common.bus import MemoryBus, MemoryNetwork, key_matches
 from common.codec import encode
+from common.inbound import InboundQueue
 from common.messages import Status, SubspacePoint
 from common.runtime import Rejected
+from tests.conftest import wait_for
 from tests.memory import KEYS, Rig
 
 
@@ -118,3 +122,22 @@ def test_liveliness_takeover_and_waiting_for_upstream():
     assert waiting.wait_for(("decoder",), poll_s=0.001)
     old.close()
     assert rig.bus.alive(KEYS.alive_of("decoder")) == [KEYS.alive("decoder", "decoder-1")]
+
+
+def test_a_runtime_stopped_behind_a_full_queue_releases_the_receiving_threads():
+    """SIGTERM while the loop lags: a receiving thread waiting for room must return once the
+    loop is gone, or the process waits on it and does not exit."""
+    rig = Rig()
+    rt = rig.runtime("mapper")
+    rt.inbound = InboundQueue(max_depth=2, block_timeout_s=3600.0)
+    rt.subscribe(KEYS.subspace, SubspacePoint, lambda msg: None)
+    for seq in range(2):
+        rig.put(KEYS.subspace, psi(seq))
+    sender = threading.Thread(target=lambda: rig.put(KEYS.subspace, psi(2)), daemon=True)
+    sender.start()
+    wait_for(lambda: rt.inbound.waiting == 1, 10, "the third message to wait for room")
+    rt.stop()
+    rt.run()  # the loop ends at once: stop was asked before it started
+    sender.join(10)
+    assert not sender.is_alive()
+    assert rt.inbound.dropped == 1

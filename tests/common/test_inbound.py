@@ -4,6 +4,7 @@ callback waiting for room; only the newest of a keep-latest stream; control item
 import threading
 
 from common.inbound import KEEP_LATEST, InboundQueue
+from tests.conftest import wait_for
 
 
 def drain(q: InboundQueue) -> list:
@@ -39,6 +40,23 @@ def test_keep_all_drops_only_when_the_loop_is_stalled():
     assert q.put("a") and q.put("b")
     assert not q.put("c")
     assert q.dropped == 1 and drain(q) == ["a", "b"]
+
+
+def test_closing_releases_a_callback_waiting_for_room_and_later_ones_never_wait():
+    """When the loop has ended behind a full queue (a service stopped while it lagged), zenoh's
+    threads must not sit in put() for block_timeout_s per buffered sample: the process would
+    not exit while they do."""
+    q = InboundQueue(max_depth=1, block_timeout_s=3600.0)
+    assert q.put("a")
+    returned = []
+    waiting = threading.Thread(target=lambda: returned.append(q.put("b")))
+    waiting.start()
+    wait_for(lambda: q.waiting == 1, 10, "the second put to wait for room")
+    q.close()
+    waiting.join(10)
+    assert not waiting.is_alive() and returned == [False]
+    assert q.put("c") is False and q.dropped == 2
+    assert drain(q) == ["a"]
 
 
 def test_keep_latest_replaces_the_waiting_message_of_its_stream():
