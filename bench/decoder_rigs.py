@@ -8,8 +8,11 @@ One router (loopback, multicast off). For each N, in increasing order: one `tele
 200 Hz, so 100 frames/s) for each of the N rigs, the rigs' phases spread over the frame
 period as independent armbands are, and a sink timing each psi from its frame's stamp (frame
 published -> psi received: two hops and the decoding). Prints p50 / p99 and the frames that got
-no psi, per N; the search stops at the first N with a missing psi or a p99 over 50 ms. The
-decoder runs Python's one thread at a time, so N is per core. Without --model a Method 1 model
+no psi, per N, and the CPU the decoder process used over the driven seconds (in cores, and
+ms a frame) beside the router's and the sink's, which share the machine with it; the search
+stops at the first N with a missing psi or a p99 over 50 ms. The decoder runs Python's one
+thread at a time, so N is per core; the last line says how many rigs a core of the decoder's
+own would serve at the CPU per frame measured. Without --model a Method 1 model
 is trained first, as `teleop demo` does.
 """
 
@@ -27,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from pipeline_latency import _popen, stop, teleop, train  # noqa: E402
+from pipeline_latency import _popen, cpu_s, stop, teleop, train  # noqa: E402
 
 from teleop.processes import exit_on_sigterm, free_port, wait_for_port  # noqa: E402
 
@@ -103,8 +106,9 @@ def sink(endpoint: str, seconds: float) -> None:
     session.close()
 
 
-def one_run(endpoint: str, n: int, model: Path, args) -> tuple[float, float, int]:
-    """(p50 ms, p99 ms, frames missing) for N rigs."""
+def one_run(endpoint: str, n: int, model: Path, args, router: int) -> tuple:
+    """(p50 ms, p99 ms, frames missing, the decoder's CPU in cores, the router's and sink's)
+    for N rigs; CPU over the driven seconds (``router``: the router's pid)."""
     rigs = ",".join(f"r{i}" for i in range(n))
     decoder = _popen(teleop("run", "decoder", "--method", args.method, "--model", str(model),
                             "--rigs", rigs, "--connect", endpoint,
@@ -117,7 +121,12 @@ def one_run(endpoint: str, n: int, model: Path, args) -> tuple[float, float, int
         time.sleep(1.0)  # the sink's subscriber is declared
         driver = _popen([*here, "--role", "drive", endpoint, str(n), str(args.seconds),
                          str(args.frames_per_s)], stdout=subprocess.PIPE, text=True)  # fmt: skip
-        sent = json.loads(driver.communicate()[0])
+        watched = (decoder.pid, router, sink_p.pid)
+        cpu0, t0 = [cpu_s(p) for p in watched], time.monotonic()
+        out = driver.communicate()[0]
+        dt_s = time.monotonic() - t0
+        cores = [(cpu_s(p) - c) / dt_s for p, c in zip(watched, cpu0, strict=True)]
+        sent = json.loads(out)
         got = json.loads(sink_p.communicate()[0])
     finally:
         stop([decoder])
@@ -130,9 +139,9 @@ def one_run(endpoint: str, n: int, model: Path, args) -> tuple[float, float, int
             else:
                 missing += 1
     if not latencies:
-        return float("inf"), float("inf"), missing
+        return float("inf"), float("inf"), missing, cores[0], cores[1] + cores[2]
     p50, p99 = np.percentile(latencies, [50, 99])
-    return float(p50), float(p99), missing
+    return float(p50), float(p99), missing, cores[0], cores[1] + cores[2]
 
 
 def wait_alive(endpoint: str, n: int, timeout_s: float = 60.0) -> None:
@@ -182,12 +191,16 @@ def main() -> int:
             if not wait_for_port("127.0.0.1", port, 30):
                 raise SystemExit("error: the router did not come up")
             for n in (int(x) for x in args.rigs.split(",")):
-                p50, p99, missing = one_run(endpoint, n, model, args)
-                print(f"N={n:<4} {n * args.frames_per_s:6.0f} frames/s  p50 {p50:6.2f} ms  "
-                      f"p99 {p99:6.2f} ms  missing {missing}", flush=True)  # fmt: skip
+                p50, p99, missing, cores, others = one_run(endpoint, n, model, args, router.pid)
+                frames_per_s = n * args.frames_per_s
+                print(f"N={n:<4} {frames_per_s:6.0f} frames/s  p50 {p50:6.2f} ms  "
+                      f"p99 {p99:6.2f} ms  missing {missing}  decoder {cores:.2f} core "
+                      f"({1000 * cores / frames_per_s:.3f} ms CPU a frame), router + sink "
+                      f"{others:.2f} core", flush=True)  # fmt: skip
                 if missing or p99 > BACKLOG_MS:
                     break
                 best["lossless"] = n
+                best["cpu_ms"] = 1000 * cores / frames_per_s
                 if p99 < args.p99_limit:
                     best["p99"] = n
         finally:
@@ -196,6 +209,11 @@ def main() -> int:
         f"one decoder process (one core): {best['p99']} rigs with p99 < {args.p99_limit} ms; "
         f"{best['lossless']} rigs without loss or backlog (p99 < {BACKLOG_MS:.0f} ms)"
     )
+    if "cpu_ms" in best:
+        # the driver, the sink and the router share this machine's cores with the decoder
+        per_core = 1000 / best["cpu_ms"] / args.frames_per_s
+        print(f"at {best['cpu_ms']:.3f} ms of the decoder's CPU a frame ({best['lossless']} rigs), "
+              f"a core of its own would serve {per_core:.0f} rigs")  # fmt: skip
     return 0
 
 
