@@ -138,9 +138,7 @@ def one_run(endpoint: str, n: int, model: Path, args, router: int) -> tuple:
                 latencies.append(by_seq[str(seq)])
             else:
                 missing += 1
-    if not latencies:
-        return float("inf"), float("inf"), missing, cores[0], cores[1] + cores[2]
-    p50, p99 = np.percentile(latencies, [50, 99])
+    p50, p99 = np.percentile(latencies, [50, 99]) if latencies else (float("inf"),) * 2
     return float(p50), float(p99), missing, cores[0], cores[1] + cores[2]
 
 
@@ -193,14 +191,15 @@ def main() -> int:
             for n in (int(x) for x in args.rigs.split(",")):
                 p50, p99, missing, cores, others = one_run(endpoint, n, model, args, router.pid)
                 frames_per_s = n * args.frames_per_s
+                cpu_ms = 1000 * cores / frames_per_s
                 print(f"N={n:<4} {frames_per_s:6.0f} frames/s  p50 {p50:6.2f} ms  "
                       f"p99 {p99:6.2f} ms  missing {missing}  decoder {cores:.2f} core "
-                      f"({1000 * cores / frames_per_s:.3f} ms CPU a frame), router + sink "
-                      f"{others:.2f} core", flush=True)  # fmt: skip
+                      f"({cpu_ms:.3f} ms CPU a frame), router + sink {others:.2f} core",
+                      flush=True)  # fmt: skip
                 if missing or p99 > BACKLOG_MS:
                     break
                 best["lossless"] = n
-                best["cpu_ms"] = 1000 * cores / frames_per_s
+                best["cpu_ms"] = cpu_ms
                 if p99 < args.p99_limit:
                     best["p99"] = n
         finally:
