@@ -14,6 +14,11 @@ stops at the first N with a missing psi or a p99 over 50 ms. The decoder runs Py
 thread at a time, so N is per core; the last line says how many rigs a core of the decoder's
 own would serve at the CPU per frame measured. Without --model a Method 1 model
 is trained first, as `teleop demo` does.
+
+The anchor, run just before the decoder for each N on the same router, driver and sink: a
+bare relay process with one zenoh session and a subscriber per rig that msgpack-decodes each
+frame and publishes a psi-shaped map from it (no model, queue or validation). Its CPU a frame
+is what zenoh-python itself costs here; each N prints the decoder's figures as ratios to it.
 """
 
 from __future__ import annotations
@@ -106,15 +111,58 @@ def sink(endpoint: str, seconds: float) -> None:
     session.close()
 
 
-def one_run(endpoint: str, n: int, model: Path, args, router: int) -> tuple:
-    """(p50 ms, p99 ms, frames missing, the decoder's CPU in cores, the router's and sink's)
-    for N rigs; CPU over the driven seconds (``router``: the router's pid)."""
-    rigs = ",".join(f"r{i}" for i in range(n))
-    decoder = _popen(teleop("run", "decoder", "--method", args.method, "--model", str(model),
-                            "--rigs", rigs, "--connect", endpoint,
-                            "--log-level", "ERROR"))  # fmt: skip
+def relay(endpoint: str, rigs: int, seconds: float) -> None:
+    """The anchor: a bare zenoh process shaped like the decoder (one session, a subscriber per
+    rig, the callback on zenoh-python's thread) that only msgpack-decodes each frame and
+    publishes a psi message built from it as a plain map, no model, queue or validation."""
+    import msgpack
+    import zenoh
+
+    from common.codec import encoding_of
+    from common.messages import SubspacePoint
+    from common.session import client_config
+
+    session = zenoh.open(client_config([endpoint]))
+    encoding = zenoh.Encoding(encoding_of(SubspacePoint))
+    block = zenoh.CongestionControl.BLOCK
+
+    def relay_rig(i: int):
+        pub = session.declare_publisher(f"teleop/r{i}/subspace", encoding=encoding,
+                                        express=True, congestion_control=block)  # fmt: skip
+
+        def on_frame(sample) -> None:
+            frame = msgpack.unpackb(sample.payload.to_bytes())
+            seq, stamp_ns = frame["seq"], frame["stamp_ns"]
+            psi = {"seq": seq, "psi": [0.5, 0.5, 0.5], "mode": "normal", "gesture": "rest",
+                   "method": "relay", "source_seq": seq, "source_stamp_ns": stamp_ns,
+                   "published_ns": time.time_ns()}  # fmt: skip
+            pub.put(msgpack.packb(psi))
+
+        return pub, session.declare_subscriber(f"teleop/r{i}/emg", on_frame)
+
+    exit_on_sigterm()  # stop() sends SIGINT: leave through the finally, quietly
     try:
-        wait_alive(endpoint, n)
+        kept = [relay_rig(i) for i in range(rigs)]  # declarations live while referenced
+        kept.append(session.liveliness().declare_token("teleop/relay/alive/decoder/relay"))
+        time.sleep(seconds)
+    finally:
+        session.close()
+
+
+def one_run(endpoint: str, n: int, model: Path | None, args, router: int) -> tuple:
+    """(p50 ms, p99 ms, frames missing, the decoder's CPU in cores, the router's and sink's)
+    for N rigs; CPU over the driven seconds (``router``: the router's pid). Without ``model``
+    the bare relay stands in for the decoder."""
+    rigs = ",".join(f"r{i}" for i in range(n))
+    if model is None:
+        here = [sys.executable, __file__, "--role", "relay", endpoint]
+        decoder = _popen([*here, str(n), str(args.seconds + 30)])
+    else:
+        decoder = _popen(teleop("run", "decoder", "--method", args.method, "--model", str(model),
+                                "--rigs", rigs, "--connect", endpoint,
+                                "--log-level", "ERROR"))  # fmt: skip
+    try:
+        wait_alive(endpoint, 1 if model is None else n)
         here = [sys.executable, __file__]
         sink_p = _popen([*here, "--role", "sink", endpoint, str(args.seconds + 3)],
                         stdout=subprocess.PIPE, text=True)  # fmt: skip
@@ -175,6 +223,8 @@ def main() -> int:
         role, endpoint, *rest = args.role
         if role == "drive":
             drive(endpoint, int(rest[0]), float(rest[1]), float(rest[2]))
+        elif role == "relay":
+            relay(endpoint, int(rest[0]), float(rest[1]))
         else:
             sink(endpoint, float(rest[0]))
         return 0
@@ -189,17 +239,25 @@ def main() -> int:
             if not wait_for_port("127.0.0.1", port, 30):
                 raise SystemExit("error: the router did not come up")
             for n in (int(x) for x in args.rigs.split(",")):
-                p50, p99, missing, cores, others = one_run(endpoint, n, model, args, router.pid)
                 frames_per_s = n * args.frames_per_s
-                cpu_ms = 1000 * cores / frames_per_s
-                print(f"N={n:<4} {frames_per_s:6.0f} frames/s  p50 {p50:6.2f} ms  "
-                      f"p99 {p99:6.2f} ms  missing {missing}  decoder {cores:.2f} core "
-                      f"({cpu_ms:.3f} ms CPU a frame), router + sink {others:.2f} core",
-                      flush=True)  # fmt: skip
+                anchor = one_run(endpoint, n, None, args, router.pid)
+                decoded = one_run(endpoint, n, model, args, router.pid)
+                p50, p99, missing, cores, _ = decoded
+                cpu_ms, relay_ms = (1000 * c / frames_per_s for c in (cores, anchor[3]))
+                for who, (a, b, lost, c, o) in (("relay", anchor), ("decoder", decoded)):
+                    print(f"N={n:<4} {frames_per_s:6.0f} frames/s  {who:<7}  p50 {a:6.2f} ms  "
+                          f"p99 {b:6.2f} ms  missing {lost}  {c:.2f} core "
+                          f"({1000 * c / frames_per_s:.3f} ms CPU a frame), router + sink "
+                          f"{o:.2f} core", flush=True)  # fmt: skip
+                print(
+                    f"N={n:<4} decoder / bare relay: CPU a frame {cpu_ms / relay_ms:.2f}x, "
+                    f"p50 {p50 / anchor[0]:.2f}x, p99 {p99 / anchor[1]:.2f}x",
+                    flush=True,
+                )
                 if missing or p99 > BACKLOG_MS:
                     break
                 best["lossless"] = n
-                best["cpu_ms"] = cpu_ms
+                best["cpu_ms"], best["relay_ms"] = cpu_ms, relay_ms
                 if p99 < args.p99_limit:
                     best["p99"] = n
         finally:
@@ -211,8 +269,10 @@ def main() -> int:
     if "cpu_ms" in best:
         # the driver, the sink and the router share this machine's cores with the decoder
         per_core = 1000 / best["cpu_ms"] / args.frames_per_s
+        relay_core = 1000 / best["relay_ms"] / args.frames_per_s
         print(f"at {best['cpu_ms']:.3f} ms of the decoder's CPU a frame ({best['lossless']} rigs), "
-              f"a core of its own would serve {per_core:.0f} rigs")  # fmt: skip
+              f"a core of its own would serve {per_core:.0f} rigs; the bare relay, at "
+              f"{best['relay_ms']:.3f} ms, {relay_core:.0f}")  # fmt: skip
     return 0
 
 
