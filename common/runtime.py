@@ -23,6 +23,7 @@ import faulthandler
 import gc
 import io
 import logging
+import math
 import os
 import signal
 import socket
@@ -177,10 +178,15 @@ class ServiceRuntime:
         self.latency: dict[str, LatencyRecorder] = {}
         self.inbound = shared_loop.inbound if shared_loop else InboundQueue()
         self._stop = shared_loop._stop if shared_loop else threading.Event()
+        self._loop: ServiceRuntime = shared_loop._loop if shared_loop else self
         self._siblings: list[ServiceRuntime] = []
         self._periodic: list[list] = []
+        # the loop's runtime: when (monotonic s) the group's next task or heartbeat is due at
+        # the earliest; lowered by every new schedule, recomputed when it comes
+        self._group_due_s = -math.inf
         self._started = self.clock.monotonic()
         self._next_hb = self._started + HEARTBEAT_PERIOD_S
+        self._loop._group_due_s = min(self._loop._group_due_s, self._next_hb)
         self._last_counts: dict[str, int] = {}
         self._last_hb = self._started
         self._declared: list = []
@@ -266,7 +272,9 @@ class ServiceRuntime:
 
     def every(self, period_s: float, fn: Callable[[], None]) -> None:
         """Run ``fn`` every ``period_s`` seconds on the main loop (absolute schedule)."""
-        self._periodic.append([period_s, self.clock.monotonic() + period_s, fn])
+        due_s = self.clock.monotonic() + period_s
+        self._periodic.append([period_s, due_s, fn])
+        self._loop._group_due_s = min(self._loop._group_due_s, due_s)
 
     def allow_takeover(self) -> None:
         """Stop (exit cleanly) when another instance of this service on the rig takes over."""
@@ -351,17 +359,14 @@ class ServiceRuntime:
             # walk only what the loop allocates (they took milliseconds of the p99 before)
             gc.collect()
             gc.freeze()
+            self._group_due_s = -math.inf  # wait_for may have moved the schedules
             while not self._stop.is_set():
-                due_s = min(rt.next_due_s() for rt in self._group())
-                wait_s = max(0.0, due_s - self.clock.monotonic())
                 try:
-                    item = self.inbound.get(wait_s)
+                    item = self.inbound.get(self.run_due_group())
                 except TimeoutError:
-                    item = None
+                    continue
                 if item is not None:
                     item[0]._dispatch(*item[1:])
-                for rt in self._group():
-                    rt.run_due()
         finally:
             self.inbound.close()  # callbacks stop waiting for a loop that is gone
             self.close()
@@ -400,6 +405,20 @@ class ServiceRuntime:
 
     def _group(self) -> list[ServiceRuntime]:
         return [self, *self._siblings]
+
+    def run_due_group(self) -> float:
+        """Run what is due of every rig this loop serves (:meth:`serve_rig`); returns the
+        seconds until the next task or heartbeat of any of them is due. Each rig's schedule is
+        looked at only when the earliest of them comes, not for every message: a decoder of
+        many rigs would otherwise spend more on schedules than on frames."""
+        loop = self._loop
+        now = self.clock.monotonic()
+        if now >= loop._group_due_s:
+            for rt in loop._group():
+                rt.run_due()
+            loop._group_due_s = min(rt.next_due_s() for rt in loop._group())
+            now = self.clock.monotonic()
+        return max(0.0, loop._group_due_s - now)
 
     def run_due(self) -> None:
         """Run the periodic tasks and the heartbeat that are due by the clock's now."""

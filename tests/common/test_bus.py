@@ -8,7 +8,7 @@ from common.bus import MemoryBus, MemoryNetwork, key_matches
 from common.codec import encode
 from common.inbound import InboundQueue
 from common.messages import Status, SubspacePoint
-from common.runtime import Rejected
+from common.runtime import HEARTBEAT_PERIOD_S, Rejected
 from tests.conftest import wait_for
 from tests.memory import KEYS, Rig
 
@@ -141,3 +141,28 @@ def test_a_runtime_stopped_behind_a_full_queue_releases_the_receiving_threads():
     sender.join(10)
     assert not sender.is_alive()
     assert rt.inbound.dropped == 1
+
+
+def test_a_loop_of_many_rigs_runs_each_rigs_schedule_when_it_is_due():
+    rig = Rig()
+    rt = rig.runtime("decoder")
+    rigs = [rt.serve_rig(f"r{i}") for i in range(3)]
+    beats = [rig.tap(r.keys.status("decoder")) for r in [rt, *rigs]]
+    ticks: list[tuple[str, float]] = []
+    rigs[1].every(0.3, lambda: ticks.append(("r1", rig.clock.now_s)))
+    start = rig.clock.now_s
+    assert rt.run_due_group() == pytest.approx(0.3)
+    rig.clock.advance(0.3)
+    assert rt.run_due_group() == pytest.approx(0.3)
+    assert ticks == [("r1", start + 0.3)]
+    # scheduled later (as by a handler): the loop waits no longer than the new task's period
+    rigs[2].every(0.05, lambda: ticks.append(("r2", rig.clock.now_s)))
+    assert rt.run_due_group() == pytest.approx(0.05)
+    rig.clock.advance(0.05)
+    rt.run_due_group()
+    assert ticks[-1] == ("r2", pytest.approx(start + 0.35))
+    while rig.clock.now_s < start + 2 * HEARTBEAT_PERIOD_S:  # the loop's own waits, no others
+        rig.clock.advance(rt.run_due_group())
+    assert [len(tap.of(Status)) for tap in beats] == [1, 1, 1, 1]  # each rig's, spread out
+    assert [who for who, _ in ticks].count("r1") == 6
+    assert [who for who, _ in ticks].count("r2") == pytest.approx(33, abs=1)
