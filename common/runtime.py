@@ -48,6 +48,7 @@ from common.stop_signals import stop_on_signals
 log = logging.getLogger(__name__)
 HEARTBEAT_PERIOD_S = 1.0
 CLOSE_TIMEOUT_S = 3.0  # how long closing the bus may take before the process leaves without it
+EXIT_GRACE_S = 1.0  # after the main thread is done, how long a normal exit may take then
 
 
 class Rejected(ValueError):
@@ -503,7 +504,12 @@ class ServiceRuntime:
         closer.join(CLOSE_TIMEOUT_S)
         if closer.is_alive():
             log.warning("the bus did not close within %g s: exiting without it", CLOSE_TIMEOUT_S)
-            atexit.register(_exit_now, lambda: self.exit_code)
+
+            def code() -> int:
+                return self.exit_code
+
+            atexit.register(_exit_now, code)
+            threading.Thread(target=_exit_after_main, args=(code,), daemon=True).start()
         log.info("%s stopped: %s", self.name, dict(self.counters))
 
     def _close_bus(self) -> None:
@@ -515,6 +521,16 @@ class ServiceRuntime:
                     declared.undeclare()
         finally:
             self.bus.close()
+
+
+def _exit_after_main(code: Callable[[], int]) -> None:
+    """Leave :data:`EXIT_GRACE_S` after the main thread is done (whatever it still does after
+    the bus, saving a session say, is finished first). Python waits for every other thread
+    before it exits, and before it runs atexit hooks, and the stuck bus's receiving threads
+    may never end."""
+    threading.main_thread().join()
+    time.sleep(EXIT_GRACE_S)
+    _exit_now(code)
 
 
 def _exit_now(code: Callable[[], int]) -> None:
