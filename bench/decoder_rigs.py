@@ -19,17 +19,24 @@ The anchor, run just before the decoder for each N on the same router, driver an
 bare relay process with one zenoh session and a subscriber per rig that msgpack-decodes each
 frame and publishes a psi-shaped map from it (no model, queue or validation). Its CPU a frame
 is what zenoh-python itself costs here; each N prints the decoder's figures as ratios to it.
+Each process's CPU is split by thread (Linux /proc): the main thread (the decoder's loop),
+the receiving threads (zenoh-python's callbacks: decoding and validating) and zenoh's own
+runtime threads, which run beside Python's one lock: the first two bound the rigs one process
+serves whatever the cores.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import random
+import re
 import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -149,10 +156,47 @@ def relay(endpoint: str, rigs: int, seconds: float) -> None:
         session.close()
 
 
-def one_run(endpoint: str, n: int, model: Path | None, args, router: int) -> tuple:
-    """(p50 ms, p99 ms, frames missing, the decoder's CPU in cores, the router's and sink's)
-    for N rigs; CPU over the driven seconds (``router``: the router's pid). Without ``model``
-    the bare relay stands in for the decoder."""
+ZENOH_THREAD = re.compile(r"(rx|tx|app|net|acc)-\d+")  # zenoh's own (Rust) threads
+
+
+def thread_cpu_s(pid: int) -> dict[str, float]:
+    """CPU (s) a process's threads used so far, by kind: ``loop`` (the main thread: a
+    service's loop), ``zenoh`` (zenoh's runtime threads, which do not hold Python's lock) and
+    ``receivers`` (the rest: zenoh-python's callback threads)."""
+    used = dict.fromkeys(("loop", "receivers", "zenoh"), 0.0)
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        try:
+            name = (task / "comm").read_text().strip()
+            fields = (task / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue  # the thread ended meanwhile
+        kind = (
+            "loop"
+            if task.name == str(pid)
+            else "zenoh"
+            if ZENOH_THREAD.fullmatch(name)
+            else "receivers"
+        )
+        used[kind] += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    return used
+
+
+@dataclass
+class Run:
+    """One N: latencies (ms) of the counted frames, frames without psi, the decoder's CPU
+    (cores) in all and by thread kind (thread_cpu_s), the router's and the sink's."""
+
+    p50_ms: float
+    p99_ms: float
+    missing: int
+    cores: float
+    split: dict[str, float]
+    others: float
+
+
+def one_run(endpoint: str, n: int, model: Path | None, args, router: int) -> Run:
+    """N rigs through the decoder (without ``model``: the bare relay instead); CPU over the
+    driven seconds (``router``: the router's pid)."""
     rigs = ",".join(f"r{i}" for i in range(n))
     if model is None:
         here = [sys.executable, __file__, "--role", "relay", endpoint]
@@ -171,8 +215,10 @@ def one_run(endpoint: str, n: int, model: Path | None, args, router: int) -> tup
                          str(args.frames_per_s)], stdout=subprocess.PIPE, text=True)  # fmt: skip
         watched = (decoder.pid, router, sink_p.pid)
         cpu0, t0 = [cpu_s(p) for p in watched], time.monotonic()
+        split0 = thread_cpu_s(decoder.pid)
         out = driver.communicate()[0]
         dt_s = time.monotonic() - t0
+        split = {k: (v - split0[k]) / dt_s for k, v in thread_cpu_s(decoder.pid).items()}
         cores = [(cpu_s(p) - c) / dt_s for p, c in zip(watched, cpu0, strict=True)]
         sent = json.loads(out)
         got = json.loads(sink_p.communicate()[0])
@@ -187,7 +233,7 @@ def one_run(endpoint: str, n: int, model: Path | None, args, router: int) -> tup
             else:
                 missing += 1
     p50, p99 = np.percentile(latencies, [50, 99]) if latencies else (float("inf"),) * 2
-    return float(p50), float(p99), missing, cores[0], cores[1] + cores[2]
+    return Run(float(p50), float(p99), missing, cores[0], split, cores[1] + cores[2])
 
 
 def wait_alive(endpoint: str, n: int, timeout_s: float = 60.0) -> None:
@@ -241,24 +287,25 @@ def main() -> int:
             for n in (int(x) for x in args.rigs.split(",")):
                 frames_per_s = n * args.frames_per_s
                 anchor = one_run(endpoint, n, None, args, router.pid)
-                decoded = one_run(endpoint, n, model, args, router.pid)
-                p50, p99, missing, cores, _ = decoded
-                cpu_ms, relay_ms = (1000 * c / frames_per_s for c in (cores, anchor[3]))
-                for who, (a, b, lost, c, o) in (("relay", anchor), ("decoder", decoded)):
-                    print(f"N={n:<4} {frames_per_s:6.0f} frames/s  {who:<7}  p50 {a:6.2f} ms  "
-                          f"p99 {b:6.2f} ms  missing {lost}  {c:.2f} core "
-                          f"({1000 * c / frames_per_s:.3f} ms CPU a frame), router + sink "
-                          f"{o:.2f} core", flush=True)  # fmt: skip
-                print(
-                    f"N={n:<4} decoder / bare relay: CPU a frame {cpu_ms / relay_ms:.2f}x, "
-                    f"p50 {p50 / anchor[0]:.2f}x, p99 {p99 / anchor[1]:.2f}x",
-                    flush=True,
-                )
-                if missing or p99 > BACKLOG_MS:
+                run = one_run(endpoint, n, model, args, router.pid)
+                for who, r in (("relay", anchor), ("decoder", run)):
+                    ms = {k: 1000 * v / frames_per_s for k, v in r.split.items()}
+                    print(f"N={n:<4} {frames_per_s:6.0f} frames/s  {who:<7}  p50 {r.p50_ms:6.2f} "
+                          f"ms  p99 {r.p99_ms:6.2f} ms  missing {r.missing}  {r.cores:.2f} core "
+                          f"({1000 * r.cores / frames_per_s:.3f} ms CPU a frame: loop "
+                          f"{ms['loop']:.3f}, receiving threads {ms['receivers']:.3f}, zenoh "
+                          f"{ms['zenoh']:.3f}), router + sink {r.others:.2f} core",
+                          flush=True)  # fmt: skip
+                ratios = (run.cores / anchor.cores, run.p50_ms / anchor.p50_ms,
+                          run.p99_ms / anchor.p99_ms)  # fmt: skip
+                print(f"N={n:<4} decoder / bare relay: CPU a frame {ratios[0]:.2f}x, "
+                      f"p50 {ratios[1]:.2f}x, p99 {ratios[2]:.2f}x", flush=True)  # fmt: skip
+                if run.missing or run.p99_ms > BACKLOG_MS:
                     break
                 best["lossless"] = n
-                best["cpu_ms"], best["relay_ms"] = cpu_ms, relay_ms
-                if p99 < args.p99_limit:
+                best["cpu_ms"] = 1000 * run.cores / frames_per_s
+                best["relay_ms"] = 1000 * anchor.cores / frames_per_s
+                if run.p99_ms < args.p99_limit:
                     best["p99"] = n
         finally:
             stop([router])
