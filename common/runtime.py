@@ -509,7 +509,8 @@ class ServiceRuntime:
                 return self.exit_code
 
             atexit.register(_exit_now, code)
-            threading.Thread(target=_exit_after_main, args=(code,), daemon=True).start()
+            if threading.current_thread() is threading.main_thread():  # a service's process
+                threading.Thread(target=_exit_after_main, args=(code,), daemon=True).start()
         log.info("%s stopped: %s", self.name, dict(self.counters))
 
     def _close_bus(self) -> None:

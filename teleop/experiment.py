@@ -273,7 +273,7 @@ def start_session(args, run: StudyRun, s: Session, endpoint: str) -> Supervisor:
         ServiceSpec(service=name, args=[*block, *extra], restart="never")
         for name, extra in (
             ("robot_bridge", bridge),
-            ("mapper", []),
+            ("mapper", ["--arm-pose", "at-frame"]),  # the source runs ahead of psi
             ("decoder", decoder),
             ("emg_source", source),
         )

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 
+from common.inbound import KEEP_ALL
 from common.messages import HandCommand, RobotState, SubspacePoint, TrackerPose
 from common.runtime import Rejected, ServiceRuntime
 from services.mapper.core import HandMapper, PsiOutOfRange
@@ -11,6 +14,8 @@ from services.mapper.velocity_limit import VelocityLimit
 
 MISMATCH_S = 1.0  # robot states naming other joints for this long, none right: refuse to run
 MISMATCH_STATES = 10  # ... and at least this many of them
+ARM_POSES = ("newest", "at-frame")  # which wrist pose rides along with a psi
+POSES_KEPT = 512  # at-frame: wrist poses waiting for their psi (10 s at the tracker's 50 Hz)
 
 
 class MapperNode:
@@ -19,7 +24,11 @@ class MapperNode:
     Checks the robot's joints in every state message against the hand model's: a state naming
     other joints is refused (counted; ``info.problem`` says why), and when only such states
     come for ``MISMATCH_S`` the mapper stops (exit 1), since the bridge drives another hand.
-    With a ``limit``, no joint target moves faster than it allows."""
+    With a ``limit``, no joint target moves faster than it allows. ``arm_pose``: ``newest``
+    sends the latest wrist pose received (live use: the least lag, and the tracker's clock
+    need not agree with the armband's); ``at-frame`` the newest one stamped at or before the
+    EMG frame the psi was decoded from, so arm and hand targets come from the same instant
+    however the messages interleave (lockstep studies, where the source runs ahead)."""
 
     def __init__(
         self,
@@ -27,17 +36,23 @@ class MapperNode:
         mapper: HandMapper,
         hand_name: str,
         limit: VelocityLimit | None = None,
+        arm_pose: str = "newest",
     ):
+        if arm_pose not in ARM_POSES:
+            raise ValueError(f"arm_pose {arm_pose!r}: choose one of {', '.join(ARM_POSES)}")
         self.rt, self.mapper, self.hand, self.limit = rt, mapper, hand_name, limit
         self.out = rt.publisher(rt.keys.command, HandCommand)
         self.pose: TrackerPose | None = None
+        self.at_frame = arm_pose == "at-frame"
+        self.waiting_poses: deque[TrackerPose] = deque(maxlen=POSES_KEPT)
         self.robot_checked = False
         self.mismatch_since_s: float | None = None
         self.mismatches = 0
         self.seq = 0
         self.hop = rt.recorder("decoder_to_mapper")
         rt.subscribe(rt.keys.subspace, SubspacePoint, self.on_psi)
-        rt.subscribe(rt.keys.tracker, TrackerPose, self.on_pose)
+        rt.subscribe(rt.keys.tracker, TrackerPose, self.on_pose,
+                     keep=KEEP_ALL if self.at_frame else None)  # fmt: skip
         rt.subscribe(rt.keys.state, RobotState, self.on_state)
 
     def on_state(self, msg: RobotState) -> None:
@@ -67,7 +82,18 @@ class MapperNode:
         raise Rejected(f"robot state for other joints {theirs}")
 
     def on_pose(self, msg: TrackerPose) -> None:
-        self.pose = msg
+        if self.at_frame:
+            self.waiting_poses.append(msg)
+        else:
+            self.pose = msg
+
+    def pose_at(self, stamp_ns: int) -> TrackerPose | None:
+        """The wrist pose to send with a psi of EMG stamp ``stamp_ns``: the newest received,
+        or (at-frame) the newest stamped at or before it, else the last one sent."""
+        waiting = self.waiting_poses
+        while waiting and waiting[0].stamp_ns <= stamp_ns:
+            self.pose = waiting.popleft()
+        return self.pose
 
     def on_psi(self, msg: SubspacePoint) -> None:
         self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
@@ -80,14 +106,15 @@ class MapperNode:
             raise Rejected(str(exc)) from exc
         if self.limit is not None:
             q = self.limit(q, msg.source_stamp_ns / 1e9)
+        pose = self.pose_at(msg.source_stamp_ns)
         self.out.put(
             HandCommand(
                 seq=self.seq,
                 hand=self.hand,
                 joint_names=list(self.mapper.joint_names),
                 positions_rad=[float(v) for v in q],
-                arm_position_m=self.pose.position_m if self.pose else None,
-                arm_orientation_xyzw=self.pose.orientation_xyzw if self.pose else None,
+                arm_position_m=pose.position_m if pose else None,
+                arm_orientation_xyzw=pose.orientation_xyzw if pose else None,
                 source_seq=msg.source_seq,
                 source_stamp_ns=msg.source_stamp_ns,
                 subspace_published_ns=msg.published_ns,

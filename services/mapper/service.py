@@ -9,7 +9,7 @@ from common.arguments import ArgumentParser
 from common.hand_model import HandModelError, available_hands, load_hand
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
 from services.mapper.core import HandMapper
-from services.mapper.node import MapperNode
+from services.mapper.node import ARM_POSES, MapperNode
 from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
 
 
@@ -38,6 +38,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="fastest a joint target may move, rad/s: bounds jumps after a gap in the stream; "
         "set it to your robot's joint speed limit for commands that never exceed it",
     )
+    ap.add_argument(
+        "--arm-pose",
+        choices=ARM_POSES,
+        default="newest",
+        help="the wrist pose sent with each command: newest, the latest received (live use: "
+        "the least lag); at-frame, the newest stamped at or before the EMG frame the psi was "
+        "decoded from (lockstep studies: arm and hand from the same instant, the tracker "
+        "stamped on the armband's clock)",
+    )
     add_service_args(ap)
     return ap
 
@@ -54,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
     except (HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
     rt = ServiceRuntime.from_args("mapper", args, {"hand": hand.name})
-    MapperNode(rt, mapper, hand.name, limit)
+    MapperNode(rt, mapper, hand.name, limit, args.arm_pose)
     rt.run()
     return rt.exit_code
 

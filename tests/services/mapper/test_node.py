@@ -3,6 +3,7 @@ out-of-range psi refused, and a robot with other joints refused (the mapper stop
 such states come)."""
 
 import numpy as np
+import pytest
 
 from common.hand_model import load_hand
 from common.messages import HandCommand, RobotState, SubspacePoint, TrackerPose
@@ -95,3 +96,39 @@ def test_a_posture_of_its_own_hand_is_commanded_within_limits_another_refused():
     (cmd,) = out.of(HandCommand)
     np.testing.assert_allclose(cmd.positions_rad, hand.clip(np.array(wanted)))
     assert cmd.positions_rad[-1] == hand.upper_rad[-1] and rt.counters["rejected"] == 1
+
+
+def pose_at(seq: int, stamp_ns: int) -> TrackerPose:
+    return TrackerPose(
+        seq=seq, stamp_ns=stamp_ns, position_m=[0.01 * seq, 0.0, 0.3],
+        orientation_xyzw=[0, 0, 0, 1], published_ns=0,
+    )  # fmt: skip
+
+
+def test_at_frame_the_wrist_pose_of_the_psis_own_instant_rides_along():
+    """A lockstep source runs ahead: the poses of later instants arrive before the psi of an
+    earlier frame. at-frame sends the pose stamped at or before the psi's EMG frame; newest
+    the latest received."""
+    got = {}
+    for arm_pose in ("at-frame", "newest"):
+        rig = Rig()
+        hand = load_hand("schunk_sdh")
+        MapperNode(rig.runtime("mapper", block=True), HandMapper(hand), hand.name,
+                   arm_pose=arm_pose)  # fmt: skip
+        out = rig.tap(KEYS.command)
+        for seq in range(6):
+            rig.put(KEYS.tracker, pose_at(seq, stamp_ns=100 + 2 * seq))  # 100, 102 ... 110
+        rig.put(KEYS.subspace, psi(3, (0.5, 0.3, 0.2)))  # its frame stamped 103
+        rig.put(KEYS.subspace, psi(9, (0.5, 0.3, 0.2)))  # 109
+        rig.put(KEYS.subspace, psi(20, (0.5, 0.3, 0.2)))  # 120: the newest pose so far
+        rig.settle()
+        got[arm_pose] = [c.arm_position_m[0] for c in out.of(HandCommand)]
+    assert got["at-frame"] == pytest.approx([0.01, 0.04, 0.05])
+    assert got["newest"] == pytest.approx([0.05, 0.05, 0.05])
+
+
+def test_the_mapper_refuses_an_unknown_arm_pose_choice():
+    rig = Rig()
+    hand = load_hand("schunk_sdh")
+    with pytest.raises(ValueError, match="at-frame"):
+        MapperNode(rig.runtime("mapper"), HandMapper(hand), hand.name, arm_pose="latest")
