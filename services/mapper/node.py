@@ -16,6 +16,7 @@ MISMATCH_S = 1.0  # robot states naming other joints for this long, none right: 
 MISMATCH_STATES = 10  # ... and at least this many of them
 ARM_POSES = ("newest", "at-frame")  # which wrist pose rides along with a psi
 POSES_KEPT = 512  # at-frame: wrist poses waiting for their psi (10 s at the tracker's 50 Hz)
+PSI_WAITING = 100  # at-frame: psi waiting for their pose (1 s at 100 Hz) before going without
 
 
 class MapperNode:
@@ -27,8 +28,9 @@ class MapperNode:
     With a ``limit``, no joint target moves faster than it allows. ``arm_pose``: ``newest``
     sends the latest wrist pose received (live use: the least lag, and the tracker's clock
     need not agree with the armband's); ``at-frame`` the newest one stamped at or before the
-    EMG frame the psi was decoded from, so arm and hand targets come from the same instant
-    however the messages interleave (lockstep studies, where the source runs ahead)."""
+    EMG frame the psi was decoded from, waiting for it when the psi comes first, so arm and
+    hand targets come from the same instant however the messages interleave (lockstep
+    studies, where the source runs ahead)."""
 
     def __init__(
         self,
@@ -45,6 +47,7 @@ class MapperNode:
         self.pose: TrackerPose | None = None
         self.at_frame = arm_pose == "at-frame"
         self.waiting_poses: deque[TrackerPose] = deque(maxlen=POSES_KEPT)
+        self.waiting_psi: deque[tuple[SubspacePoint, np.ndarray]] = deque()
         self.robot_checked = False
         self.mismatch_since_s: float | None = None
         self.mismatches = 0
@@ -82,18 +85,11 @@ class MapperNode:
         raise Rejected(f"robot state for other joints {theirs}")
 
     def on_pose(self, msg: TrackerPose) -> None:
-        if self.at_frame:
-            self.waiting_poses.append(msg)
-        else:
+        if not self.at_frame:
             self.pose = msg
-
-    def pose_at(self, stamp_ns: int) -> TrackerPose | None:
-        """The wrist pose to send with a psi of EMG stamp ``stamp_ns``: the newest received,
-        or (at-frame) the newest stamped at or before it, else the last one sent."""
-        waiting = self.waiting_poses
-        while waiting and waiting[0].stamp_ns <= stamp_ns:
-            self.pose = waiting.popleft()
-        return self.pose
+            return
+        self.waiting_poses.append(msg)
+        self.send_ready()
 
     def on_psi(self, msg: SubspacePoint) -> None:
         self.hop.add_ns(self.rt.clock.time_ns() - msg.published_ns)
@@ -104,9 +100,33 @@ class MapperNode:
                 q = self.mapper.joints_for(msg.psi)
         except PsiOutOfRange as exc:
             raise Rejected(str(exc)) from exc
+        if not self.at_frame:
+            self.send(msg, q)
+            return
+        self.waiting_psi.append((msg, q))
+        self.send_ready()
+
+    def send_ready(self) -> None:
+        """at-frame: command each waiting psi once its wrist pose is known, i.e. once a pose
+        stamped at or after its frame has come (poses come in stamp order, but on another
+        subscription than psi, so either may arrive first), or when PSI_WAITING psi wait (the
+        tracker stopped): the command then carries the newest pose there is."""
+        waiting, poses = self.waiting_psi, self.waiting_poses
+        while waiting:
+            msg, q = waiting[0]
+            stamp_ns = msg.source_stamp_ns
+            if not (poses and poses[-1].stamp_ns >= stamp_ns) and len(waiting) < PSI_WAITING:
+                return
+            while poses and poses[0].stamp_ns <= stamp_ns:
+                self.pose = poses.popleft()
+            waiting.popleft()
+            self.send(msg, q)
+
+    def send(self, msg: SubspacePoint, q: np.ndarray) -> None:
+        """The command for ``msg`` (joint targets ``q``), with the current wrist pose."""
         if self.limit is not None:
             q = self.limit(q, msg.source_stamp_ns / 1e9)
-        pose = self.pose_at(msg.source_stamp_ns)
+        pose = self.pose
         self.out.put(
             HandCommand(
                 seq=self.seq,

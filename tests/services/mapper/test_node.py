@@ -8,7 +8,7 @@ import pytest
 from common.hand_model import load_hand
 from common.messages import HandCommand, RobotState, SubspacePoint, TrackerPose
 from services.mapper.core import HandMapper
-from services.mapper.node import MapperNode
+from services.mapper.node import PSI_WAITING, MapperNode
 from tests.memory import KEYS, Rig
 
 
@@ -107,8 +107,8 @@ def pose_at(seq: int, stamp_ns: int) -> TrackerPose:
 
 def test_at_frame_the_wrist_pose_of_the_psis_own_instant_rides_along():
     """A lockstep source runs ahead: the poses of later instants arrive before the psi of an
-    earlier frame. at-frame sends the pose stamped at or before the psi's EMG frame; newest
-    the latest received."""
+    earlier frame, or after it. at-frame sends the pose stamped at or before the psi's EMG
+    frame, waiting for it if need be; newest the latest received, at once."""
     got = {}
     for arm_pose in ("at-frame", "newest"):
         rig = Rig()
@@ -118,13 +118,30 @@ def test_at_frame_the_wrist_pose_of_the_psis_own_instant_rides_along():
         out = rig.tap(KEYS.command)
         for seq in range(6):
             rig.put(KEYS.tracker, pose_at(seq, stamp_ns=100 + 2 * seq))  # 100, 102 ... 110
-        rig.put(KEYS.subspace, psi(3, (0.5, 0.3, 0.2)))  # its frame stamped 103
-        rig.put(KEYS.subspace, psi(9, (0.5, 0.3, 0.2)))  # 109
-        rig.put(KEYS.subspace, psi(20, (0.5, 0.3, 0.2)))  # 120: the newest pose so far
+        for seq in (3, 9, 20):  # their frames stamped 103, 109 and 120
+            rig.put(KEYS.subspace, psi(seq, (0.5, 0.3, 0.2)))
         rig.settle()
-        got[arm_pose] = [c.arm_position_m[0] for c in out.of(HandCommand)]
-    assert got["at-frame"] == pytest.approx([0.01, 0.04, 0.05])
-    assert got["newest"] == pytest.approx([0.05, 0.05, 0.05])
+        early = len(out.of(HandCommand))
+        rig.put(KEYS.tracker, pose_at(10, stamp_ns=120))  # the pose of psi 20's instant
+        rig.settle()
+        got[arm_pose] = early, [c.arm_position_m[0] for c in out.of(HandCommand)]
+    assert got["at-frame"] == (2, pytest.approx([0.01, 0.04, 0.10]))
+    assert got["newest"] == (3, pytest.approx([0.05, 0.05, 0.05]))
+
+
+def test_at_frame_psi_go_without_their_pose_when_the_tracker_stops():
+    rig = Rig()
+    hand = load_hand("schunk_sdh")
+    MapperNode(rig.runtime("mapper", block=True), HandMapper(hand), hand.name,
+               arm_pose="at-frame")  # fmt: skip
+    out = rig.tap(KEYS.command)
+    rig.put(KEYS.tracker, pose_at(1, stamp_ns=100))
+    for seq in range(PSI_WAITING + 4):  # stamped 100 on: no newer pose comes
+        rig.put(KEYS.subspace, psi(seq, (0.5, 0.3, 0.2)))
+    rig.settle()
+    commands = out.of(HandCommand)
+    assert len(commands) == 5 and {c.arm_position_m[0] for c in commands} == {0.01}
+    assert [c.source_seq for c in commands] == [10, 11, 12, 13, 14]
 
 
 def test_the_mapper_refuses_an_unknown_arm_pose_choice():
