@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import random
 import re
 import subprocess
@@ -167,17 +166,15 @@ def thread_cpu_s(pid: int) -> dict[str, float]:
     for task in Path(f"/proc/{pid}/task").iterdir():
         try:
             name = (task / "comm").read_text().strip()
-            fields = (task / "stat").read_text().rsplit(")", 1)[1].split()
+            cpu = cpu_s(pid, task.name)
         except OSError:
             continue  # the thread ended meanwhile
-        kind = (
-            "loop"
-            if task.name == str(pid)
-            else "zenoh"
-            if ZENOH_THREAD.fullmatch(name)
-            else "receivers"
-        )
-        used[kind] += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        if task.name == str(pid):
+            used["loop"] += cpu
+        elif ZENOH_THREAD.fullmatch(name):
+            used["zenoh"] += cpu
+        else:
+            used["receivers"] += cpu
     return used
 
 

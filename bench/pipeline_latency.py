@@ -95,9 +95,11 @@ def watch(url: str, seconds: float) -> threading.Thread:
     return t
 
 
-def cpu_s(pid: int) -> float:
-    """CPU time (user + system, s) a process has used so far (Linux /proc)."""
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+def cpu_s(pid: int, thread: str | None = None) -> float:
+    """CPU time (user + system, s) a process (or one of its threads, by id) has used so far
+    (Linux /proc)."""
+    stat = Path(f"/proc/{pid}" + (f"/task/{thread}" if thread else "") + "/stat")
+    fields = stat.read_text().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 

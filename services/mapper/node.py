@@ -126,15 +126,14 @@ class MapperNode:
         """The command for ``msg`` (joint targets ``q``), with the current wrist pose."""
         if self.limit is not None:
             q = self.limit(q, msg.source_stamp_ns / 1e9)
-        pose = self.pose
         self.out.put(
             HandCommand(
                 seq=self.seq,
                 hand=self.hand,
                 joint_names=list(self.mapper.joint_names),
                 positions_rad=[float(v) for v in q],
-                arm_position_m=pose.position_m if pose else None,
-                arm_orientation_xyzw=pose.orientation_xyzw if pose else None,
+                arm_position_m=self.pose.position_m if self.pose else None,
+                arm_orientation_xyzw=self.pose.orientation_xyzw if self.pose else None,
                 source_seq=msg.source_seq,
                 source_stamp_ns=msg.source_stamp_ns,
                 subspace_published_ns=msg.published_ns,
