@@ -8,9 +8,10 @@ median and p99 per method, with warm caches (back to back), paced as live (one f
 10 ms, the process idle in between, as a decoder between Myo frames) and with cold caches (64 MB
 written between frames). The paced rows have a floor: one empty compiled call and one small
 numpy call timed the same way say what any call costs on this machine after 10 ms of other
-work, before any arithmetic. For Method 1 it also
-times the forest and kernel ridge it was packed from, called through scikit-learn on the same
-features, and prints the ratio.
+work, before any arithmetic; Method 1 paced once more, busy-waiting the 10 ms instead of
+asleep, says how much of that is the process idling (its core and caches given to others).
+For Method 1 it also times the forest and kernel ridge it was packed from, called through
+scikit-learn on the same features, and prints the ratio.
 """
 
 from __future__ import annotations
@@ -52,9 +53,10 @@ def _empty(x: np.ndarray) -> None:
     """The floor of a compiled call: does nothing with x."""
 
 
-def timed(step, frames, cold: bool = False, paced: bool = False) -> list[float]:
+def timed(step, frames, cold: bool = False, paced: bool = False, spin: bool = False) -> list[float]:
     """Seconds per call; ``cold``: 64 MB written between calls, so that the models and the
-    interpreter come from memory, not the caches; ``paced``: one call every ``PACE_S``."""
+    interpreter come from memory, not the caches; ``paced``: one call every ``PACE_S``, the
+    process asleep in between; ``spin``: the same pace, busy-waiting instead of asleep."""
     junk = np.zeros(8_000_000) if cold else None
     out = []
     for f in frames:
@@ -62,6 +64,10 @@ def timed(step, frames, cold: bool = False, paced: bool = False) -> list[float]:
             junk += 1.0
         if paced:
             time.sleep(PACE_S)
+        elif spin:
+            until = time.perf_counter() + PACE_S
+            while time.perf_counter() < until:
+                pass
         t = time.perf_counter()
         step(f)
         out.append(time.perf_counter() - t)
@@ -113,6 +119,9 @@ def main() -> None:
         results[f"{name} (cold)"] = timed(lambda f, s=step: s.step(f, False), frames[:1000], True)
         if name == "hybrid":
             hybrid, hybrid_rec = model, rec
+            results["hybrid (paced, busy-waiting)"] = timed(
+                lambda f, s=step: s.step(f, False), frames[:500], spin=True
+            )
     glove = method_class("glove")().fit().stepper()
     angles = np.resize(hybrid_rec.glove_rad, (args.frames, hybrid_rec.glove_rad.shape[1]))
     results["glove"] = timed(lambda a: glove.step(a, False), angles)

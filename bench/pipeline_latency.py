@@ -7,11 +7,15 @@ One router (teleop router, loopback, multicast off). Each alternation runs first
 chain (bench/zenoh_chain.py: a source of Myo-like 2 x 8 int8 frames at 100 frames/s, two relays
 that only msgpack-decode and re-encode, a sink; 3 hops), then the real pipeline (emg_source,
 decoder, mapper, robot_bridge; a sink beside the bridge times each command from the EMG frame
-it came from; 3 hops). Without --model a Method 1 model is trained first on a 2-minute
-synthetic session, as `teleop demo` does. Prints p50 / p99 per run, then the medians over the
-alternations and the pipeline's ratio to the bare chain. With --view each alternation also
-runs the pipeline with `teleop view` attached and a Foxglove client subscribed to all of it,
-and prints that run's ratio to the plain pipeline.
+it came from; 3 hops). For the pipeline it also prints where a command's time goes: the
+stages between the stamps the command carries (EMG published -> psi published: the first hop
+and the decoder; psi -> command published: the second hop and the mapper; the last hop), and
+each service's own figures from its heartbeat (a hop as its main loop sees it, the decoder's
+compute), medians over the alternations. Without --model a Method 1 model is trained first on
+a 2-minute synthetic session, as `teleop demo` does. Prints p50 / p99 per run, then the
+medians over the alternations and the pipeline's ratio to the bare chain. With --view each
+alternation also runs the pipeline with `teleop view` attached and a Foxglove client
+subscribed to all of it, and prints that run's ratio to the plain pipeline.
 """
 
 from __future__ import annotations
@@ -82,6 +86,7 @@ def bare_chain(endpoint: str, seconds: float) -> tuple[float, float, int]:
     return figures(json.loads(out)[FRAMES_TO_SKIP:])
 
 
+STAGES = ("EMG published -> psi published", "psi -> command published", "command -> received")
 FRAMES_TO_SKIP = 100  # the first second of each run: routes and caches settling
 
 
@@ -105,7 +110,8 @@ def cpu_s(pid: int, thread: str | None = None) -> float:
 
 def pipeline(
     endpoint: str, seconds: float, model: Path, method: str, logs: Path, view: bool = False
-) -> tuple:
+) -> tuple[tuple[float, float, int], dict[str, float]]:
+    """The pipeline's (p50, p99, count) and its stage p50s (ms, by name)."""
     conn = ["--connect", endpoint]
     services = [
         ["run", "robot_bridge", *conn],
@@ -139,7 +145,12 @@ def pipeline(
             print(f"   teleop view used {100 * share:.0f} % of a core", flush=True)
     finally:
         stop(procs)
-    return figures(json.loads(out)[FRAMES_TO_SKIP:])
+    result = json.loads(out)
+    stages = np.asarray(result["stages"][FRAMES_TO_SKIP:]).reshape(-1, 3)
+    p50s = dict(zip(STAGES, np.median(stages, axis=0).tolist(), strict=True)) if len(stages) else {}
+    for service, recorders in sorted(result["services"].items()):
+        p50s.update({f"{service}: {name}": v for name, v in recorders.items()})
+    return figures(result["total"][FRAMES_TO_SKIP:]), p50s
 
 
 def train(folder: Path) -> Path:
@@ -168,6 +179,7 @@ def main() -> int:
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
     runs: dict[str, list[tuple[float, float, int]]] = {"bare chain": [], "pipeline": []}
+    stages: list[dict[str, float]] = []
     if args.view:
         runs["with view"] = []
     with tempfile.TemporaryDirectory() as d:
@@ -179,11 +191,12 @@ def main() -> int:
                 raise SystemExit("error: the router did not come up")
             for i in range(args.alternations):
                 runs["bare chain"].append(bare_chain(endpoint, args.seconds))
-                runs["pipeline"].append(pipeline(endpoint, args.seconds, model, args.method,
-                                                 folder))  # fmt: skip
+                figs, p50s = pipeline(endpoint, args.seconds, model, args.method, folder)
+                runs["pipeline"].append(figs)
+                stages.append(p50s)
                 if args.view:
-                    runs["with view"].append(pipeline(endpoint, args.seconds, model,
-                                                      args.method, folder, view=True))  # fmt: skip
+                    viewed = pipeline(endpoint, args.seconds, model, args.method, folder, True)
+                    runs["with view"].append(viewed[0])
                 for name, r in runs.items():
                     p50, p99, n = r[-1]
                     print(f"#{i + 1} {name:<11} p50 {p50:6.2f} ms  p99 {p99:6.2f} ms  ({n})",
@@ -196,6 +209,13 @@ def main() -> int:
         print(f"  {name:<11} p50 {p50:6.2f} ms  p99 {p99:6.2f} ms")
     ratio = [med["pipeline"][k] / med["bare chain"][k] for k in (0, 1)]
     print(f"  pipeline / bare chain: p50 {ratio[0]:.1f}x  p99 {ratio[1]:.1f}x")
+    print(
+        f"\nwhere the pipeline's time goes, p50 ms (median over the alternations; a bare hop "
+        f"{med['bare chain'][0] / 3:.2f}):"
+    )
+    for name in stages[0]:
+        values = [s[name] for s in stages if name in s]
+        print(f"  {name:<42} {statistics.median(values):6.2f}")
     if args.view:
         ratio = [med["with view"][k] / med["pipeline"][k] for k in (0, 1)]
         print(f"  with view / pipeline:  p50 {ratio[0]:.2f}x  p99 {ratio[1]:.2f}x")

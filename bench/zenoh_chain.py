@@ -5,7 +5,9 @@ sink that times both it and the real pipeline. Each is a client of one router, m
   python bench/zenoh_chain.py relay ENDPOINT IN OUT DURATION_S  msgpack decode + re-encode
   python bench/zenoh_chain.py sink ENDPOINT KEY DURATION_S      prints latencies (ms) as JSON
   python bench/zenoh_chain.py pipeline-sink ENDPOINT EMG COMMAND DURATION_S
-      EMG frame published -> command received, matched by the command's source_seq
+      EMG frame published -> command received, matched by the command's source_seq; with the
+      stages from the stamps the command carries (EMG published -> psi published -> command
+      published -> received) and the latency figures of the services' heartbeats
 """
 
 from __future__ import annotations
@@ -61,9 +63,14 @@ def sink(session: zenoh.Session, key: str, duration_s: float) -> list[float]:
     return out
 
 
-def pipeline_sink(session: zenoh.Session, emg: str, command: str, duration_s: float) -> list:
+def pipeline_sink(session: zenoh.Session, emg: str, command: str, duration_s: float) -> dict:
+    """``total``: ms per command; ``stages``: ms per command of (EMG published -> psi published,
+    psi published -> command published, command published -> received here); ``services``:
+    each service's latency p50s (ms) from its last heartbeat on the same rig."""
     published: dict[int, int] = {}
-    out: list[float] = []
+    total: list[float] = []
+    stages: list[tuple[float, float, float]] = []
+    services: dict[str, dict[str, float]] = {}
     lock = threading.Lock()
 
     def on_emg(sample: zenoh.Sample) -> None:
@@ -77,12 +84,20 @@ def pipeline_sink(session: zenoh.Session, emg: str, command: str, duration_s: fl
         with lock:
             sent = published.pop(msg.source_seq, None)
         if sent is not None:
-            out.append((now - sent) / 1e6)
+            total.append((now - sent) / 1e6)
+            psi, cmd = msg.subspace_published_ns, msg.published_ns
+            stages.append(((psi - sent) / 1e6, (cmd - psi) / 1e6, (now - cmd) / 1e6))
 
+    def on_status(sample: zenoh.Sample) -> None:
+        msg = decode_any(sample.payload.to_bytes(), str(sample.encoding))
+        services[msg.service] = {k: v.p50_ms for k, v in msg.latency.items()}
+
+    rig = emg.rsplit("/", 1)[0]
     session.declare_subscriber(emg, on_emg)
     session.declare_subscriber(command, on_command)
+    session.declare_subscriber(f"{rig}/status/*", on_status)
     time.sleep(duration_s)
-    return out
+    return {"total": total, "stages": stages, "services": services}
 
 
 def main(argv: list[str]) -> int:
