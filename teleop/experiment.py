@@ -477,13 +477,13 @@ def _check(args) -> tuple[list[str], list]:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    exit_on_sigterm()
     methods, objects = _check(args)
     try:
         model = OperatorModel.load(args.operator_constants) if args.operator_constants else None
     except ValueError as exc:
         raise SystemExit(f"error: --operator-constants {exc}") from exc
     model = model or OperatorModel()
+    exit_on_sigterm()  # from here on children may run: a signal must reach the finally blocks
     args.out.mkdir(parents=True, exist_ok=True)
     operators = list(range(args.first_operator, args.first_operator + args.operators))
     sessions = plan(operators, methods, args.seed)

@@ -6,7 +6,6 @@ constants perturbed: the reruns and whether the result holds are reported."""
 
 import csv
 import json
-import os
 import subprocess
 
 import pytest
@@ -81,8 +80,12 @@ def test_an_in_process_study_reports_whether_it_holds_under_perturbation(tmp_pat
         (["--operator-constants", "/nonexistent.json"], "not a JSON file"),
     ],
 )
-def test_bad_arguments_say_what_is_wrong(tmp_path, args, message):
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    argv = teleop("experiment", "--out", str(tmp_path), "--port", str(free_port()), *args)
-    run = subprocess.run(argv, capture_output=True, text=True, timeout=60, env=env)
-    assert run.returncode != 0 and message in run.stderr, run.stderr
+def test_bad_arguments_say_what_is_wrong(tmp_path, monkeypatch, capsys, args, message):
+    from teleop.experiment import main
+
+    for var in ("DISPLAY", "WAYLAND_DISPLAY"):
+        monkeypatch.delenv(var, raising=False)
+    with pytest.raises(SystemExit) as exc:
+        main(["--out", str(tmp_path), "--port", str(free_port()), *args])
+    said = capsys.readouterr().err + str(exc.value.code)
+    assert exc.value.code not in (0, None) and message in said, said
