@@ -107,7 +107,7 @@ def test_a_trigno_stream_decodes_over_zenoh_and_other_units_are_refused(
     spawn("run", "decoder", "--model", str(model), *lossless)
     probe = session.declare_publisher(keys.emg)
     wait_for(lambda: probe.matching_status.matching, 60, "the decoder never subscribed")
-    src = spawn("run", "emg_source", "--amplifier", "trigno16", "--scenario", "grasp", *lossless,
+    src = spawn("run", "emg_source", "--amplifier", "trigno16", "--scenario", "close", *lossless,
                 "--after", "decoder")  # fmt: skip
     assert src.wait(120) == 0
     # a source's first frames may go before the router has told it of the decoder (#16):
@@ -123,7 +123,7 @@ def test_a_trigno_stream_decodes_over_zenoh_and_other_units_are_refused(
     }
     decoded, received = seen["subspace"], counters["received"]
     counts = spawn(
-        "run", "emg_source", "--amplifier", "int16", "--rate-hz", "2000", "--scenario", "grasp",
+        "run", "emg_source", "--amplifier", "int16", "--rate-hz", "2000", "--scenario", "close",
         *lossless, "--instance", "counts",
     )  # fmt: skip
     assert counts.wait(120) == 0
