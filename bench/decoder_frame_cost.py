@@ -53,18 +53,18 @@ def _empty(x: np.ndarray) -> None:
     """The floor of a compiled call: does nothing with x."""
 
 
-def timed(step, frames, cold: bool = False, paced: bool = False, spin: bool = False) -> list[float]:
+def timed(step, frames, cold: bool = False, paced: str = "") -> list[float]:
     """Seconds per call; ``cold``: 64 MB written between calls, so that the models and the
     interpreter come from memory, not the caches; ``paced``: one call every ``PACE_S``, the
-    process asleep in between; ``spin``: the same pace, busy-waiting instead of asleep."""
+    process asleep in between (``"sleep"``) or busy-waiting (``"spin"``)."""
     junk = np.zeros(8_000_000) if cold else None
     out = []
     for f in frames:
         if junk is not None:
             junk += 1.0
-        if paced:
+        if paced == "sleep":
             time.sleep(PACE_S)
-        elif spin:
+        elif paced == "spin":
             until = time.perf_counter() + PACE_S
             while time.perf_counter() < until:
                 pass
@@ -114,22 +114,24 @@ def main() -> None:
         step = model.stepper()
         results[name] = timed(lambda f, s=step: s.step(f, False), frames)
         results[f"{name} (paced)"] = timed(
-            lambda f, s=step: s.step(f, False), frames[:500], paced=True
+            lambda f, s=step: s.step(f, False), frames[:500], paced="sleep"
         )
         results[f"{name} (cold)"] = timed(lambda f, s=step: s.step(f, False), frames[:1000], True)
         if name == "hybrid":
             hybrid, hybrid_rec = model, rec
             results["hybrid (paced, busy-waiting)"] = timed(
-                lambda f, s=step: s.step(f, False), frames[:500], spin=True
+                lambda f, s=step: s.step(f, False), frames[:500], paced="spin"
             )
     glove = method_class("glove")().fit().stepper()
     angles = np.resize(hybrid_rec.glove_rad, (args.frames, hybrid_rec.glove_rad.shape[1]))
     results["glove"] = timed(lambda a: glove.step(a, False), angles)
-    results["glove (paced)"] = timed(lambda a: glove.step(a, False), angles[:500], paced=True)
+    results["glove (paced)"] = timed(lambda a: glove.step(a, False), angles[:500], paced="sleep")
     results["glove (cold)"] = timed(lambda a: glove.step(a, False), angles[:1000], True)
     _empty(angles[0])
-    results["floor: empty compiled call (paced)"] = timed(_empty, angles[:500], paced=True)
-    results["floor: one np.add (paced)"] = timed(lambda a: np.add(a, 1.0), angles[:500], paced=True)
+    results["floor: empty compiled call (paced)"] = timed(_empty, angles[:500], paced="sleep")
+    results["floor: one np.add (paced)"] = timed(
+        lambda a: np.add(a, 1.0), angles[:500], paced="sleep"
+    )
     print("decoder step per frame (2 samples x 8 channels at 200 Hz; glove: one reading):")
     for name, values in results.items():
         print(f"  {name:<36} {pct(values)}")
