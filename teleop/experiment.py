@@ -42,6 +42,8 @@ from common.method_registry import method_card
 from common.session import client_config, open_session
 from services.emg_source.body import techniques
 from services.emg_source.operator_constants import OperatorModel, constants_table
+from services.emg_source.synthetic_source import SourceSettings
+from services.robot_bridge.node import BridgeSettings
 from services.robot_bridge.objects import select
 from services.robot_bridge.trial_scoring import TIMEOUT_S
 from teleop.in_process_study import SessionJob
@@ -264,7 +266,9 @@ def start_session(args, run: StudyRun, s: Session, endpoint: str) -> Supervisor:
     if args.frames:
         bridge += ["--frames", str(run.out / "frames" / s.name)]
     model = run.models.get((s.operator, s.method))
-    decoder = ["--method", s.method] + (["--model", str(model)] if model else [])
+    decoder = ["--method", s.method, "--robot-state", "at-frame",
+               "--state-delay", f"{stall_state_delay_s():.4f}"]  # fmt: skip
+    decoder += ["--model", str(model)] if model else []
     source = ["--scenario", "pick_place", "--technique", s.method, "--clock", "sim",
               "--operator", str(s.operator), "--seed", str(session_seed(args, s)),
               "--operator-constants", str(run.constants_file),
@@ -282,6 +286,19 @@ def start_session(args, run: StudyRun, s: Session, endpoint: str) -> Supervisor:
     supervisor = local_supervisor(spec, logs)
     supervisor.start()
     return supervisor
+
+
+def stall_state_delay_s() -> float:
+    """The decoder's --state-delay in a lockstep session (s): how much older than each frame
+    is the robot state whose stall flags Method 1 decodes it with. The least that lets that
+    state come before the frame is wanted (services/decoder/state_at_frame.py) is the bridge's
+    state period plus the source's frame period minus the bridge's modelled latency (16 ms);
+    one state period more lets the decoder work ahead while the bridge steps instead of in
+    turns with it (a 13-object Method 1 session ran 3.4x real time so, 2.2-2.7x with the least),
+    and 1 ms more keeps rounding in the stamps from costing a state period."""
+    bridge, source = BridgeSettings(), SourceSettings()
+    frame_s = source.samples_per_frame / source.rate_hz
+    return 2.0 / bridge.state_rate_hz + frame_s - bridge.latency_s + 0.001
 
 
 def session_seed(args, s: Session) -> int:

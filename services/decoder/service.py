@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import sys
 import time
 from pathlib import Path
@@ -19,6 +20,7 @@ import numpy as np
 from common.arguments import ArgumentParser
 from common.calibration import CalibrationError
 from common.hand_model import HandModelError
+from common.inbound import KEEP_ALL
 from common.keys import KeySpace
 from common.messages import EmgFrame, GloveFrame, RobotState, SubspacePoint
 from common.method_registry import ENTRY_POINT_GROUP, method_class, method_names
@@ -26,9 +28,17 @@ from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_log
 from services.decoder.artifact import ArtifactError
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S
 from services.decoder.methods.base import DecoderMethod, StreamSpec, load_method
+from services.decoder.state_at_frame import StateAtFrame
 from services.decoder.state_machine import StateMachineConfig
 
 _SM = StateMachineConfig()
+ROBOT_STATES = ("newest", "at-frame")  # which robot state's stall flags a frame is decoded with
+# at-frame: 2 x 20 ms state period + 10 ms frame - 15 ms latency + 1 ms (teleop/experiment.py)
+DEFAULT_STATE_DELAY_S = 0.036
+# at-frame: the longest a frame waits for its robot state, s; as long as a lockstep bridge
+# waits for a command before it steps on (--stall-timeout): a bridge busy saving a picture, or
+# on a loaded machine, has not stopped
+STATE_WAIT_S = 5.0
 
 log = logging.getLogger("decoder")
 
@@ -126,6 +136,25 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="hybrid: closing stops when at least N fingers stall",
     )
+    g.add_argument(
+        "--robot-state",
+        choices=ROBOT_STATES,
+        default="newest",
+        help="hybrid: the stall flags of which robot state a frame is decoded with: newest, "
+        "the latest received (live use, the least lag); at-frame, the newest stamped at least "
+        "--state-delay before the frame, the frame waiting until it is known, so a lockstep "
+        "study (source and robot in simulated time) decodes the same on every run",
+    )
+    g.add_argument(
+        "--state-delay",
+        type=float,
+        default=DEFAULT_STATE_DELAY_S,
+        metavar="S",
+        help="at-frame: how much older than its frame the robot state is; at least the bridge's "
+        "state period + the frame period - the bridge's --latency, else frames wait for a "
+        "state that cannot come yet; one state period more lets the decoder work ahead of the "
+        f"bridge (default {DEFAULT_STATE_DELAY_S}: 50 Hz states, 10 ms frames, 15 ms latency)",
+    )
     add_service_args(ap)
     return ap
 
@@ -216,13 +245,30 @@ class Output:
 
 class EmgNode:
     """Checks each EMG frame against the method's stream, steps the method's decoder with it
-    (and the robot's stall flags), publishes psi."""
+    (and the robot's stall flags), publishes psi. ``robot_state``: ``newest`` steps each frame
+    with the stall flags of the newest robot state received (live use); ``at-frame`` with those
+    of the newest state stamped at least ``state_delay_s`` before the frame, holding the frame
+    until that state is known (services/decoder/state_at_frame.py): a lockstep study then
+    decodes the same on every run. A method that reads no stall flags decodes every frame at
+    once either way."""
 
-    def __init__(self, rt: ServiceRuntime, method: DecoderMethod, stepper, stall_fingers: int):
+    def __init__(
+        self,
+        rt: ServiceRuntime,
+        method: DecoderMethod,
+        stepper,
+        stall_fingers: int,
+        robot_state: str = "newest",
+        state_delay_s: float = DEFAULT_STATE_DELAY_S,
+    ):
+        if robot_state not in ROBOT_STATES:
+            choices = ", ".join(ROBOT_STATES)
+            raise ValueError(f"robot_state {robot_state!r}: choose one of {choices}")
         self.rt, self.stepper, self.stall_fingers = rt, stepper, stall_fingers
         self.stream: StreamSpec | None = method.stream()
         self.out = Output(rt, method.name, "EMG")
         self.stalled = False
+        self.at_frame: StateAtFrame[EmgFrame] | None = None
         if self.stream is not None:
             rt.info["channels"] = self.stream.channels
             if self.stream.rate_hz is not None:
@@ -230,10 +276,22 @@ class EmgNode:
             if self.stream.units is not None:
                 rt.info["units"] = self.stream.units
         rt.subscribe(rt.keys.emg, EmgFrame, self.on_emg)
-        rt.subscribe(rt.keys.state, RobotState, self.on_state)
+        keep = None
+        if robot_state == "at-frame" and method.reads_stalls:
+            self.at_frame = StateAtFrame(state_delay_s, STATE_WAIT_S)
+            rt.info["robot_state"] = f"at-frame, {state_delay_s * 1e3:g} ms before"
+            rt.counters.update(state_waits_cut=0)
+            rt.every(STATE_WAIT_S / 5, self.decode_ready)
+            keep = KEEP_ALL  # every state's stamp counts for the match
+        rt.subscribe(rt.keys.state, RobotState, self.on_state, keep=keep)
 
     def on_state(self, msg: RobotState) -> None:
-        self.stalled = sum(msg.stalled) >= self.stall_fingers
+        stalled = sum(msg.stalled) >= self.stall_fingers
+        if self.at_frame is None:
+            self.stalled = stalled
+            return
+        self.at_frame.add_state(msg.stamp_ns, stalled)
+        self.decode_ready()
 
     def on_emg(self, msg: EmgFrame) -> None:
         self.out.received(msg.seq, msg.published_ns)
@@ -245,8 +303,32 @@ class EmgNode:
         samples = np.asarray(msg.samples, float)
         if samples.ndim != 2 or samples.shape[1] != msg.channels or len(samples) == 0:
             raise Rejected(f"frame samples have shape {samples.shape}, not (k, {msg.channels})")
+        if self.at_frame is None:
+            self.decode(msg, samples, self.stalled)
+            return
+        self.at_frame.add_frame((msg, samples), msg.stamp_ns, self.rt.clock.monotonic())
+        self.decode_ready()
+
+    def decode_ready(self) -> None:
+        """at-frame: decode every waiting frame whose robot state is known by now."""
+        assert self.at_frame is not None
+        for (msg, samples), stalled, cut in self.at_frame.ready(self.rt.clock.monotonic()):
+            if cut:
+                self.rt.counters["state_waits_cut"] += 1
+                n = self.rt.counters["state_waits_cut"]
+                if n <= 3 or n % 1000 == 0:
+                    log.warning(
+                        "frame %d waited %g s for a robot state stamped %g ms before it: decoded "
+                        "with the newest (%d so far; is the bridge running, and --state-delay "
+                        "at least its state period + the frame period - its --latency?)",
+                        msg.seq, STATE_WAIT_S, self.at_frame.delay_ns / 1e6, n,
+                    )  # fmt: skip
+            self.decode(msg, samples, stalled)
+        self.rt.info["frames_waiting"] = self.at_frame.waiting
+
+    def decode(self, msg: EmgFrame, samples: np.ndarray, stalled: bool) -> None:
         t = time.perf_counter()
-        self.out.put(self.stepper.step(samples, self.stalled), msg.seq, msg.stamp_ns, t)
+        self.out.put(self.stepper.step(samples, stalled), msg.seq, msg.stamp_ns, t)
 
     def misfit(self, msg: EmgFrame) -> str:
         """Why the model cannot decode this frame's stream ("" when it can)."""
@@ -299,15 +381,26 @@ def build_method(args: argparse.Namespace, model: Path | None = None) -> Decoder
     return cls(**{k: v for k, v in given.items() if k in known}).fit()
 
 
-def attach(rt: ServiceRuntime, method: DecoderMethod, stepper, stall_fingers: int = 2):
-    """The node that feeds ``method``'s stream to ``stepper`` on ``rt``."""
+def attach(
+    rt: ServiceRuntime,
+    method: DecoderMethod,
+    stepper,
+    stall_fingers: int = 2,
+    robot_state: str = "newest",
+    state_delay_s: float = DEFAULT_STATE_DELAY_S,
+):
+    """The node that feeds ``method``'s stream to ``stepper`` on ``rt`` (``robot_state``,
+    ``state_delay_s``: see :class:`EmgNode`)."""
     if method.input == "glove":
         return GloveNode(rt, method, stepper)
-    return EmgNode(rt, method, stepper, stall_fingers)
+    return EmgNode(rt, method, stepper, stall_fingers, robot_state, state_delay_s)
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not (math.isfinite(args.state_delay) and args.state_delay >= 0):
+        parser.error(f"--state-delay {args.state_delay}: give seconds >= 0")
     setup_logging(args.log_level, "decoder")
     rigs = args.rigs or [args.rig]
     models = dict(args.rig_model)
@@ -339,7 +432,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.takeover:
             rt.take_over()
         rt.allow_takeover()
-        attach(rt, method, stepper, args.stall_fingers)
+        attach(rt, method, stepper, args.stall_fingers, args.robot_state, args.state_delay)
     assert runtime is not None
     runtime.run()
     return 0

@@ -10,6 +10,8 @@ import subprocess
 
 import pytest
 
+from services.decoder.service import DEFAULT_STATE_DELAY_S
+from teleop.experiment import stall_state_delay_s
 from tests.conftest import free_port, teleop
 
 
@@ -42,6 +44,14 @@ def test_a_short_study_runs_end_to_end(tmp_path):
     for service in ("emg_source", "decoder", "mapper", "robot_bridge"):
         log = (out / "logs" / "o0_hybrid" / f"{service}.log").read_text()
         assert "rejected': 0" in log and "errors': 0" in log, log[-2000:]
+    # Method 1 decoded each frame with the robot state of its own instant, none cut short
+    assert "state_waits_cut': 0" in (out / "logs" / "o0_hybrid" / "decoder.log").read_text()
+
+
+def test_lockstep_sessions_decode_with_the_decoders_default_state_delay():
+    """What `teleop experiment` passes as --state-delay, from the bridge's and the source's
+    settings, is what the decoder's help gives as its default for those settings."""
+    assert stall_state_delay_s() == pytest.approx(DEFAULT_STATE_DELAY_S)
 
 
 @pytest.mark.slow

@@ -12,6 +12,7 @@ attributes, ``predict(X)`` decodes a whole array offline into psi (n, 3) exactly
   "none" (the method learns nothing);
 * ``stepper(**options)``: the streaming decoder, ``step(samples (k, C), stalled) -> Decoded``;
   it trusts its input: the decoder service checks each frame against :meth:`stream` first;
+  a method whose stepper uses ``stalled`` (the robot's finger stalls) sets ``reads_stalls``;
 * ``to_arrays()`` / ``from_arrays()``: the fitted state as plain arrays and a JSON header;
   :meth:`save` writes them without pickle. A method whose artifacts would run code on load sets
   ``needs_trust``: :meth:`load` then refuses its files unless the user passes --trust.
@@ -67,6 +68,7 @@ class DecoderMethod(BaseEstimator):
     input: ClassVar[str]
     targets: ClassVar[str]
     scored_axes: ClassVar[tuple[int, ...]] = (0, 1, 2)  # axes of psi that ``score`` compares
+    reads_stalls: ClassVar[bool] = False  # whether the stepper uses the robot's stall flags
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)

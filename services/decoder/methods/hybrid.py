@@ -57,6 +57,7 @@ class HybridMethod(DecoderMethod):
 
     card = CARD
     scored_axes = (1, 2)  # sigma, epsilon: the regressor's; alpha moves only by gestures
+    reads_stalls = True  # closing stops on the robot's finger stalls
 
     def __init__(
         self,

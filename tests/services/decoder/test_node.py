@@ -1,6 +1,8 @@
 """The decoder's node logic on an in-memory bus: frames checked once at the boundary against the
 method's stream, provenance carried through, gaps counted, stall flags passed on."""
 
+import copy
+
 import numpy as np
 import pytest
 
@@ -114,3 +116,73 @@ def test_a_refused_stream_is_named_in_the_status(matrone):
     rig.put(KEYS.emg, frame(1))
     rig.settle()
     assert "problem" not in rt.info
+
+
+class StallLog:
+    """The method's real stepper, noting the stall flag each frame was stepped with."""
+
+    def __init__(self, stepper):
+        self.stepper, self.flags = stepper, []
+
+    def step(self, samples, stalled):
+        self.flags.append(stalled)
+        return self.stepper.step(samples, stalled)
+
+
+def robot_state(stamp_ns, stalled):
+    return RobotState(
+        seq=0, stamp_ns=stamp_ns, joint_names=["a"], positions_rad=[0.0],
+        velocities_rad_s=[0.0], efforts_nm=[0.0], finger_names=["f1", "thumb", "f2"],
+        stalled=[stalled] * 3, commands_applied=0, published_ns=0,
+    )  # fmt: skip
+
+
+def at_frame_decoder(matrone, reads_stalls=True):
+    method = copy.copy(matrone)
+    method.reads_stalls = reads_stalls
+    rig = Rig()
+    rt = rig.runtime("decoder", block=True)
+    steps = StallLog(method.stepper())
+    attach(rt, method, steps, robot_state="at-frame", state_delay_s=0.016)
+    return rig, rt, steps, rig.tap(KEYS.subspace)
+
+
+def timed_frame(seq, stamp_ms):
+    return frame(seq).model_copy(update={"stamp_ns": stamp_ms * 1_000_000})
+
+
+def test_at_frame_holds_each_frame_until_its_robot_state_is_known(matrone):
+    rig, rt, steps, out = at_frame_decoder(matrone)
+    rig.put(KEYS.state, robot_state(0, False))
+    rig.put(KEYS.state, robot_state(20_000_000, True))
+    for seq, stamp_ms in enumerate((30, 40, 50)):
+        rig.put(KEYS.emg, timed_frame(seq, stamp_ms))
+    rig.settle()
+    # 30 ms wants the state of 14 ms (known: the next is stamped 20); 40 and 50 that of 24
+    # and 34 ms, not known until a state stamped later comes
+    assert steps.flags == [False] and rt.info["frames_waiting"] == 2
+    rig.put(KEYS.state, robot_state(40_000_000, False))
+    rig.settle()
+    assert steps.flags == [False, True, True]
+    assert [p.source_seq for p in out.of(SubspacePoint)] == [0, 1, 2]
+    assert rt.info["robot_state"] == "at-frame, 16 ms before"
+
+
+def test_at_frame_decodes_a_frame_whose_state_does_not_come_after_the_wait(matrone):
+    rig, rt, steps, out = at_frame_decoder(matrone)
+    rig.put(KEYS.state, robot_state(0, True))
+    rig.put(KEYS.emg, timed_frame(0, 500))
+    rig.settle()
+    assert steps.flags == []
+    rig.advance(4.9, step_s=0.1)
+    assert steps.flags == []  # a slow bridge is waited for
+    rig.advance(0.2, step_s=0.1)  # the bridge stopped: no state of 484 ms will come
+    assert steps.flags == [True] and rt.counters["state_waits_cut"] == 1
+    assert len(out.of(SubspacePoint)) == 1
+
+
+def test_at_frame_leaves_a_method_that_reads_no_stall_flags_undelayed(matrone):
+    rig, rt, steps, out = at_frame_decoder(matrone, reads_stalls=False)
+    rig.put(KEYS.emg, timed_frame(0, 500))
+    rig.settle()
+    assert steps.flags == [False] and "robot_state" not in rt.info
