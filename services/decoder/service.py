@@ -268,7 +268,7 @@ class EmgNode:
         self.stream: StreamSpec | None = method.stream()
         self.out = Output(rt, method.name, "EMG")
         self.stalled = False
-        self.at_frame: StateAtFrame[EmgFrame] | None = None
+        self.at_frame: StateAtFrame[tuple[EmgFrame, np.ndarray]] | None = None
         if self.stream is not None:
             rt.info["channels"] = self.stream.channels
             if self.stream.rate_hz is not None:
@@ -280,7 +280,7 @@ class EmgNode:
         if robot_state == "at-frame" and method.reads_stalls:
             self.at_frame = StateAtFrame(state_delay_s, STATE_WAIT_S)
             rt.info["robot_state"] = f"at-frame, {state_delay_s * 1e3:g} ms before"
-            rt.counters.update(state_waits_cut=0)
+            rt.counters.update(state_waits_cut=0, state_clock_restarts=0)
             rt.every(STATE_WAIT_S / 5, self.decode_ready)
             keep = KEEP_ALL  # every state's stamp counts for the match
         rt.subscribe(rt.keys.state, RobotState, self.on_state, keep=keep)
@@ -291,6 +291,7 @@ class EmgNode:
             self.stalled = stalled
             return
         self.at_frame.add_state(msg.stamp_ns, stalled)
+        self.rt.counters["state_clock_restarts"] = self.at_frame.restarts
         self.decode_ready()
 
     def on_emg(self, msg: EmgFrame) -> None:

@@ -19,6 +19,7 @@ delay too short) is decoded with the newest state there is, and counted.
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Iterator
 from typing import Generic, TypeVar
 
 F = TypeVar("F")
@@ -38,6 +39,7 @@ class StateAtFrame(Generic[F]):
         self.wait_s = wait_s
         self.stalled = False  # the flag of the state last matched to a frame
         self._states: deque[tuple[int, bool]] = deque(maxlen=STATES_KEPT)
+        self.newest_ns: int | None = None  # the stamp of the newest state received
         self._frames: deque[tuple[F, int, float]] = deque()
         self.cut = 0  # frames decoded without waiting for their state to the end
         self.restarts = 0  # states stamped before the newest one (a restarted robot clock)
@@ -50,31 +52,31 @@ class StateAtFrame(Generic[F]):
     def add_state(self, stamp_ns: int, stalled: bool) -> None:
         """A robot state: its stamp (ns, the frames' time base) and whether enough fingers
         stall. A state stamped before the newest one starts the match afresh."""
-        if self._states and stamp_ns < self._states[-1][0]:
+        if self.newest_ns is not None and stamp_ns < self.newest_ns:
             self.restarts += 1
             self._states.clear()
+        self.newest_ns = stamp_ns
         self._states.append((stamp_ns, stalled))
 
     def add_frame(self, frame: F, stamp_ns: int, now_s: float) -> None:
         """A frame stamped ``stamp_ns`` (ns) that arrived at ``now_s`` (s, the caller's clock)."""
         self._frames.append((frame, stamp_ns, now_s))
 
-    def ready(self, now_s: float) -> list[tuple[F, bool, bool]]:
-        """The frames whose state is known by now, in order: (frame, stalled, cut), where cut
-        says that the frame waited ``wait_s`` or more (or too many frames waited) and got the
-        newest state there was."""
-        out: list[tuple[F, bool, bool]] = []
+    def ready(self, now_s: float) -> Iterator[tuple[F, bool, bool]]:
+        """The frames whose state is known by now, in order, one at a time: (frame, stalled,
+        cut), where cut says that the frame waited ``wait_s`` or more (or too many frames
+        waited) and got the newest state there was. A frame leaves the queue only as it is
+        handed out: those after one whose decoding failed are still there for the next call."""
         states = self._states
         while self._frames:
             frame, stamp_ns, since_s = self._frames[0]
             due_ns = stamp_ns - self.delay_ns
-            known = bool(states) and states[-1][0] >= due_ns
+            known = self.newest_ns is not None and self.newest_ns >= due_ns
             cut = not known and (now_s - since_s >= self.wait_s or len(self._frames) > FRAMES_KEPT)
             if not (known or cut):
-                break
+                return
             while states and states[0][0] <= due_ns:
                 self.stalled = states.popleft()[1]
             self._frames.popleft()
             self.cut += cut
-            out.append((frame, self.stalled, cut))
-        return out
+            yield frame, self.stalled, cut

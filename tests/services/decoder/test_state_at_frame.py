@@ -15,16 +15,16 @@ def test_a_frame_waits_for_its_state_and_gets_the_newest_one_stamped_the_delay_b
     sync.add_state(0, False)
     sync.add_state(20 * MS, True)
     sync.add_frame("f40", 40 * MS, now_s=0.0)  # wants the state of 24 ms: not known yet
-    assert sync.ready(0.0) == [] and sync.waiting == 1
+    assert list(sync.ready(0.0)) == [] and sync.waiting == 1
     sync.add_state(40 * MS, False)  # stamped after 24 ms: the one of 20 ms was the newest
-    assert sync.ready(0.0) == [("f40", True, False)] and sync.waiting == 0
+    assert list(sync.ready(0.0)) == [("f40", True, False)] and sync.waiting == 0
 
 
 def test_a_state_stamped_exactly_the_delay_before_the_frame_is_its_state():
     sync = StateAtFrame(delay_s=0.020, wait_s=0.5)
     sync.add_state(0, False)
     sync.add_frame("f", 20 * MS, now_s=0.0)
-    assert sync.ready(0.0) == [("f", False, False)]
+    assert list(sync.ready(0.0)) == [("f", False, False)]
 
 
 def pairing(events: list[tuple[str, int, bool]]) -> list[tuple[int, bool]]:
@@ -65,9 +65,20 @@ def test_a_frame_whose_state_does_not_come_goes_on_after_the_wait_with_the_newes
     sync.add_state(0, True)
     sync.add_frame("f1", 100 * MS, now_s=10.0)
     sync.add_frame("f2", 110 * MS, now_s=10.2)
-    assert sync.ready(10.49) == []
-    assert sync.ready(10.5) == [("f1", True, True)]
-    assert sync.ready(10.7) == [("f2", True, True)] and sync.cut == 2
+    assert list(sync.ready(10.49)) == []
+    assert list(sync.ready(10.5)) == [("f1", True, True)]
+    assert list(sync.ready(10.7)) == [("f2", True, True)] and sync.cut == 2
+
+
+def test_frames_after_one_whose_decoding_failed_stay_for_the_next_call():
+    sync = StateAtFrame(delay_s=0.0, wait_s=0.5)
+    sync.add_frame("f1", 0, now_s=0.0)
+    sync.add_frame("f2", 0, now_s=0.0)
+    sync.add_state(0, True)
+    for frame, _, _ in sync.ready(0.0):
+        assert frame == "f1"
+        break  # as when the step raised
+    assert sync.waiting == 1 and list(sync.ready(0.0)) == [("f2", True, False)]
 
 
 def test_a_robot_clock_that_starts_again_starts_the_match_afresh():
@@ -76,7 +87,7 @@ def test_a_robot_clock_that_starts_again_starts_the_match_afresh():
     sync.add_state(0, False)  # the bridge restarted: its time begins at 0 again
     assert sync.restarts == 1
     sync.add_frame("f", 0, now_s=0.0)
-    assert sync.ready(0.0) == [("f", False, False)]
+    assert list(sync.ready(0.0)) == [("f", False, False)]
 
 
 @pytest.mark.parametrize("delay_s, wait_s", [(-0.001, 0.5), (0.016, 0.0)])
