@@ -96,7 +96,9 @@ def sklearn_cost(rec, hm: SubspaceMap, model, frames: int) -> list[float]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--frames", type=int, default=4000, help="frames timed per method")
     ap.add_argument("--minutes", type=float, default=2.0, help="training session length")
     args = ap.parse_args()

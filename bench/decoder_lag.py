@@ -89,7 +89,9 @@ def real(settings: dict) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--operators", type=int, default=2, help="synthetic operators")
     ap.add_argument("--minutes", type=float, default=2.0, help="length of each session")
     args = ap.parse_args()

@@ -253,7 +253,9 @@ def wait_alive(endpoint: str, n: int, timeout_s: float = 60.0) -> None:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--rigs", default="10,20,30,40,50,60,80", help="N to try, increasing")
     ap.add_argument("--seconds", type=float, default=8.0, help="driven per N, s")
     ap.add_argument("--frames-per-s", type=float, default=100.0, help="frames per rig per s")

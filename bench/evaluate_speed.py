@@ -44,7 +44,9 @@ def evaluate_once(paths: list[Path], out: Path) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--runs", type=int, default=3, help="runs per condition")
     ap.add_argument("--no-busy", action="store_true", help="skip the runs with a CPU hog")
     args = ap.parse_args()

@@ -95,7 +95,9 @@ def newest_pid(events: Events, service: str) -> int:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
     exit_on_sigterm()  # Ctrl-C or SIGTERM: the finally blocks stop the children

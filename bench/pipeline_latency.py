@@ -164,7 +164,9 @@ def train(folder: Path) -> Path:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--alternations", type=int, default=3)
     ap.add_argument("--seconds", type=float, default=20.0, help="measured per run, s")
     ap.add_argument("--model", type=Path, help="decoder model (default: train Method 1)")

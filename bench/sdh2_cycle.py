@@ -64,7 +64,9 @@ def run(transport: str, cycles: int) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--cycles", type=int, default=300)
     args = ap.parse_args()
     for transport in ("pty", "tcp"):

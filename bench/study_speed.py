@@ -35,7 +35,9 @@ def one_run(args, mode: str) -> tuple[float, float]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--operators", type=int, default=1)
     ap.add_argument("--objects", type=int, default=4)

@@ -34,7 +34,9 @@ def setting(text: str) -> tuple[str, object]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--operators", type=int, default=2, help="synthetic operators")
     ap.add_argument("--minutes", type=float, default=2.0, help="length of each session")
     ap.add_argument("--set", type=setting, action="append", metavar="NAME=VALUE",
