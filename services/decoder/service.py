@@ -14,6 +14,7 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,10 +27,12 @@ from common.messages import EmgFrame, GloveFrame, RobotState, SubspacePoint
 from common.method_registry import ENTRY_POINT_GROUP, method_class, method_names
 from common.runtime import Rejected, ServiceRuntime, add_service_args, setup_logging
 from services.decoder.artifact import ArtifactError
-from services.decoder.envelope_stepper import MEDIAN_WINDOW_S
-from services.decoder.methods.base import DecoderMethod, StreamSpec, load_method
+from services.decoder.settings import DECODER_SETTINGS
 from services.decoder.state_at_frame import StateAtFrame
 from services.decoder.state_machine import StateMachineConfig
+
+if TYPE_CHECKING:  # the methods import scipy and scikit-learn: seconds that --help needs not
+    from services.decoder.methods.base import DecoderMethod, StreamSpec
 
 _SM = StateMachineConfig()
 ROBOT_STATES = ("newest", "at-frame")  # which robot state's stall flags a frame is decoded with
@@ -127,7 +130,8 @@ def build_parser() -> argparse.ArgumentParser:
         dest="median_window_s",
         metavar="S",
         help="median filter over the decoded output (default: the model's own, set by "
-        f"`teleop train --settings`; {MEDIAN_WINDOW_S} s in the paper setting)",
+        f"`teleop train --settings`; {DECODER_SETTINGS['paper']['median_window_s']} s in the "
+        "paper setting)",
     )
     g.add_argument(
         "--stall-fingers",
@@ -371,6 +375,8 @@ class GloveNode:
 def build_method(args: argparse.Namespace, model: Path | None = None) -> DecoderMethod:
     """The method named by --method, loaded from ``model`` (default --model) or, for one
     that learns nothing, configured from the flags."""
+    from services.decoder.methods.base import load_method  # scipy, sklearn: not for --help
+
     cls = method_class(args.method)
     model = model or args.model
     if model is not None:
