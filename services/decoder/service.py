@@ -319,8 +319,7 @@ class EmgNode:
         assert self.at_frame is not None
         for (msg, samples), stalled, cut in self.at_frame.ready(self.rt.clock.monotonic()):
             if cut:
-                self.rt.counters["state_waits_cut"] += 1
-                n = self.rt.counters["state_waits_cut"]
+                n = self.rt.counters["state_waits_cut"] = self.at_frame.cut
                 if n <= 3 or n % 1000 == 0:
                     log.warning(
                         "frame %d waited %g s for a robot state stamped %g ms before it: decoded "
