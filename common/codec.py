@@ -26,6 +26,10 @@ BASE_ENCODING = "application/msgpack"
 M = TypeVar("M", bound=Message)
 
 _BY_NAME: dict[str, type[Message]] = {cls.SCHEMA: cls for cls in WIRE_TYPES}
+# encodings already found valid (each schema's supported versions), looked up before parsing;
+# bounded, since a peer may spell a valid one in many ways ("EmgFrame/02")
+_KNOWN_ENCODINGS: dict[str, type[Message]] = {}
+_MAX_KNOWN_ENCODINGS = 256
 # the message type of each topic of the key space (common/keys.py, docs/architecture.md)
 TOPIC_SCHEMAS: dict[str, type[Message]] = {
     "emg": EmgFrame,
@@ -76,6 +80,9 @@ def parse_encoding(encoding: str) -> tuple[str, int]:
 
 def schema_for(encoding: str) -> type[Message]:
     """The message type named by an encoding string."""
+    cls = _KNOWN_ENCODINGS.get(encoding)
+    if cls is not None:
+        return cls
     name, version = parse_encoding(encoding)
     cls = _BY_NAME.get(name)
     if cls is None:
@@ -84,6 +91,8 @@ def schema_for(encoding: str) -> type[Message]:
     if not oldest <= version <= cls.VERSION:
         supported = f"{oldest}-{cls.VERSION}" if oldest < cls.VERSION else str(cls.VERSION)
         raise DecodeError(f"schema {name} version {version} is not supported (need {supported})")
+    if len(_KNOWN_ENCODINGS) < _MAX_KNOWN_ENCODINGS:
+        _KNOWN_ENCODINGS[encoding] = cls
     return cls
 
 

@@ -172,7 +172,8 @@ class HandModel:
         return len(self.joint_names)
 
     def clip(self, q_rad: np.ndarray) -> np.ndarray:
-        return np.clip(q_rad, self.lower_rad, self.upper_rad)
+        """Joint angles (..., N) rad within the joint limits."""
+        return np.minimum(np.maximum(q_rad, self.lower_rad), self.upper_rad)
 
     def outside_limits(self, q_rad: dict[str, float], tolerance_rad: float = 1e-6) -> str:
         """Which of the named joint values (rad) lie outside this hand's limits by more than

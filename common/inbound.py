@@ -67,8 +67,10 @@ class InboundQueue:
                     self._items.append(slot)
                 slot.item = item
             else:
-                deadline = time.monotonic() + self.block_timeout_s
+                deadline = None
                 while self._kept >= self.max_depth:
+                    if deadline is None:
+                        deadline = time.monotonic() + self.block_timeout_s
                     left = deadline - time.monotonic()
                     if left <= 0 or self.closed:
                         self.dropped += 1

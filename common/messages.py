@@ -10,6 +10,8 @@ and sequence numbers (0 .. 2**63-1), and an EMG frame's length (at most
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
+from itertools import chain
 from typing import Annotated, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -35,8 +37,8 @@ class Message(BaseModel):
     KEEP: ClassVar[str] = "all"  # a subscriber keeps "all" (in order) or only the "latest"
 
 
-def _finite(values: list[float], what: str) -> None:
-    if not all(math.isfinite(v) for v in values):
+def _finite(values: Iterable[float], what: str) -> None:
+    if not all(map(math.isfinite, values)):
         raise ValueError(f"{what} holds NaN or infinite values")
 
 
@@ -90,15 +92,15 @@ class EmgFrame(Message):
             if len(row) != self.channels:
                 raise ValueError(f"a sample has {len(row)} values, expected {self.channels}")
         bounds = INT_RANGES.get(self.sample_type)
-        flat = [v for row in self.samples for v in row]
-        if bounds is not None:
-            if not all(isinstance(v, int) for v in flat):
-                raise ValueError(f"{self.sample_type} samples must be integers")
-            lo, hi = bounds
-            if any(v < lo or v > hi for v in flat):
-                raise ValueError(f"EMG sample outside the {self.sample_type} range [{lo}, {hi}]")
-        else:
-            _finite(flat, "samples")
+        if bounds is None:
+            _finite(chain.from_iterable(self.samples), "samples")
+            return self
+        # validated samples are all int or all float (the union converts a mix to floats)
+        if type(self.samples[0][0]) is not int:
+            raise ValueError(f"{self.sample_type} samples must be integers")
+        lo, hi = bounds
+        if min(map(min, self.samples)) < lo or max(map(max, self.samples)) > hi:
+            raise ValueError(f"EMG sample outside the {self.sample_type} range [{lo}, {hi}]")
         return self
 
 

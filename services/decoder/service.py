@@ -232,7 +232,7 @@ class Output:
         self.pub.put(
             SubspacePoint(
                 seq=self.seq,
-                psi=[float(v) for v in decoded.psi],
+                psi=np.asarray(decoded.psi, float).tolist(),
                 mode=decoded.mode,
                 gesture=decoded.gesture,
                 method=self.method,

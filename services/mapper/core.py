@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from common.hand_model import HandModel
@@ -27,9 +29,10 @@ class HandMapper:
 
     def joints_for(self, psi: np.ndarray) -> np.ndarray:
         psi = np.asarray(psi, float)
-        if psi.shape != (3,) or not np.all(np.isfinite(psi)):
+        values = psi.tolist()  # three floats: checked without numpy's per-call cost
+        if psi.shape != (3,) or not all(map(math.isfinite, values)):
             raise PsiOutOfRange(f"psi must be 3 finite numbers, got {psi}")
-        if np.any(np.abs(psi) > self.psi_bound):
+        if max(map(abs, values)) > self.psi_bound:
             raise PsiOutOfRange(
                 f"psi {np.array2string(psi, precision=3)} lies outside +-{self.psi_bound}: refused"
             )

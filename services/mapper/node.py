@@ -131,7 +131,7 @@ class MapperNode:
                 seq=self.seq,
                 hand=self.hand,
                 joint_names=list(self.mapper.joint_names),
-                positions_rad=[float(v) for v in q],
+                positions_rad=np.asarray(q, float).tolist(),
                 arm_position_m=self.pose.position_m if self.pose else None,
                 arm_orientation_xyzw=self.pose.orientation_xyzw if self.pose else None,
                 source_seq=msg.source_seq,

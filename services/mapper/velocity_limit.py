@@ -33,5 +33,5 @@ class VelocityLimit:
         dt = min(max(stamp_s - self._stamp_s, 0.0), self.max_step_s)
         self._stamp_s = stamp_s
         step = self.max_velocity_rad_s * dt
-        self._q = self._q + np.clip(q - self._q, -step, step)
+        self._q = self._q + np.minimum(np.maximum(q - self._q, -step), step)
         return self._q.copy()

@@ -39,8 +39,11 @@ def test_frames_of_other_amplifiers():
     assert decode(encode(counts), encoding_of(EmgFrame), EmgFrame).samples == [[30000, -32768]]
     for bad, message in [
         (dict(samples=[[40000, 0]], sample_type="int16"), "int16 range"),
+        (dict(samples=[[0, 0], [0, -32769]], sample_type="int16"), "int16 range"),
         (dict(samples=[[0.5, 0.0]], sample_type="int16"), "must be integers"),
+        (dict(samples=[[1, 2], [3, 4.5]], sample_type="int16"), "must be integers"),
         (dict(samples=[[float("nan"), 0.0]], sample_type="float32"), "NaN"),
+        (dict(samples=[[0.0, 0.0], [0.0, float("-inf")]], sample_type="float64"), "NaN"),
         (dict(samples=[[0, 0]] * 1001), "at most 1000"),
     ]:
         data = frame(channels=2, samples=[[0, 0]]).model_dump() | bad
