@@ -126,12 +126,14 @@ class LatencyRecorder:
 
 
 class Publisher:
-    """A publisher for one message type that counts what it sends."""
+    """A publisher for one message type that counts what it sends and stamps its
+    ``published_ns`` as it goes out."""
 
     def __init__(self, runtime: ServiceRuntime, pub: BusPublisher, key: str, cls: type[Message]):
         self._pub = pub
         self._cls = cls
         self._runtime = runtime
+        self._stamped = "published_ns" in cls.model_fields
         self.key = key
 
     @property
@@ -140,8 +142,13 @@ class Publisher:
         return self._pub.matching
 
     def put(self, msg: Message) -> None:
+        """Send ``msg``; its ``published_ns`` becomes the runtime clock's now, taken after the
+        message was built and checked, as it is encoded and handed to the bus (the stamps a
+        message's receivers measure its hop from)."""
         if not isinstance(msg, self._cls):
             raise TypeError(f"publisher of {self._cls.SCHEMA} got {type(msg).__name__}")
+        if self._stamped:
+            msg.published_ns = self._runtime.clock.time_ns()
         self._pub.put(encode(msg))
         self._runtime.counters["published"] += 1
 

@@ -90,6 +90,24 @@ def test_handlers_run_one_at_a_time_bad_input_is_counted():
     assert rt.counters["errors"] == 1
 
 
+def test_a_message_is_stamped_published_as_it_goes_out():
+    """published_ns is the runtime clock's time at the put, not when the message was built:
+    the hop a receiver measures holds no time its sender spent building it."""
+    rig = Rig()
+    rt = rig.runtime("decoder")
+    out = rig.tap(KEYS.subspace)
+    pub = rt.publisher(KEYS.subspace, SubspacePoint)
+    msg = psi(1)  # built (and checked) at the clock's start, published_ns 0
+    rig.clock.advance(0.25)
+    pub.put(msg)
+    (sent,) = out.of(SubspacePoint)
+    assert sent.published_ns == msg.published_ns == rig.clock.time_ns() == 1000.25e9
+    assert sent.model_dump(exclude={"published_ns"}) == psi(1).model_dump(exclude={"published_ns"})
+    with pytest.raises(TypeError, match="SubspacePoint"):
+        pub.put(Status(service="x", instance="x", host="x", pid=1, uptime_s=0.0, counters={},
+                       rates_hz={}, latency={}, info={}, published_ns=0))  # fmt: skip
+
+
 def test_heartbeat_and_periodic_tasks_follow_the_clock():
     rig = Rig()
     rt = rig.runtime("decoder")
