@@ -20,7 +20,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
 MUSCLES = ("FDS", "FDP", "EDC", "EPL_APL", "FCR", "ECR", "FCU", "ECU")
 # angle around the forearm (deg), angular width (deg), depth attenuation
@@ -155,8 +154,11 @@ class EmgGenerator:
         rng: np.random.Generator,
         amplifier: Amplifier = AMPLIFIERS["myo"],
     ) -> None:
+        from scipy import signal  # here, not at import: it costs ~1.5 s that --help needs not
+
         self.phys, self.amp = physiology, amplifier
         self.source_rng, self.noise_rng = rng.spawn(2)
+        self._sosfilt = signal.sosfilt
         low, high = amplifier.band_hz
         self.sos = signal.butter(
             4, [low, min(high, 0.475 * fs_hz)], "bandpass", fs=fs_hz, output="sos"
@@ -169,7 +171,7 @@ class EmgGenerator:
 
     def generate(self, act: np.ndarray) -> np.ndarray:
         white = self.source_rng.standard_normal(act.shape)
-        sources, self.zi = signal.sosfilt(self.sos, white, axis=0, zi=self.zi)
+        sources, self.zi = self._sosfilt(self.sos, white, axis=0, zi=self.zi)
         sources *= self.gain * act * self.phys.full_scale_counts * self.scale
         emg = (sources @ self.phys.gains.T) * self.drift
         emg += self.amp.noise * self.noise_rng.standard_normal(emg.shape)

@@ -8,7 +8,6 @@ between ``distal_extended`` (0) and ``curl`` (1), each only on the joints of tha
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal
 
 from common.hand_model import HandModel
 
@@ -60,6 +59,9 @@ class SmoothNoise:
     """Unit-variance Gaussian noise low-passed at ``cutoff_hz`` (stateful, chunk-invariant)."""
 
     def __init__(self, dims: int, cutoff_hz: float, fs_hz: float, rng: np.random.Generator):
+        from scipy import signal  # here, not at import: it costs ~1.5 s that --help needs not
+
+        self._lfilter = signal.lfilter
         self.b, self.a = signal.butter(2, cutoff_hz, fs=fs_hz)
         impulse = signal.lfilter(self.b, self.a, np.r_[1.0, np.zeros(int(20 * fs_hz / cutoff_hz))])
         self.gain = 1.0 / np.sqrt(np.sum(impulse**2))
@@ -71,5 +73,5 @@ class SmoothNoise:
 
     def draw(self, n: int) -> np.ndarray:
         white = self.rng.standard_normal((n, self.dims))
-        out, self.zi = signal.lfilter(self.b, self.a, white, axis=0, zi=self.zi)
+        out, self.zi = self._lfilter(self.b, self.a, white, axis=0, zi=self.zi)
         return out * self.gain
