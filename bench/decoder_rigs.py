@@ -20,9 +20,9 @@ bare relay process with one zenoh session and a subscriber per rig that msgpack-
 frame and publishes a psi-shaped map from it (no model, queue or validation). Its CPU a frame
 is what zenoh-python itself costs here; each N prints the decoder's figures as ratios to it.
 Each process's CPU is split by thread (Linux /proc): the main thread (the decoder's loop),
-the receiving threads (zenoh-python's callbacks: decoding and validating) and zenoh's own
-runtime threads, which run beside Python's one lock: the first two bound the rigs one process
-serves whatever the cores.
+the receiving threads (zenoh-python's callbacks: decoding and validating, and handling the
+frame when the loop is idle) and zenoh's own runtime threads, which run beside Python's one
+lock: the first two bound the rigs one process serves whatever the cores.
 """
 
 from __future__ import annotations

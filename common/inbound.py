@@ -99,6 +99,11 @@ class InboundQueue:
             self._items.append(_Control(item))
             self._cond.notify_all()
 
+    def wait(self, timeout_s: float | None = None) -> bool:
+        """Whether an item is waiting now or comes within ``timeout_s``; takes none."""
+        with self._cond:
+            return bool(self._items) or self._cond.wait_for(lambda: bool(self._items), timeout_s)
+
     def get(self, timeout_s: float | None = None) -> Any:
         """The oldest item; raises TimeoutError when none came within ``timeout_s``."""
         with self._cond:

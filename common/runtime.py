@@ -1,12 +1,15 @@
 """Service runtime: liveliness token, 1 Hz heartbeat, one dispatch loop, clean shutdown.
 
 Subscriber callbacks check and decode the payload (one over its schema's size limit is refused
-unread) and queue the message; handling runs on the service's main loop, one message at a time,
-so service cores need no locks. A payload that fails to decode, or that a handler refuses by
-raising :class:`Rejected`, is counted and logged, never fatal. The queue is bounded and keeps,
-per stream, every message or only the newest valid one (common/inbound.py); publishers of
-streams whose every message counts (EMG, glove, psi, events) wait for slow subscribers instead
-of dropping.
+unread) and queue the message for the service's main loop; handlers run one at a time, under
+the loop's dispatch lock, so service cores need no locks of their own. While the loop runs and
+is idle (nothing queued, no handler or task running), a message that arrives is handled at once
+on the thread that received it instead: no hand-off to the loop's thread, which stays asleep
+(~0.2 ms a hop here). Either way a stream's messages are handled in the order they came. A
+payload that fails to decode, or that a handler refuses by raising :class:`Rejected`, is
+counted and logged, never fatal. The queue is bounded and keeps, per stream, every message or
+only the newest valid one (common/inbound.py); publishers of streams whose every message counts
+(EMG, glove, psi, events) wait for slow subscribers instead of dropping.
 
 The runtime talks through a :class:`~common.bus.Bus`: :meth:`ServiceRuntime.from_args` puts it on
 a zenoh session, a test hands it a :class:`~common.bus.MemoryBus` and a
@@ -187,6 +190,10 @@ class ServiceRuntime:
         self.inbound = shared_loop.inbound if shared_loop else InboundQueue()
         self._stop = shared_loop._stop if shared_loop else threading.Event()
         self._loop: ServiceRuntime = shared_loop._loop if shared_loop else self
+        # the loop's runtime: held while a handler or task runs, on whichever thread; and
+        # whether a message may be handled on the thread that received it (run() is looping)
+        self._dispatch_lock = shared_loop._dispatch_lock if shared_loop else threading.Lock()
+        self._direct = False
         self._siblings: list[ServiceRuntime] = []
         self._periodic: list[list] = []
         # the loop's runtime: when (monotonic s) the group's next task or heartbeat is due at
@@ -270,9 +277,24 @@ class ServiceRuntime:
             except (DecodeError, Rejected) as exc:
                 self._reject(str(exc))
                 return
-            self.inbound.put((self, cls, handler, msg), keep, key)
+            if not self._handled_now(cls, handler, msg):
+                self.inbound.put((self, cls, handler, msg), keep, key)
 
         self._declared.append(self.bus.subscribe(key, on_payload))
+
+    def _handled_now(self, cls: type[Message], handler: Callable[[Any], None], msg: Any) -> bool:
+        """Handle ``msg`` on this (receiving) thread when the running loop is idle: nothing
+        queued that came before it, no handler or task running. False: queue it."""
+        loop = self._loop
+        if not loop._direct or not loop._dispatch_lock.acquire(blocking=False):
+            return False
+        try:
+            if not loop._direct or self.inbound.depth:
+                return False
+            self._dispatch(cls, handler, msg)
+            return True
+        finally:
+            loop._dispatch_lock.release()
 
     def post(self, fn: Callable[..., None], *args: object) -> None:
         """Run ``fn(*args)`` on the main loop; safe to call from any thread."""
@@ -357,7 +379,8 @@ class ServiceRuntime:
         self.inbound.put_control(None)
 
     def run(self) -> None:
-        """Dispatch messages and periodic tasks until SIGINT/SIGTERM or :meth:`stop`."""
+        """Dispatch messages and periodic tasks until SIGINT/SIGTERM or :meth:`stop` (messages
+        that arrive while it is idle are handled on their receiving threads meanwhile)."""
         if threading.current_thread() is threading.main_thread():
             stop_on_signals(self.stop)
         try:
@@ -368,14 +391,23 @@ class ServiceRuntime:
             gc.collect()
             gc.freeze()
             self._group_due_s = -math.inf  # wait_for may have moved the schedules
+            lock = self._dispatch_lock
+            self._direct = True
             while not self._stop.is_set():
-                try:
-                    item = self.inbound.get(self.run_due_group())
-                except TimeoutError:
+                with lock:
+                    wait_s = self.run_due_group()
+                if not self.inbound.wait(wait_s):
                     continue
-                if item is not None:
-                    item[0]._dispatch(*item[1:])
+                with lock:  # taken and handled under the lock: none is handled before it
+                    try:
+                        item = self.inbound.get(0.0)
+                    except TimeoutError:
+                        continue
+                    if item is not None:
+                        item[0]._dispatch(*item[1:])
         finally:
+            with self._dispatch_lock:
+                self._direct = False
             self.inbound.close()  # callbacks stop waiting for a loop that is gone
             self.close()
 

@@ -7,6 +7,7 @@ import pytest
 from common.bus import MemoryBus, MemoryNetwork, key_matches
 from common.codec import encode
 from common.inbound import InboundQueue
+from common.keys import KeySpace
 from common.messages import Status, SubspacePoint
 from common.runtime import HEARTBEAT_PERIOD_S, Rejected
 from tests.conftest import wait_for
@@ -140,6 +141,88 @@ def test_liveliness_takeover_and_waiting_for_upstream():
     assert waiting.wait_for(("decoder",), poll_s=0.001)
     old.close()
     assert rig.bus.alive(KEYS.alive_of("decoder")) == [KEYS.alive("decoder", "decoder-1")]
+
+
+def running(rt) -> threading.Thread:
+    """``rt.run()`` on a thread named "loop", returned once its loop dispatches."""
+    started = threading.Event()
+    loop = threading.Thread(target=rt.run, name="loop", daemon=True)
+    loop.start()
+    rt.post(started.set)
+    assert started.wait(10), "the loop did not start"
+    return loop
+
+
+def test_an_idle_loop_leaves_a_message_to_its_receiving_thread_a_busy_one_queues_it():
+    """No hand-off to the loop's thread when it has nothing to do; while a handler runs, what
+    comes is queued and handled after it, in order, by the loop; never two at once."""
+    rig = Rig()
+    rt = rig.runtime("mapper")
+    handled: list[tuple[int, str]] = []
+    entered, release = threading.Event(), threading.Event()
+
+    def handler(msg):
+        handled.append((msg.seq, threading.current_thread().name))
+        if msg.seq == 1:
+            entered.set()
+            assert release.wait(10)
+
+    rt.subscribe(KEYS.subspace, SubspacePoint, handler)
+    loop = running(rt)
+    rig.put(KEYS.subspace, psi(0))  # the loop idles: handled here, as it is put
+    assert handled == [(0, "MainThread")]
+    busy = threading.Thread(target=rig.put, args=(KEYS.subspace, psi(1)), name="receiver")
+    busy.start()
+    assert entered.wait(10)
+    rig.put(KEYS.subspace, psi(2))  # a handler runs: queued for the loop
+    rig.put(KEYS.subspace, psi(3))
+    assert len(handled) == 2 and rt.inbound.depth == 2
+    release.set()
+    wait_for(lambda: len(handled) == 4, 10, "the queued psi")
+    rig.put(KEYS.subspace, psi(4))  # idle again
+    assert handled == [(0, "MainThread"), (1, "receiver"), (2, "loop"), (3, "loop"),
+                       (4, "MainThread")]  # fmt: skip
+    rt.stop()
+    loop.join(10)
+    rig.put(KEYS.subspace, psi(5))  # the loop has ended and closed its bus: not received
+    assert len(handled) == 5 and rt.counters["received"] == 5
+
+
+def test_messages_from_many_threads_are_handled_one_at_a_time_each_stream_in_order():
+    rig = Rig()
+    rt = rig.runtime("mapper")
+    keys = [KeySpace(rig=f"r{i}").subspace for i in range(3)]
+    seen: dict[str, list[int]] = {k: [] for k in keys}
+    inside = threading.Lock()
+    overlaps = []
+
+    def on(key):
+        def handler(msg):
+            if not inside.acquire(blocking=False):
+                overlaps.append(msg.seq)
+                return
+            try:
+                seen[key].append(msg.seq)
+            finally:
+                inside.release()
+
+        return handler
+
+    for key in keys:
+        rt.subscribe(key, SubspacePoint, on(key))
+    loop = running(rt)
+    senders = [
+        threading.Thread(target=lambda k=k: [rig.put(k, psi(i)) for i in range(300)]) for k in keys
+    ]
+    for t in senders:
+        t.start()
+    for t in senders:
+        t.join(30)
+    wait_for(lambda: all(len(v) == 300 for v in seen.values()), 10, lambda: seen)
+    rt.stop()
+    loop.join(10)
+    assert not overlaps
+    assert all(v == list(range(300)) for v in seen.values())
 
 
 def test_a_runtime_stopped_behind_a_full_queue_releases_the_receiving_threads():
