@@ -42,18 +42,13 @@ from common.method_registry import method_card
 from common.session import client_config, open_session
 from services.emg_source.body import techniques
 from services.emg_source.operator_constants import OperatorModel, constants_table
-from services.emg_source.synthetic_source import SourceSettings
-from services.robot_bridge.node import BridgeSettings
 from services.robot_bridge.objects import select
 from services.robot_bridge.trial_scoring import TIMEOUT_S
-from teleop.in_process_study import SessionJob
 from teleop.launch import local_supervisor
 from teleop.launch_spec import ServiceSpec, one_machine
 from teleop.processes import exit_on_sigterm, port_free, run_step, teleop_argv, wait_for_port
-from teleop.study_chart import write_chart
 from teleop.study_plan import Session, plan
 from teleop.study_report import categories, comparisons, perturbation, render_perturbation
-from teleop.study_runs import run_jobs
 from teleop.study_table import ordering, render, table, write_csv, write_json
 from teleop.supervisor import Supervisor
 
@@ -296,6 +291,9 @@ def stall_state_delay_s() -> float:
     one state period more lets the decoder work ahead while the bridge steps instead of in
     turns with it (a 13-object Method 1 session ran 3.4x real time so, 2.2-2.7x with the least),
     and 1 ms more keeps rounding in the stamps from costing a state period."""
+    from services.emg_source.synthetic_source import SourceSettings
+    from services.robot_bridge.node import BridgeSettings
+
     bridge, source = BridgeSettings(), SourceSettings()
     frame_s = source.samples_per_frame / source.rate_hz
     return 2.0 / bridge.state_rate_hz + frame_s - bridge.latency_s + 0.001
@@ -391,6 +389,9 @@ def _session_over(args, run: StudyRun, item, limit_s: float, trials: list[dict])
 
 def run_in_process(args, run: StudyRun, progress: Progress) -> list[dict]:
     """Every session in a process of its own, --jobs at a time; returns the timed trials."""
+    from teleop.in_process_study import SessionJob  # the methods, pybullet: not for --help
+    from teleop.study_runs import run_jobs
+
     constants = tuple(sorted(run.model.values.items()))
     jobs = {
         s.name: SessionJob(
@@ -461,6 +462,8 @@ def write_report(args, run: StudyRun, trials: list[dict], wall_s: float, extra: 
         "Typical values; each operator is drawn around them by the spread shown "
         "(services/emg_source/operator_constants.py).\n\n" + constants_table(run.model) + "\n"
     )
+    from teleop.study_chart import write_chart  # matplotlib: not for --help
+
     write_chart(trials, run.out / "times_per_object.png", args.trial_timeout)
     return rows
 
