@@ -86,3 +86,14 @@ def test_a_control_item_can_be_queued_while_the_queue_is_locked_on_the_same_thre
     with q._cond:
         q.put_control("stop")
     assert drain(q) == ["stop"]
+
+
+def test_wait_says_an_item_came_and_takes_none():
+    q = InboundQueue()
+    assert q.wait(0.0) is False and q.wait(0.01) is False
+    put = threading.Timer(0.05, q.put, args=("a",))
+    put.start()
+    assert q.wait(30.0) is True  # woken by the put, not by the timeout
+    assert q.depth == 1 and q.wait(0.0) is True
+    put.join()
+    assert drain(q) == ["a"]
