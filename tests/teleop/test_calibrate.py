@@ -1,12 +1,14 @@
 """`teleop calibrate` against the synthetic operator over zenoh."""
 
 import subprocess
+import threading
 
 import numpy as np
 import pytest
 
 from common.calibration import human_map, load_calibration
 from common.hand_model import load_hand
+from common.keys import KeySpace
 from services.emg_source.hand_motion import operator_poses
 from tests.conftest import teleop
 
@@ -14,7 +16,11 @@ pytestmark = pytest.mark.realtime
 
 
 @pytest.mark.slow
-def test_calibrate_a_synthetic_operator_and_the_file_changes_the_mapping(router, spawn, tmp_path):
+def test_calibrate_a_synthetic_operator_and_the_file_changes_the_mapping(
+    router, session, spawn, tmp_path
+):
+    glove = threading.Event()
+    sub = session.declare_subscriber(KeySpace().glove, lambda _sample: glove.set())
     source = spawn(
         "run",
         "emg_source",
@@ -27,6 +33,9 @@ def test_calibrate_a_synthetic_operator_and_the_file_changes_the_mapping(router,
         "--connect",
         router,
     )
+    # calibrate prompts at once: on a loaded machine the source may still be starting
+    assert glove.wait(60), "the synthetic operator published no glove angles within 60 s"
+    sub.undeclare()
     out = tmp_path / "op3.json"
     res = subprocess.run(
         teleop(
