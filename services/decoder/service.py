@@ -238,7 +238,7 @@ class Output:
                 method=self.method,
                 source_seq=source_seq,
                 source_stamp_ns=source_stamp_ns,
-                published_ns=self.rt.clock.time_ns(),
+                published_ns=0,  # stamped by the publisher as it goes out
                 robot_hand=decoded.robot_hand,
                 joints_rad=None if decoded.joints_rad is None else decoded.joints_rad.tolist(),
             )

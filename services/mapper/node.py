@@ -137,7 +137,7 @@ class MapperNode:
                 source_seq=msg.source_seq,
                 source_stamp_ns=msg.source_stamp_ns,
                 subspace_published_ns=msg.published_ns,
-                published_ns=self.rt.clock.time_ns(),
+                published_ns=0,  # stamped by the publisher as it goes out
             )
         )
         self.seq += 1
