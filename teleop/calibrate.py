@@ -40,6 +40,14 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--hold", type=float, default=2.0, metavar="S", help="averaging time per pose")
     ap.add_argument("--max-noise-deg", type=float, default=4.0, help="largest joint std in a hold")
     ap.add_argument("--retries", type=int, default=2, help="redos allowed per pose")
+    ap.add_argument(
+        "--wait",
+        type=float,
+        default=30.0,
+        metavar="S",
+        help="how long to wait for the glove's first angles before the first pose (a glove "
+        "source started at the same time may still be starting)",
+    )
     add_session_args(ap)
     return ap
 
@@ -88,6 +96,23 @@ class Calibrator:
         )
         self.seq += 1
 
+    def wait_for_glove(self, seconds: float) -> bool:
+        """True once a glove reading of this hand has arrived, within ``seconds``."""
+        print(f"waiting for glove angles on {self.keys.glove} (up to {seconds:g} s)...", flush=True)
+        try:
+            self.samples.get(timeout=seconds)
+        except queue.Empty:
+            wrong = ""
+            if self.rejected:
+                wrong = f"; refused {self.rejected} message(s) of another size or schema"
+            print(
+                f"error: no {self.hand.dof}-angle glove readings on {self.keys.glove} within "
+                f"{seconds:g} s{wrong}: is the glove source running on this rig and router?",
+                file=sys.stderr,
+            )
+            return False
+        return True
+
     def collect(self, seconds: float) -> np.ndarray:
         while not self.samples.empty():
             self.samples.get()
@@ -113,6 +138,8 @@ class Calibrator:
         noise: dict[str, float] = {}
         min_samples = max(3, int(a.hold * 5))
         total = len(CALIBRATION_POSES)
+        if not self.wait_for_glove(a.wait):
+            return 1
         for index, pose in enumerate(CALIBRATION_POSES):
             for attempt in range(a.retries + 1):
                 print(f"[{index + 1}/{total}] {pose}: {INSTRUCTIONS[pose]}", flush=True)
@@ -158,8 +185,10 @@ class Calibrator:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.hold <= 0 or args.settle < 0 or args.retries < 0:
-        raise SystemExit("error: --hold must be positive, --settle and --retries not negative")
+    if args.hold <= 0 or args.settle < 0 or args.retries < 0 or args.wait < 0:
+        raise SystemExit(
+            "error: --hold must be positive, --settle, --retries and --wait not negative"
+        )
     try:
         cal = Calibrator(args)
     except HandModelError as exc:

@@ -11,12 +11,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from common import scene
 from services.robot_bridge.arm import ArmConfig, ArmWithHand, CartesianController
 from services.robot_bridge.objects import ObjectSpec, build, tilt_rad
+from services.robot_bridge.physics_client import bullet_client
 from services.robot_bridge.sdh_hand import SdhHand
 from services.robot_bridge.sim import urdf_path
 from services.robot_bridge.trial_scoring import Observation
@@ -43,7 +42,7 @@ class PickPlaceScene:
 
     def __init__(self, layout: Layout | None = None, arm: ArmConfig | None = None, gui=False):
         self.layout = c = layout or Layout()
-        self.p = BulletClient(connection_mode=pybullet.GUI if gui else pybullet.DIRECT)
+        self.p = bullet_client(gui)
         p = self.p
         p.setGravity(0, 0, -9.81)
         p.setPhysicsEngineParameter(

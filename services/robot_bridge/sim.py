@@ -12,10 +12,9 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from common import scene
+from services.robot_bridge.physics_client import bullet_client
 from services.robot_bridge.sdh_hand import FINGERS, HAND_JOINTS, SdhHand
 
 __all__ = ["FINGERS", "HAND_JOINTS", "SdhSimulation", "SimConfig", "urdf_path"]
@@ -49,7 +48,7 @@ class SdhSimulation:
         self, config: SimConfig | None = None, wrist_m: tuple[float, float, float] | None = None
     ):
         self.config = c = config or SimConfig()
-        self.p = BulletClient(connection_mode=pybullet.GUI if c.gui else pybullet.DIRECT)
+        self.p = bullet_client(c.gui)
         p = self.p
         p.setGravity(0, 0, -9.81)
         p.setPhysicsEngineParameter(

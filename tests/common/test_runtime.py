@@ -83,6 +83,7 @@ def test_each_service_starts_alone_with_help():
         ):
             res = subprocess.run(argv, capture_output=True, text=True, timeout=60)
             assert res.returncode == 0 and "--connect" in res.stdout and "--rig" in res.stdout
+            assert "pybullet build time" not in res.stderr  # its import banner: not for --help
 
 
 def test_bad_arguments_say_what_is_wrong(tmp_path):

@@ -1,14 +1,12 @@
 """`teleop calibrate` against the synthetic operator over zenoh."""
 
 import subprocess
-import threading
 
 import numpy as np
 import pytest
 
 from common.calibration import human_map, load_calibration
 from common.hand_model import load_hand
-from common.keys import KeySpace
 from services.emg_source.hand_motion import operator_poses
 from tests.conftest import teleop
 
@@ -16,11 +14,7 @@ pytestmark = pytest.mark.realtime
 
 
 @pytest.mark.slow
-def test_calibrate_a_synthetic_operator_and_the_file_changes_the_mapping(
-    router, session, spawn, tmp_path
-):
-    glove = threading.Event()
-    sub = session.declare_subscriber(KeySpace().glove, lambda _sample: glove.set())
+def test_calibrate_a_synthetic_operator_and_the_file_changes_the_mapping(router, spawn, tmp_path):
     source = spawn(
         "run",
         "emg_source",
@@ -33,9 +27,6 @@ def test_calibrate_a_synthetic_operator_and_the_file_changes_the_mapping(
         "--connect",
         router,
     )
-    # calibrate prompts at once: on a loaded machine the source may still be starting
-    assert glove.wait(60), "the synthetic operator published no glove angles within 60 s"
-    sub.undeclare()
     out = tmp_path / "op3.json"
     res = subprocess.run(
         teleop(
@@ -48,14 +39,17 @@ def test_calibrate_a_synthetic_operator_and_the_file_changes_the_mapping(
             "0.8",
             "--hold",
             "0.8",
+            "--wait",  # started with the source: on a loaded machine the source takes a while
+            "60",
             "--connect",
             router,
         ),
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=180,
     )
     assert res.returncode == 0, res.stdout + res.stderr
+    assert "waiting for glove angles" in res.stdout
     assert "[5/5] distal_extended" in res.stdout and "wrote" in res.stdout
     assert source.wait(10) == 0  # the operator stops when calibration is done
 
@@ -70,3 +64,16 @@ def test_calibrate_a_synthetic_operator_and_the_file_changes_the_mapping(
     assert abs(nominal.to_subspace(truth["curl"])[2] - 1.0) > 0.02
     np.testing.assert_allclose(mine.to_subspace(truth["distal_extended"]), 0, atol=0.01)
     assert np.abs(mine.ranges_rad / nominal.ranges_rad - 1).max() > 0.05
+
+
+def test_without_a_glove_it_says_so_and_writes_nothing(router, tmp_path):
+    out = tmp_path / "none.json"
+    res = subprocess.run(
+        teleop("calibrate", "--out", str(out), "--wait", "1", "--connect", router),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert res.returncode == 1, res.stdout + res.stderr
+    assert "no 22-angle glove readings on teleop/rig0/glove within 1 s" in res.stderr
+    assert "[1/5]" not in res.stdout and not out.exists()
