@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import TypeVar
 
 import msgpack
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from common.messages import (
     WIRE_TYPES,
@@ -63,8 +63,17 @@ def encoding_of(cls: type[Message]) -> str:
 
 
 def encode(msg: Message) -> bytes:
-    """Serialise a message to msgpack bytes."""
-    return msgpack.packb(msg.model_dump(mode="python"), use_bin_type=True)
+    """Serialise a message to msgpack bytes: the map of its fields, in their order, nested
+    messages as maps (the bytes of ``packb(msg.model_dump())``, without building that dict
+    first: a validated message's fields are plain Python values)."""
+    return msgpack.packb(msg.__dict__, use_bin_type=True, default=_fields_of)
+
+
+def _fields_of(value: object) -> dict:
+    """msgpack's hook for what it cannot pack itself: a nested message as its fields."""
+    if isinstance(value, BaseModel):
+        return value.__dict__
+    raise TypeError(f"cannot encode a {type(value).__name__} in a message")
 
 
 def parse_encoding(encoding: str) -> tuple[str, int]:
@@ -119,7 +128,8 @@ def decode_as(payload: bytes, cls: type[M]) -> M:
     if not isinstance(data, dict):
         raise DecodeError(f"{cls.SCHEMA}: payload is a {type(data).__name__}, not a map")
     try:
-        return cls.model_validate(data, strict=True)
+        # model_validate's own core, without its wrapper: one layer less per message
+        return cls.__pydantic_validator__.validate_python(data, strict=True)
     except ValidationError as exc:
         first = exc.errors()[0]
         where = ".".join(str(p) for p in first["loc"]) or "message"

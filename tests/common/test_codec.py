@@ -3,6 +3,7 @@ import pytest
 
 from common.codec import DecodeError, decode, decode_any, encode, encoding_of, parse_encoding
 from common.messages import EmgFrame, SubspacePoint
+from tests.common.wire_examples import examples
 
 
 def frame(**kw) -> EmgFrame:
@@ -22,6 +23,21 @@ def test_round_trip_keeps_every_field():
     assert decode(encode(msg), encoding_of(EmgFrame), EmgFrame) == msg
     assert encoding_of(EmgFrame) == "application/msgpack;EmgFrame/2"
     assert parse_encoding(encoding_of(SubspacePoint)) == ("SubspacePoint", 2)
+
+
+def test_every_message_encodes_as_the_map_of_its_fields():
+    """Nested messages (a robot state's task, a status's latency figures) as maps too."""
+    for msg in examples():
+        packed = msgpack.packb(msg.model_dump(mode="python"), use_bin_type=True)
+        assert encode(msg) == packed, type(msg).__name__
+        assert decode_any(encode(msg), encoding_of(type(msg))) == msg
+
+
+def test_a_value_msgpack_cannot_hold_is_refused_saying_what_it_is():
+    psi = next(m for m in examples() if isinstance(m, SubspacePoint))
+    msg = psi.model_copy(update={"psi": [0.1, object(), 0.2]})  # not validated
+    with pytest.raises(TypeError, match="cannot encode a object in a message"):
+        encode(msg)
 
 
 def test_version_1_emg_frames_still_decode_as_myo_counts():
