@@ -19,6 +19,14 @@ DATA = Path(__file__).resolve().parent / "data"
 LIBEMG = DATA / "libemg_myo"
 
 
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Files that hold slow tests run first, each file's tests together and in their order:
+    two workers then start on the longest tests and end on short ones, instead of one idling
+    while the other runs a late long test (a file's module fixtures are still set up once)."""
+    slow_files = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in slow_files)
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

@@ -119,6 +119,7 @@ def test_time_domain_features_beat_the_mav_baseline_when_the_band_stays(human, t
     assert rows["td"]["RF"] > rows["td"]["MAV 200 ms + RF"], rows
 
 
+@pytest.mark.slow
 def test_subjects_give_mean_and_sd_and_a_png_report(libemg_dir, tmp_path):
     for name, classes in (("s1", "012"), ("s2", "0124")):
         folder = tmp_path / "subjects" / name
@@ -174,6 +175,7 @@ def test_synthetic_sessions_full_table_beats_baselines(human, tmp_path):
     assert "ETA" in res.stdout and "kernel ridge search" in res.stdout
 
 
+@pytest.mark.slow
 def test_bad_arguments(tmp_path, libemg_dir):
     res = run("--train", str(libemg_dir), "--train-reps", "0", "--test-reps", "9")
     assert res.returncode != 0 and "no samples of repetitions [9]" in res.stderr
@@ -216,6 +218,7 @@ def test_train_a_gesture_only_model_on_the_real_csv_recordings(libemg_dir, tmp_p
     assert method.summary_["gesture_only"] is True
 
 
+@pytest.mark.slow
 def test_one_class_says_it_needs_two(libemg_dir, tmp_path):
     folder = tmp_path / "one"
     folder.mkdir()
@@ -237,6 +240,7 @@ def test_one_class_says_it_needs_two(libemg_dir, tmp_path):
     assert res.returncode != 0 and "needs at least two classes; found normal" in res.stderr
 
 
+@pytest.mark.slow
 def test_subject_folders_of_train_and_test_recordings(human, tmp_path):
     for subject, seed in (("anna", 51), ("ben", 61)):
         folder = tmp_path / subject

@@ -20,6 +20,7 @@ from tests.conftest import teleop, wait_for
 pytestmark = pytest.mark.realtime
 
 
+@pytest.mark.slow
 def test_a_mismatched_replay_is_reported_by_the_source_and_ps(
     router, session, spawn, human, tmp_path
 ):

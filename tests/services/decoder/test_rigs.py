@@ -15,6 +15,7 @@ from tests.services.decoder.methods.test_base import PLUGIN
 pytestmark = pytest.mark.realtime
 
 
+@pytest.mark.slow
 def test_one_decoder_serves_two_rigs_each_with_its_model(router, session, spawn, tmp_path):
     shared, own = tmp_path / "shared.npz", tmp_path / "own.npz"
     for path, psi in ((shared, [0.2, 0.4, 0.6]), (own, [0.7, 0.5, 0.3])):

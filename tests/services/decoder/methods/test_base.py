@@ -158,6 +158,7 @@ def test_the_decoder_service_runs_a_plugin_with_trust(human, router, session, sp
     assert got[-1].method == "constant" and got[-1].psi == pytest.approx([0.2, 0.4, 0.6])
 
 
+@pytest.mark.slow
 def test_train_settings_low_lag_sets_the_filters_and_the_model_keeps_its_median(human, tmp_path):
     """`teleop train --settings low-lag`: the model's envelope and median are the short ones,
     a flag still overrides one value, and the decoder's stepper uses the model's median."""
