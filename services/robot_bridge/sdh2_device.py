@@ -28,6 +28,9 @@ from services.robot_bridge.stall import StallRule
 log = logging.getLogger("robot_bridge.sdh2")
 LIMIT_TOLERANCE_DEG = 0.5
 TEMPERATURE_PERIOD_S = 5.0  # how often the motors' and electronics' temperatures are read
+# a target within this of the one last sent is not sent again (the same command repeated);
+# a looser match would leave an axis short of its target by up to that much
+SAME_TARGET_DEG = 1e-3
 T = TypeVar("T")
 
 
@@ -171,7 +174,10 @@ class Sdh2Device:
         reach = self.vmax_deg_s * self.lead_s
         target = np.clip(target, self.position_deg - reach, self.position_deg + reach)
         self.target_deg = target
-        if self.sent_deg is not None and np.allclose(target, self.sent_deg, atol=0.05):
+        same = self.sent_deg is not None and np.allclose(
+            target, self.sent_deg, rtol=0.0, atol=SAME_TARGET_DEG
+        )
+        if same:
             return
         self._io(lambda c: c.binary(Code.P, list(target)))
         self._io(lambda c: c.command("m"))

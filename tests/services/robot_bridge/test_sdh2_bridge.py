@@ -145,6 +145,15 @@ def test_commands_map_axes_by_name_in_degrees_and_clip(bench):
     assert got["thumb_prox"] == pytest.approx(math.radians(-30.0), abs=0.01)
 
 
+def test_a_target_a_hair_from_the_last_one_sent_is_still_sent(bench):
+    """A step that ends a few hundredths of a degree short of the command is followed by the
+    rest of the way, not taken for the same target."""
+    bench.until(lambda: bench.robot.startswith("idle"), "the handshake")
+    f2 = AXES.index("f2_dist")
+    bench.drive({"f2_dist": 40.0}, lambda: bench.fw.position[f2] > 39.99, "f2_dist at 40 deg")
+    bench.drive({"f2_dist": 40.03}, lambda: bench.fw.target[f2] > 40.029, "a target of 40.03")
+
+
 def test_a_finger_on_the_object_reports_stalled():
     fw = FakeFirmware(crc=True, obstacle_deg={AXES.index("f1_prox"): -25.0})
     bench = Bench("pty", fw)
