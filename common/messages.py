@@ -48,6 +48,18 @@ INT_RANGES = {"int8": (-128, 127), "int16": (-32768, 32767), "int32": (-(2**31),
 MAX_EMG_SAMPLES = 1000  # per frame and channel: a frame of 1000 samples is 0.5 s at 2 kHz
 MAX_EMG_VALUES = 32_768  # samples x channels of one frame
 MAX_EMG_FRAME_S = 0.5  # the longest stretch of signal one frame may carry, s
+MAX_EMG_CHANNELS = 256
+
+
+def _emg_rows(value: type) -> object:
+    """k rows of ``value``s, each list refused at its first bad item or past its bound: a junk
+    list of 100,000 items costs one error, not one per item and union branch (a second of CPU)."""
+    row = Annotated[list[value], Field(max_length=MAX_EMG_CHANNELS, fail_fast=True)]
+    return Annotated[list[row], Field(min_length=1, max_length=MAX_EMG_SAMPLES, fail_fast=True)]
+
+
+IntSamples = _emg_rows(int)
+FloatSamples = _emg_rows(float)
 
 
 class EmgFrame(Message):
@@ -64,11 +76,9 @@ class EmgFrame(Message):
     seq: Seq = Field(description="frame sequence number, +1 per frame")
     stamp_ns: StampNs = Field(description="source clock time of the first sample, ns")
     rate_hz: float = Field(gt=0, le=100_000, description="sample rate, Hz")
-    channels: int = Field(ge=1, le=256)
-    samples: list[list[int]] | list[list[float]] = Field(
-        min_length=1,
-        max_length=MAX_EMG_SAMPLES,
-        description="k x channels, in the range of sample_type",
+    channels: int = Field(ge=1, le=MAX_EMG_CHANNELS)
+    samples: IntSamples | FloatSamples = Field(
+        description="k x channels, in the range of sample_type"
     )
     sample_type: SampleType = Field(
         default="int8", description="what the amplifier delivers: int8 (Myo), int16, float32 ..."

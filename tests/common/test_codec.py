@@ -137,6 +137,15 @@ def test_every_array_is_bounded_before_and_while_decoding():
             decode(payload, encoding_of(EmgFrame), EmgFrame)
 
 
+def test_a_long_junk_list_costs_one_error_not_one_per_item():
+    """Each union branch stops at its first bad sample: a junk frame costs the decoder what one
+    error costs, whatever its length (100,000 items were 200,000 errors, a second of CPU)."""
+    for junk in (["x"] * 100_000, [[0.5] * 8] * 999 + [["x"]], [[0] * 20_000]):
+        payload = msgpack.packb({**frame().model_dump(), "samples": junk})
+        with pytest.raises(DecodeError, match=r"\(2 error\(s\)\)"):
+            decode(payload, encoding_of(EmgFrame), EmgFrame)
+
+
 def test_wrong_types_are_refused_not_coerced():
     for kw in (dict(seq="3"), dict(channels=8.0), dict(seq=True), dict(samples=[["1"] * 8])):
         payload = msgpack.packb({**frame().model_dump(), **kw})
