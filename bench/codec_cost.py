@@ -5,7 +5,8 @@ Run:  .venv/bin/python bench/codec_cost.py [--calls 400] [--rounds 3] [--msgspec
 For an EMG frame (a Myo's 2 x 8 int8), a psi and an SDH command it times each step of
 common/codec.py one call at a time: unpack (msgpack alone), decode (unpack, then the schema's
 validation: what a receiving service does), build (the message from its fields, validated:
-what a sending service does) and encode; and a bare relay's unpack + pack of the same payload.
+what a sending service does) and encode; and a bare relay's unpack + pack of the same payload;
+for the EMG frame also refusing one whose samples are ~147,000 junk items (its byte bound).
 Back to back (warm caches) and paced as live (one call every 10 ms, the process asleep in
 between), medians in us per call, one line per round, rounds alternated so that the machine's
 drift falls on every column alike. The last lines sum what one EMG frame costs the pipeline's
@@ -24,7 +25,7 @@ from collections.abc import Callable
 
 import msgpack
 
-from common.codec import decode_as, encode
+from common.codec import DecodeError, decode_as, encode
 from common.messages import EmgFrame, HandCommand, Message, SubspacePoint
 
 PACE_S = 0.01  # one message every 10 ms, a Myo's frame period
@@ -65,13 +66,32 @@ def steps(cls: type[Message]) -> dict[str, Callable[[], object]]:
     def bare() -> bytes:
         return msgpack.packb(msgpack.unpackb(payload, raw=False), use_bin_type=True)
 
-    return {
+    named = {
         "unpack": lambda: msgpack.unpackb(payload, raw=False, strict_map_key=True),
         "decode": lambda: decode_as(payload, cls),
         "build": lambda: cls(**fields),
         "encode": lambda: encode(msg),
         "bare relay": bare,
     }
+    if cls is EmgFrame:
+        named["refuse junk"] = junk_refusal(fields)
+    return named
+
+
+def junk_refusal(fields: dict) -> Callable[[], object]:
+    """Decoding a frame whose samples are as many junk items as its byte bound lets through
+    (what a stranger can make a decoder read): refused, timed the same way."""
+    items = (EmgFrame.MAX_BYTES - 200) // len(msgpack.packb("x"))
+    junk = msgpack.packb({**fields, "samples": ["x"] * items}, use_bin_type=True)
+
+    def refuse() -> None:
+        try:
+            decode_as(junk, EmgFrame)
+        except DecodeError:
+            return
+        raise AssertionError("a junk frame was accepted")
+
+    return refuse
 
 
 def msgspec_frame_decoder() -> Callable[[bytes], object]:
