@@ -131,7 +131,7 @@ def decode_as(payload: bytes, cls: type[M]) -> M:
         # model_validate's own core, without its wrapper: one layer less per message
         return cls.__pydantic_validator__.validate_python(data, strict=True)
     except ValidationError as exc:
-        first = exc.errors()[0]
+        first = exc.errors(include_url=False, include_context=False, include_input=False)[0]
         where = ".".join(str(p) for p in first["loc"]) or "message"
         raise DecodeError(
             f"{cls.SCHEMA}: {where}: {first['msg']} ({exc.error_count()} error(s))"
