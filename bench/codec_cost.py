@@ -100,10 +100,11 @@ def msgspec_frame_decoder() -> Callable[[bytes], object]:
 
     import msgspec
 
-    from common.messages import INT_RANGES
-    from common.messages import MAX_EMG_SAMPLES as limit
+    from common.messages import INT_RANGES, MAX_EMG_CHANNELS, MAX_EMG_SAMPLES
 
     count = Annotated[int, msgspec.Meta(ge=0, le=2**63 - 1)]
+    row = Annotated[list[int], msgspec.Meta(max_length=MAX_EMG_CHANNELS)]
+    rows = Annotated[list[row], msgspec.Meta(min_length=1, max_length=MAX_EMG_SAMPLES)]
 
     def check(frame) -> None:
         if any(len(row) != frame.channels for row in frame.samples):
@@ -118,8 +119,8 @@ def msgspec_frame_decoder() -> Callable[[bytes], object]:
             ("seq", count),
             ("stamp_ns", count),
             ("rate_hz", Annotated[float, msgspec.Meta(gt=0, le=100_000)]),
-            ("channels", Annotated[int, msgspec.Meta(ge=1, le=256)]),
-            ("samples", Annotated[list[list[int]], msgspec.Meta(min_length=1, max_length=limit)]),
+            ("channels", Annotated[int, msgspec.Meta(ge=1, le=MAX_EMG_CHANNELS)]),
+            ("samples", rows),
             ("sample_type", Literal["int8", "int16", "int32"], "int8"),
             ("units", Literal["counts", "V", "mV", "uV"], "counts"),
             ("published_ns", count),
