@@ -95,23 +95,20 @@ def junk_refusal(fields: dict) -> Callable[[], object]:
 
 
 def msgspec_frame_decoder() -> Callable[[bytes], object]:
-    """A msgspec decoder of EmgFrame's fields with the same bounds and row checks."""
+    """A msgspec decoder of EmgFrame's fields with the same bounds, checked by the frame's own
+    after-validator."""
     from typing import Annotated, Literal
 
     import msgspec
 
-    from common.messages import INT_RANGES, MAX_EMG_CHANNELS, MAX_EMG_SAMPLES
+    from common.messages import MAX_EMG_CHANNELS, MAX_EMG_SAMPLES
 
     count = Annotated[int, msgspec.Meta(ge=0, le=2**63 - 1)]
     row = Annotated[list[int], msgspec.Meta(max_length=MAX_EMG_CHANNELS)]
     rows = Annotated[list[row], msgspec.Meta(min_length=1, max_length=MAX_EMG_SAMPLES)]
 
-    def check(frame) -> None:
-        if any(len(row) != frame.channels for row in frame.samples):
-            raise ValueError(f"a sample has not {frame.channels} values")
-        lo, hi = INT_RANGES[frame.sample_type]
-        if min(map(min, frame.samples)) < lo or max(map(max, frame.samples)) > hi:
-            raise ValueError(f"EMG sample outside the {frame.sample_type} range")
+    # the frame's own row checks (shape, bounds, sample range), run on the struct's fields
+    shape = EmgFrame.__pydantic_decorators__.model_validators["_shape"].func
 
     frame = msgspec.defstruct(
         "Frame",
@@ -125,7 +122,7 @@ def msgspec_frame_decoder() -> Callable[[bytes], object]:
             ("units", Literal["counts", "V", "mV", "uV"], "counts"),
             ("published_ns", count),
         ],
-        namespace={"__post_init__": check},
+        namespace={"__post_init__": shape},
         forbid_unknown_fields=True,
         kw_only=True,
     )
