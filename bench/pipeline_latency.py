@@ -16,6 +16,14 @@ a 2-minute synthetic session, as `teleop demo` does. Prints p50 / p99 per run, t
 medians over the alternations and the pipeline's ratio to the bare chain. With --view each
 alternation also runs the pipeline with `teleop view` attached and a Foxglove client
 subscribed to all of it, and prints that run's ratio to the plain pipeline.
+
+Two more anchors say where the pipeline's excess over the bare chain lies, each run in every
+alternation and printed with its ratio to the bare chain and the pipeline's to it:
+--loaded-anchor runs the bare chain beside a synthetic source and a simulated robot of another
+rig (the machine carrying the work that the pipeline's source and bridge do besides their
+hops); --decoder-anchor runs it with the decoder's own work on each frame in its first relay
+(decode and check the frame, one step of the model, build and encode psi), none of the
+service's runtime around it.
 """
 
 from __future__ import annotations
@@ -67,21 +75,55 @@ def figures(latencies_ms: list[float]) -> tuple[float, float, int]:
     return float(p50), float(p99), len(latencies_ms)
 
 
-def bare_chain(endpoint: str, seconds: float) -> tuple[float, float, int]:
+def bare_chain(
+    endpoint: str, seconds: float, loaded: bool = False, decoder: tuple[Path, str] | None = None
+) -> tuple[float, float, int]:
+    """The bare chain's (p50, p99, count); ``loaded``: with a synthetic source and a simulated
+    robot of another rig running beside it (the pipeline's work that is not its services' hops:
+    EMG synthesis, physics), no decoder or mapper between them; ``decoder`` (model, method):
+    its first relay does the decoder's work on each frame (zenoh_chain.py decoder-relay)."""
+    load = []
+    if loaded:
+        rig = ["--rig", "load", "--connect", endpoint, "--log-level", "WARNING"]
+        quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+        load = [
+            _popen(teleop("run", "robot_bridge", *rig), **quiet),
+            _popen(teleop("run", "emg_source", "--scenario", "free", *rig), **quiet),
+        ]
+        time.sleep(4.0)  # start-up, as the pipeline's
+    try:
+        return _bare_chain(endpoint, seconds, decoder)
+    finally:
+        stop(load)
+
+
+def _bare_chain(
+    endpoint: str, seconds: float, decoder: tuple[Path, str] | None
+) -> tuple[float, float, int]:
+    run_s = str(seconds + 3)
+    if decoder is None:
+        first = _popen([sys.executable, CHAIN, "relay", endpoint, "bench/a", "bench/b", run_s])
+    else:
+        model, method = decoder
+        first = _popen(
+            [sys.executable, CHAIN, "decoder-relay", endpoint, "bench/a", "bench/b", run_s,
+             str(model), method],
+            stdout=subprocess.PIPE,
+            text=True,
+        )  # fmt: skip
+        if first.stdout.readline().strip() != "ready":  # its model loaded
+            raise SystemExit(f"error: the decoder relay did not start (a model of {method}?)")
+    second = _popen([sys.executable, CHAIN, "relay", endpoint, "bench/b", "bench/c", run_s])
     sink = _popen(
-        [sys.executable, CHAIN, "sink", endpoint, "bench/c", str(seconds + 3)],
+        [sys.executable, CHAIN, "sink", endpoint, "bench/c", run_s],
         stdout=subprocess.PIPE,
         text=True,
     )
-    relays = [
-        _popen([sys.executable, CHAIN, "relay", endpoint, a, b, str(seconds + 3)])
-        for a, b in (("bench/a", "bench/b"), ("bench/b", "bench/c"))
-    ]
     time.sleep(1.5)  # the relays and the sink declare their subscribers
     source = _popen([sys.executable, CHAIN, "source", endpoint, "bench/a", str(seconds)])
     source.wait()
-    for r in relays:
-        r.wait()
+    first.wait()
+    second.wait()
     out, _ = sink.communicate()
     return figures(json.loads(out)[FRAMES_TO_SKIP:])
 
@@ -176,11 +218,28 @@ def main() -> int:
         action="store_true",
         help="also run the pipeline with `teleop view` attached and a Foxglove client on it",
     )
+    ap.add_argument(
+        "--loaded-anchor",
+        action="store_true",
+        help="also run the bare chain beside a synthetic source and a simulated robot of "
+        "another rig: the pipeline's own ratio once the machine carries their work too",
+    )
+    ap.add_argument(
+        "--decoder-anchor",
+        action="store_true",
+        help="also run the chain with the decoder's work (decode and check the frame, a step "
+        "of --method, build and encode psi) in its first relay, none of the service around it",
+    )
     args = ap.parse_args()
     exit_on_sigterm()  # Ctrl-C or SIGTERM: the finally blocks stop the children
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
-    runs: dict[str, list[tuple[float, float, int]]] = {"bare chain": [], "pipeline": []}
+    runs: dict[str, list[tuple[float, float, int]]] = {"bare chain": []}
+    if args.loaded_anchor:
+        runs["loaded chain"] = []
+    if args.decoder_anchor:
+        runs["decoder chain"] = []
+    runs["pipeline"] = []
     stages: list[dict[str, float]] = []
     if args.view:
         runs["with view"] = []
@@ -193,6 +252,11 @@ def main() -> int:
                 raise SystemExit("error: the router did not come up")
             for i in range(args.alternations):
                 runs["bare chain"].append(bare_chain(endpoint, args.seconds))
+                if args.loaded_anchor:
+                    runs["loaded chain"].append(bare_chain(endpoint, args.seconds, True))
+                if args.decoder_anchor:
+                    work = bare_chain(endpoint, args.seconds, decoder=(model, args.method))
+                    runs["decoder chain"].append(work)
                 figs, p50s = pipeline(endpoint, args.seconds, model, args.method, folder)
                 runs["pipeline"].append(figs)
                 stages.append(p50s)
@@ -201,14 +265,14 @@ def main() -> int:
                     runs["with view"].append(viewed[0])
                 for name, r in runs.items():
                     p50, p99, n = r[-1]
-                    print(f"#{i + 1} {name:<11} p50 {p50:6.2f} ms  p99 {p99:6.2f} ms  ({n})",
+                    print(f"#{i + 1} {name:<13} p50 {p50:6.2f} ms  p99 {p99:6.2f} ms  ({n})",
                           flush=True)  # fmt: skip
         finally:
             stop([router])
     med = {name: [statistics.median(x[k] for x in r) for k in (0, 1)] for name, r in runs.items()}
     print(f"\nmedian over {args.alternations} alternations, 3 hops each:")
     for name, (p50, p99) in med.items():
-        print(f"  {name:<11} p50 {p50:6.2f} ms  p99 {p99:6.2f} ms")
+        print(f"  {name:<13} p50 {p50:6.2f} ms  p99 {p99:6.2f} ms")
     ratio = [med["pipeline"][k] / med["bare chain"][k] for k in (0, 1)]
     print(f"  pipeline / bare chain: p50 {ratio[0]:.1f}x  p99 {ratio[1]:.1f}x")
     print(
@@ -218,6 +282,11 @@ def main() -> int:
     for name in stages[0]:
         values = [s[name] for s in stages if name in s]
         print(f"  {name:<42} {statistics.median(values):6.2f}")
+    for name in ("loaded chain", "decoder chain"):
+        if name in med:
+            for top, base in ((name, "bare chain"), ("pipeline", name)):
+                ratio = [med[top][k] / med[base][k] for k in (0, 1)]
+                print(f"  {top} / {base}: p50 {ratio[0]:.2f}x  p99 {ratio[1]:.2f}x")
     if args.view:
         ratio = [med["with view"][k] / med["pipeline"][k] for k in (0, 1)]
         print(f"  with view / pipeline:  p50 {ratio[0]:.2f}x  p99 {ratio[1]:.2f}x")

@@ -1,8 +1,12 @@
 """The processes of bench/pipeline_latency.py: a bare zenoh chain shaped like ours, and the
 sink that times both it and the real pipeline. Each is a client of one router, multicast off.
 
-  python bench/zenoh_chain.py source ENDPOINT KEY DURATION_S   Myo-like frames, 100/s
+  python bench/zenoh_chain.py source ENDPOINT KEY DURATION_S   Myo-like frames (an EmgFrame's
+      fields: 2 x 8 int8 samples), 100/s
   python bench/zenoh_chain.py relay ENDPOINT IN OUT DURATION_S  msgpack decode + re-encode
+  python bench/zenoh_chain.py decoder-relay ENDPOINT IN OUT DURATION_S MODEL METHOD
+      the decoder's own work on each frame and none of its service: the frame decoded and
+      checked as an EmgFrame, one step of the method's decoder, a psi message built and encoded
   python bench/zenoh_chain.py sink ENDPOINT KEY DURATION_S      prints latencies (ms) as JSON
   python bench/zenoh_chain.py pipeline-sink ENDPOINT EMG COMMAND DURATION_S
       EMG frame published -> command received, matched by the command's source_seq; with the
@@ -17,11 +21,12 @@ import random
 import sys
 import threading
 import time
+from pathlib import Path
 
 import msgpack
 import zenoh
 
-sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from common.codec import decode_any  # noqa: E402
 from common.session import client_config  # noqa: E402
 
@@ -35,7 +40,11 @@ def source(session: zenoh.Session, key: str, duration_s: float) -> None:
     seq = 0
     while time.monotonic() - t0 < duration_s:
         samples = [[random.randint(-128, 127) for _ in range(8)] for _ in range(2)]
-        pub.put(msgpack.packb({"seq": seq, "published_ns": time.time_ns(), "samples": samples}))
+        now = time.time_ns()
+        frame = {"seq": seq, "stamp_ns": now, "published_ns": now, "samples": samples,
+                 "rate_hz": 2.0 * FRAMES_PER_S, "channels": 8, "sample_type": "int8",
+                 "units": "counts"}  # fmt: skip
+        pub.put(msgpack.packb(frame))
         seq += 1
         time.sleep(max(0.0, t0 + seq * period - time.monotonic()))
 
@@ -48,6 +57,37 @@ def relay(session: zenoh.Session, key_in: str, key_out: str, duration_s: float) 
         pub.put(msgpack.packb(msg))
 
     session.declare_subscriber(key_in, on_sample)
+    time.sleep(duration_s)
+
+
+def decoder_relay(
+    session: zenoh.Session, key_in: str, key_out: str, duration_s: float, model: str, method: str
+) -> None:
+    """A relay that does what the decoder service does with a frame, without its runtime
+    (queue, counters, latency figures, heartbeat): decode and check it (common/codec.py), step
+    the method's decoder, build and encode the psi message. The psi carries the frame's
+    ``published_ns`` on, as the bare relays carry theirs, so the sink times the whole chain."""
+    import numpy as np
+
+    from common.codec import decode_as, encode
+    from common.messages import EmgFrame, SubspacePoint
+    from services.decoder.methods.base import load_method
+
+    stepper = load_method(Path(model), method, False).stepper()
+    stepper.step(np.zeros((2, 8)), False)  # its compiled code loaded before the first frame
+    pub = session.declare_publisher(key_out)
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        frame = decode_as(sample.payload.to_bytes(), EmgFrame)
+        decoded = stepper.step(np.asarray(frame.samples, float), False)
+        psi = SubspacePoint(seq=frame.seq, psi=np.asarray(decoded.psi, float).tolist(),
+                            mode=decoded.mode, gesture=decoded.gesture, method=method,
+                            source_seq=frame.seq, source_stamp_ns=frame.stamp_ns,
+                            published_ns=frame.published_ns)  # fmt: skip
+        pub.put(encode(psi))
+
+    session.declare_subscriber(key_in, on_sample)
+    print("ready", flush=True)  # the model is loaded: the chain's source may start
     time.sleep(duration_s)
 
 
@@ -108,6 +148,8 @@ def main(argv: list[str]) -> int:
             source(session, rest[0], float(rest[1]))
         elif role == "relay":
             relay(session, rest[0], rest[1], float(rest[2]))
+        elif role == "decoder-relay":
+            decoder_relay(session, rest[0], rest[1], float(rest[2]), rest[3], rest[4])
         elif role == "sink":
             print(json.dumps(sink(session, rest[0], float(rest[1]))))
         elif role == "pipeline-sink":
