@@ -73,7 +73,11 @@ def decoder_relay(
     from common.messages import EmgFrame, SubspacePoint
     from services.decoder.methods.base import load_method
 
-    stepper = load_method(Path(model), method, False).stepper()
+    fitted = load_method(Path(model), method, False)
+    stream = fitted.stream()
+    if stream is None or stream.channels != 8 or stream.rate_hz not in (None, 2.0 * FRAMES_PER_S):
+        raise SystemExit(f"error: {model} does not decode this chain's 8-channel 200 Hz EMG frames")
+    stepper = fitted.stepper()
     stepper.step(np.zeros((2, 8)), False)  # its compiled code loaded before the first frame
     pub = session.declare_publisher(key_out)
 
