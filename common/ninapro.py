@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import scipy.io
 
 from common.glove_calibration import GloveCalibration
 from common.hand_model import HandModel
@@ -122,6 +121,8 @@ def load_ninapro(
 ) -> Recording:
     """A NinaPro file as a Recording; ``human`` is the 22-sensor glove's hand model (without
     it the glove is left out)."""
+    import scipy.io  # half a second: only for reading a .mat file, not for every importer
+
     try:
         mat = scipy.io.loadmat(path)
     except NotImplementedError as exc:

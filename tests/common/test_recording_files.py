@@ -3,6 +3,7 @@ conventions, --classes and --channels on every format."""
 
 import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -196,3 +197,23 @@ def test_method1_trains_from_a_ninapro_file(libemg_dir, tmp_path):
     method = load_method(out, "hybrid")
     assert method.channels_ == 8 and method.rate_hz_ == 200.0
     assert set(method.summary_["class_counts"]) == {"normal", "spread", "contraction"}
+
+
+def test_the_emg_source_loads_scipy_io_only_to_read_a_mat_file(tmp_path):
+    """Half a second of every source's start-up (and of `run emg_source --help`) went to
+    importing scipy.io for NinaPro files that most sessions never read."""
+    probe = f"""
+import sys
+from pathlib import Path
+import services.emg_source.service
+print("scipy.io" in sys.modules)
+from common.ninapro import load_ninapro
+from common.recording import RecordingError
+try:
+    load_ninapro(Path({str(tmp_path / "missing.mat")!r}))
+except RecordingError:
+    print("refused")
+print("scipy.io" in sys.modules)
+"""
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "refused", "True"], out.stderr
