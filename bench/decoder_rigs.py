@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import random
 import re
 import subprocess
 import sys
@@ -42,6 +41,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from pipeline_latency import _popen, cpu_s, stop, teleop, train  # noqa: E402
+from zenoh_chain import myo_frame  # noqa: E402
 
 from teleop.processes import exit_on_sigterm, free_port, wait_for_port  # noqa: E402
 
@@ -77,12 +77,7 @@ def drive(endpoint: str, rigs: int, seconds: float, frames_per_s: float) -> None
         if due - t0 > seconds:
             break
         time.sleep(max(0.0, due - time.monotonic()))
-        now = time.time_ns()
-        samples = [[random.randint(-128, 127) for _ in range(8)] for _ in range(2)]
-        frame = {"seq": sent[rig], "stamp_ns": now, "published_ns": now, "samples": samples,
-                 "rate_hz": 2 * frames_per_s, "channels": 8, "sample_type": "int8",
-                 "units": "counts"}  # fmt: skip
-        pubs[rig].put(msgpack.packb(frame))
+        pubs[rig].put(msgpack.packb(myo_frame(sent[rig], 2.0 * frames_per_s)))
         sent[rig] += 1
         if due - t0 >= WARM_UP_S:
             counted[rig] += 1

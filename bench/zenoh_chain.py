@@ -33,18 +33,23 @@ from common.session import client_config  # noqa: E402
 FRAMES_PER_S = 100
 
 
+def myo_frame(seq: int, rate_hz: float) -> dict:
+    """An EMG frame's fields as a Myo sends them: 2 x 8 random int8 samples, then stamped now
+    (its stamp and ``published_ns`` alike), as it goes out."""
+    samples = [[random.randint(-128, 127) for _ in range(8)] for _ in range(2)]
+    now = time.time_ns()
+    return {"seq": seq, "stamp_ns": now, "published_ns": now, "samples": samples,
+            "rate_hz": rate_hz, "channels": 8, "sample_type": "int8",
+            "units": "counts"}  # fmt: skip
+
+
 def source(session: zenoh.Session, key: str, duration_s: float) -> None:
     pub = session.declare_publisher(key)
     period = 1.0 / FRAMES_PER_S
     t0 = time.monotonic()
     seq = 0
     while time.monotonic() - t0 < duration_s:
-        samples = [[random.randint(-128, 127) for _ in range(8)] for _ in range(2)]
-        now = time.time_ns()
-        frame = {"seq": seq, "stamp_ns": now, "published_ns": now, "samples": samples,
-                 "rate_hz": 2.0 * FRAMES_PER_S, "channels": 8, "sample_type": "int8",
-                 "units": "counts"}  # fmt: skip
-        pub.put(msgpack.packb(frame))
+        pub.put(msgpack.packb(myo_frame(seq, 2.0 * FRAMES_PER_S)))
         seq += 1
         time.sleep(max(0.0, t0 + seq * period - time.monotonic()))
 
@@ -65,13 +70,15 @@ def decoder_relay(
 ) -> None:
     """A relay that does what the decoder service does with a frame, without its runtime
     (queue, counters, latency figures, heartbeat): decode and check it (common/codec.py), step
-    the method's decoder, build and encode the psi message. The psi carries the frame's
-    ``published_ns`` on, as the bare relays carry theirs, so the sink times the whole chain."""
+    the method's decoder, build the service's psi message (``psi_message``) and encode it. The
+    psi carries the frame's ``published_ns`` on, as the bare relays carry theirs, so the sink
+    times the whole chain."""
     import numpy as np
 
     from common.codec import decode_as, encode
-    from common.messages import EmgFrame, SubspacePoint
+    from common.messages import EmgFrame
     from services.decoder.methods.base import load_method
+    from services.decoder.service import psi_message
 
     fitted = load_method(Path(model), method, False)
     stream = fitted.stream()
@@ -84,10 +91,8 @@ def decoder_relay(
     def on_sample(sample: zenoh.Sample) -> None:
         frame = decode_as(sample.payload.to_bytes(), EmgFrame)
         decoded = stepper.step(np.asarray(frame.samples, float), False)
-        psi = SubspacePoint(seq=frame.seq, psi=np.asarray(decoded.psi, float).tolist(),
-                            mode=decoded.mode, gesture=decoded.gesture, method=method,
-                            source_seq=frame.seq, source_stamp_ns=frame.stamp_ns,
-                            published_ns=frame.published_ns)  # fmt: skip
+        psi = psi_message(decoded, frame.seq, method, frame.seq, frame.stamp_ns,
+                          frame.published_ns)  # fmt: skip
         pub.put(encode(psi))
 
     session.declare_subscriber(key_in, on_sample)

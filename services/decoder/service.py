@@ -32,7 +32,7 @@ from services.decoder.state_at_frame import StateAtFrame
 from services.decoder.state_machine import StateMachineConfig
 
 if TYPE_CHECKING:  # the methods import scipy and scikit-learn: seconds that --help needs not
-    from services.decoder.methods.base import DecoderMethod, StreamSpec
+    from services.decoder.methods.base import Decoded, DecoderMethod, StreamSpec
 
 _SM = StateMachineConfig()
 ROBOT_STATES = ("newest", "at-frame")  # which robot state's stall flags a frame is decoded with
@@ -189,6 +189,30 @@ STEPPER_OPTIONS = ("spread_rate_per_s", "close_rate_per_s", "min_gesture_s", "me
 INPUT_SILENCE_S = 1.0  # frames stopped for this long after flowing: info.problem says so
 
 
+def psi_message(
+    decoded: Decoded,
+    seq: int,
+    method: str,
+    source_seq: int,
+    source_stamp_ns: int,
+    published_ns: int,
+) -> SubspacePoint:
+    """The psi message of a stepper's decoded output (psi, mode, gesture, and a method's own
+    robot joints, rad) for the frame ``source_seq`` stamped ``source_stamp_ns``."""
+    return SubspacePoint(
+        seq=seq,
+        psi=np.asarray(decoded.psi, float).tolist(),
+        mode=decoded.mode,
+        gesture=decoded.gesture,
+        method=method,
+        source_seq=source_seq,
+        source_stamp_ns=source_stamp_ns,
+        published_ns=published_ns,
+        robot_hand=decoded.robot_hand,
+        joints_rad=None if decoded.joints_rad is None else decoded.joints_rad.tolist(),
+    )
+
+
 class Output:
     """Publishes psi with the provenance of the frame it came from; notices when the input
     stops (a source's link cut, a source gone) and says so in the status."""
@@ -229,20 +253,8 @@ class Output:
 
     def put(self, decoded, source_seq: int, source_stamp_ns: int, started_s: float) -> None:
         self.compute.add_ms((time.perf_counter() - started_s) * 1e3)
-        self.pub.put(
-            SubspacePoint(
-                seq=self.seq,
-                psi=np.asarray(decoded.psi, float).tolist(),
-                mode=decoded.mode,
-                gesture=decoded.gesture,
-                method=self.method,
-                source_seq=source_seq,
-                source_stamp_ns=source_stamp_ns,
-                published_ns=0,  # stamped by the publisher as it goes out
-                robot_hand=decoded.robot_hand,
-                joints_rad=None if decoded.joints_rad is None else decoded.joints_rad.tolist(),
-            )
-        )
+        # published_ns: stamped by the publisher as it goes out
+        self.pub.put(psi_message(decoded, self.seq, self.method, source_seq, source_stamp_ns, 0))
         self.seq += 1
         self.rt.info["mode"] = decoded.mode
 
