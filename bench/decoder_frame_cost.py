@@ -88,7 +88,7 @@ def sklearn_cost(rec, hm: SubspaceMap, model, frames: int) -> list[float]:
                                 n_jobs=1, random_state=params.seed).fit(xs, labels)  # fmt: skip
     mask = regression_mask(rec.labels, 0, rec.rate_hz, params)
     y = hm.to_subspace(rec.glove_at_emg())[:, 1:]
-    _, chosen = fit_kernel_ridge(x, y, mask, params, lambda _: None)
+    _, chosen = fit_kernel_ridge(x, y, mask, params, lambda _: None, rec.rate_hz)
     idx = np.flatnonzero(mask)[:: max(1, mask.sum() // params.krr_max_samples)]
     krr = kernel_ridge(chosen["krr_alpha"], chosen["krr_gamma"]).fit(x[idx], y[idx])
     rows = x[len(x) // 2 :][:frames]

@@ -44,6 +44,7 @@ def _finite(values: Iterable[float], what: str) -> None:
 
 SampleType = Literal["int8", "int16", "int32", "float32", "float64"]
 EmgUnits = Literal["counts", "V", "mV", "uV"]
+EmgSignal = Literal["raw", "amplitude"]
 INT_RANGES = {"int8": (-128, 127), "int16": (-32768, 32767), "int32": (-(2**31), 2**31 - 1)}
 MAX_EMG_SAMPLES = 1000  # per frame and channel: a frame of 1000 samples is 0.5 s at 2 kHz
 MAX_EMG_VALUES = 32_768  # samples x channels of one frame
@@ -66,11 +67,12 @@ class EmgFrame(Message):
     """k consecutive EMG samples of ``channels`` values (a Myo sends k = 2 int8 samples).
 
     Version 2 names the amplifier's ``sample_type`` and ``units`` (version 1 frames, from older
-    recordings, are Myo int8 counts and load as such).
+    recordings, are Myo int8 counts and load as such); version 3 says whether the samples are
+    the raw EMG or an amplitude the amplifier computed (``signal``; older frames are raw).
     """
 
     SCHEMA: ClassVar[str] = "EmgFrame"
-    VERSION: ClassVar[int] = 2
+    VERSION: ClassVar[int] = 3
     MIN_VERSION: ClassVar[int] = 1
     MAX_BYTES: ClassVar[int] = 64 + MAX_EMG_VALUES * 9  # float64 values in msgpack
     seq: Seq = Field(description="frame sequence number, +1 per frame")
@@ -85,6 +87,11 @@ class EmgFrame(Message):
     )
     units: EmgUnits = Field(
         default="counts", description="counts (raw ADC values, device scale) or volts: V, mV, uV"
+    )
+    signal: EmgSignal = Field(
+        default="raw",
+        description="raw: the EMG itself; amplitude: an envelope the amplifier already computed "
+        "(an RMS electrode such as NinaPro DB1's Otto Bock), never rectified again",
     )
     published_ns: StampNs = Field(description="wall clock when published, ns")
 

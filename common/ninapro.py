@@ -37,6 +37,7 @@ class Database:
     glove_sensors: int
     note: str = ""
     groups: dict[str, tuple[int, int]] = field(default_factory=dict)
+    signal: str = "raw"  # "amplitude": the electrodes output an envelope
 
 
 DATABASES: dict[int, Database] = {
@@ -48,6 +49,7 @@ DATABASES: dict[int, Database] = {
         "V",
         22,
         "the electrodes output an RMS-rectified EMG (an amplitude, not raw EMG)",
+        signal="amplitude",
     ),
     2: Database("12 Delsys Trigno", 2000.0, 12, "float64", "V", 22),
     3: Database(
@@ -179,14 +181,21 @@ def load_ninapro(
         if len(glove_raw) != n:
             raise RecordingError(f"{path}: 'glove' has {len(glove_raw)} rows, 'emg' {n}")
         if sensors == 22 and human is not None and human.dof == 22:
-            if glove_calibration is not None:
-                cal = GloveCalibration.from_file(glove_calibration, 22)
-            else:
+            if str(glove_calibration) == "recording":
+                cal = GloveCalibration.from_readings(glove_raw, human)
+                notices.append(
+                    "the glove columns are raw CyberGlove readings: each sensor's 1-99 % range "
+                    "in this file spread over its joint's limits (--glove-calibration recording)"
+                )
+            elif glove_calibration is None or str(glove_calibration) == "limits":
                 cal = GloveCalibration.default_for(human)
                 notices.append(
-                    "the glove columns are raw CyberGlove readings: spread over the human "
-                    "model's joint limits (a rough default; pass --glove-calibration FILE)"
+                    "the glove columns are raw CyberGlove readings: the raw range spread over "
+                    "the human model's joint limits (--glove-calibration FILE gives your own, "
+                    "`recording` each sensor's range in this file)"
                 )
+            else:
+                cal = GloveCalibration.from_file(glove_calibration, 22)
             glove, glove_t, layout = cal.angles(glove_raw), stamps, human.name
         else:
             notices.append(
@@ -215,4 +224,5 @@ def load_ninapro(
         meta,
         sample_type=spec.sample_type,
         units=spec.units,
+        signal=spec.signal,
     )

@@ -18,7 +18,14 @@ import numpy as np
 
 from common.keys import KeySpace
 from common.mcap_log import McapLog, McapLogError, read_mcap, read_metadata
-from common.messages import EmgFrame, EmgUnits, GestureLabel, GloveFrame, SampleType
+from common.messages import (
+    EmgFrame,
+    EmgSignal,
+    EmgUnits,
+    GestureLabel,
+    GloveFrame,
+    SampleType,
+)
 
 DEFAULT_LABELS = ("normal", "spread", "contraction")
 
@@ -31,7 +38,8 @@ class RecordingError(ValueError):
 class Recording:
     """emg (N, C) in ``units`` as the amplifier's ``sample_type`` delivers it (a Myo: int8
     counts), with stamps (N,) ns; labels (N,) index into label_names or -1; glove_rad (M, J)
-    with stamps (M,) ns (M may be 0)."""
+    with stamps (M,) ns (M may be 0). ``signal``: "raw" EMG, or "amplitude" when the amplifier
+    already delivers an envelope (NinaPro DB1's RMS electrodes)."""
 
     emg: np.ndarray
     emg_stamp_ns: np.ndarray
@@ -44,6 +52,7 @@ class Recording:
     meta: dict[str, Any] = field(default_factory=dict)
     sample_type: SampleType = "int8"
     units: EmgUnits = "counts"
+    signal: EmgSignal = "raw"
 
     @property
     def duration_s(self) -> float:
@@ -145,6 +154,7 @@ class Recording:
                         samples=self.emg[i : i + k].tolist(),
                         sample_type=self.sample_type,
                         units=self.units,
+                        signal=self.signal,
                         published_ns=last,
                     ),
                     last,
@@ -160,16 +170,16 @@ def load_mcap_recording(path: Path) -> Recording:
         meta = json.loads(read_metadata(path).get("recording", "{}"))
         emg, stamps, glove, glove_t, events = [], [], [], [], []
         layout, rate = meta.get("glove_layout"), meta.get("rate_hz")
-        stream: tuple[str, str] | None = None
+        stream: tuple[str, str, str] | None = None
         for item in read_mcap(path, payloads=False, log_time_order=False):
             msg = item.message
             if isinstance(msg, EmgFrame):
                 rate = rate or msg.rate_hz
-                stream = stream or (msg.sample_type, msg.units)
-                if stream != (msg.sample_type, msg.units):
+                stream = stream or (msg.sample_type, msg.units, msg.signal)
+                if stream != (msg.sample_type, msg.units, msg.signal):
                     raise RecordingError(
-                        f"{path}: EMG frames change from {stream[0]} {stream[1]} to "
-                        f"{msg.sample_type} {msg.units} (one stream per recording)"
+                        f"{path}: EMG frames change from {' '.join(stream)} to "
+                        f"{msg.sample_type} {msg.units} {msg.signal} (one stream per recording)"
                     )
                 emg.extend(msg.samples)
                 stamps.extend(
@@ -201,7 +211,7 @@ def load_mcap_recording(path: Path) -> Recording:
             stamps_a[-1] + 1,
         )
         labels[(stamps_a >= start.stamp_ns) & (stamps_a < stop)] = names.index(start.label)
-    sample_type, units = stream or ("int8", "counts")
+    sample_type, units, signal = stream or ("int8", "counts", "raw")
     return Recording(
         emg=np.asarray(emg, sample_type),
         emg_stamp_ns=stamps_a,
@@ -214,4 +224,5 @@ def load_mcap_recording(path: Path) -> Recording:
         meta=meta,
         sample_type=sample_type,
         units=units,
+        signal=signal,
     )

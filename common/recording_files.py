@@ -96,9 +96,11 @@ def add_reading_args(ap: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--glove-calibration",
         type=Path,
-        metavar="FILE",
-        help='raw glove readings (CyberGlove, NinaPro) to angles: JSON {"offset": [...], '
-        '"gain_rad": [...]} per sensor (default: the raw range spread over the joint limits)',
+        metavar="FILE|recording|limits",
+        help='raw glove readings (NinaPro) to angles: a JSON file {"offset": [...], '
+        '"gain_rad": [...]} per sensor; `limits` (the default) spreads the whole raw range over '
+        "the joint limits; `recording` each sensor's 1-99 %% range in the file (on NinaPro DB1 "
+        "its targets were harder to predict: README, Real recordings)",
     )
 
 

@@ -58,6 +58,11 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--operator", type=int, default=0, help="synthetic operator id")
     ap.add_argument("--model", type=Path, help="use this model instead of training one")
     ap.add_argument(
+        "--paper",
+        action="store_true",
+        help="train the model as the paper does (`teleop train --paper`)",
+    )
+    ap.add_argument(
         "--method",
         choices=method_names(),
         default="hybrid",
@@ -87,7 +92,15 @@ def _train(args, card: MethodCard, out: Path, logs: Path) -> Path:
     print(f"[2/4] training {args.method} -> {model}", flush=True)
     run_step(
         "teleop train",
-        teleop_argv("train", str(training), "--out", str(model), "--method", args.method),
+        teleop_argv(
+            "train",
+            str(training),
+            "--out",
+            str(model),
+            "--method",
+            args.method,
+            *(["--paper"] if args.paper else []),
+        ),  # fmt: skip
         logs / "train.log",
         300,
     )

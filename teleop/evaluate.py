@@ -17,8 +17,8 @@ from common.hand_model import HandModelError, load_hand
 from common.recording import Recording, RecordingError
 from common.recording_files import ReadOptions, add_reading_args, read_recording
 from common.subspace import SubspaceMap
-from services.decoder.features import FEATURE_SETS, feature_names
-from services.decoder.learning import LearnerParams
+from services.decoder.features import FEATURE_SETS
+from services.decoder.learning import PAPER_SETTINGS, LearnerParams, resolved_spec
 from services.decoder.progress import Steps
 from services.decoder.train import assignments
 from teleop.evaluation import (
@@ -29,6 +29,7 @@ from teleop.evaluation import (
     pool,
     prepare,
     render,
+    training_floor,
 )
 
 RECORDING_SUFFIXES = (".mcap", ".csv", ".mat")
@@ -73,9 +74,17 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--test-reps", default="", help="repetitions to test on, each a test set")
     ap.add_argument(
         "--features",
-        default="envelope",
-        help=f"features of the classifiers and regressors: {', '.join(FEATURE_SETS)}, or "
-        "windowed ones joined by + (mav+wl)",
+        default=None,
+        help="features of the classifiers: auto (the default: tdpsd on raw EMG, the "
+        f"log-amplitude context on an amplitude stream), context, {', '.join(FEATURE_SETS)}, "
+        "or windowed ones joined by + (mav+wl); the regressors' are "
+        "--set regression_features=... (default context)",
+    )
+    ap.add_argument(
+        "--paper",
+        action="store_true",
+        help="the paper's Method 1 exactly: the envelope for classifiers and regressors, "
+        "every rotation of the band, uncentred KRR on 2,000 samples",
     )
     ap.add_argument(
         "--feature-window", type=float, default=0.2, metavar="S", help="window of those features"
@@ -83,8 +92,10 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--rotations",
         choices=("on", "off"),
-        default="on",
-        help="train the classifiers on every rotation of the armband too (as Method 1 does)",
+        default=None,
+        help="train the classifiers on every rotation of the armband too (default off; on "
+        "with --paper: on other days' Myo sessions it cost accuracy, flexion and extension "
+        "being rotations of each other)",
     )
     ap.add_argument(
         "--paper-filter",
@@ -121,15 +132,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def learner_params(args: argparse.Namespace) -> LearnerParams:
-    """LearnerParams from the flags and the --set NAME=VALUE items."""
-    base = {
-        "features": args.features,
-        "feature_window_s": args.feature_window,
-        "rotation_augment": args.rotations == "on",
-    }
+    """LearnerParams from the flags (``--paper``: :data:`PAPER` under them) and the
+    --set NAME=VALUE items."""
+    base: dict = dict(PAPER_SETTINGS) if args.paper else {"features": "auto"}
+    base["feature_window_s"] = args.feature_window
+    if args.features is not None:
+        base["features"] = args.features
+    if args.rotations is not None:
+        base["rotation_augment"] = args.rotations == "on"
     base.update(assignments(args.set, {f.name for f in fields(LearnerParams)}))
     params = LearnerParams.of(base)
-    feature_names(params.features)  # a ValueError naming what is known
+    for spec in (params.features, params.regression_features):
+        resolved_spec(spec)  # a ValueError naming what is known
     return params
 
 
@@ -174,10 +188,12 @@ class Subject:
     def prepared(
         self, human: SubspaceMap, params: LearnerParams
     ) -> tuple[list[Prepared], list[Prepared]]:
-        """Features and targets of the training and test sets with ``params``."""
+        """Features and targets of the training and test sets with ``params`` (the log
+        floor fitted on the training samples)."""
+        floor = training_floor(self.train, params)
         return (
-            [prepare(rec, human, params, keep) for rec, keep in self.train],
-            [prepare(rec, human, params, keep) for rec, keep in self.tests],
+            [prepare(rec, human, params, keep, floor) for rec, keep in self.train],
+            [prepare(rec, human, params, keep, floor) for rec, keep in self.tests],
         )
 
 
@@ -285,7 +301,9 @@ def run(args: argparse.Namespace) -> dict:
     result["subjects"] = tables
     result["n_subjects"] = len(tables)
     result["features"] = params.features
-    result["rotations"] = args.rotations
+    result["regression_features"] = params.regression_features
+    result["rotations"] = "on" if params.rotation_augment else "off"
+    result["paper"] = bool(args.paper)
     result["notices"] = sorted({n for t in tables.values() for n in t["notices"]})
     return result
 
@@ -324,6 +342,9 @@ def main(argv: list[str] | None = None) -> int:
         for name, t in table["subjects"].items():
             print(f"\n{name}:\n" + render(t))
     if args.json:
+        for t in table["subjects"].values():
+            t.pop("traces", None)  # samples for the plots, not scores
+        table.pop("traces", None)
         args.json.write_text(json.dumps(table, indent=2))
         print(f"wrote {args.json}")
     return 0

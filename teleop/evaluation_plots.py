@@ -1,4 +1,5 @@
-"""The PNG report of `teleop evaluate --plots DIR`: confusion matrices and per-subject scores."""
+"""The PNG report of `teleop evaluate --plots DIR`: confusion matrices, per-subject scores and,
+per subject, KRR's predictions against the truth over the first test set."""
 
 from __future__ import annotations
 
@@ -74,6 +75,24 @@ def subjects_figure(table: dict) -> plt.Figure:
     return fig
 
 
+def traces_figure(traces: dict, title: str) -> plt.Figure:
+    """One panel per target: KRR's prediction over the truth, on the first test set."""
+    panels = [(t, k, c) for t, tr in traces.items() for k, c in enumerate(tr["columns"])]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(11, 2.2 * len(panels)), squeeze=False)
+    for ax, (tname, k, col) in zip(axes[:, 0], panels, strict=True):
+        tr = traces[tname]
+        true, predicted = np.asarray(tr["true"]), np.asarray(tr["predicted"])
+        t = np.arange(len(true)) / tr["rate_hz"]
+        ax.plot(t, true[:, k], "k", lw=1.0, label="true (glove)")
+        ax.plot(t, predicted[:, k], "tab:red", lw=0.8, label="KRR")
+        ax.set_ylabel(f"{tname}\n{col}", fontsize=8)
+        ax.legend(loc="upper right", fontsize=7)
+    axes[-1, 0].set_xlabel("time in the test set (s)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
 def _score(value) -> float:
     """A classification accuracy, or the mean nRMSE over a regression row's columns."""
     if value is None:
@@ -84,7 +103,8 @@ def _score(value) -> float:
 
 
 def write_plots(table: dict, folder: Path) -> list[Path]:
-    """Write confusion_<classes>.png and subjects.png into ``folder``; return the paths."""
+    """Write confusion_<classes>.png, traces_<subject>.png and subjects.png into ``folder``;
+    return the paths."""
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for cname, confusion in table.get("confusion", {}).items():
@@ -93,6 +113,14 @@ def write_plots(table: dict, folder: Path) -> list[Path]:
         fig.savefig(path, dpi=110)
         plt.close(fig)
         written.append(path)
+    for subject, t in table.get("subjects", {}).items():
+        if t.get("traces"):
+            test = (t.get("test") or ["the first test set"])[0]
+            fig = traces_figure(t["traces"], f"{subject}: KRR against the glove, {test}")
+            path = folder / f"traces_{subject}.png"
+            fig.savefig(path, dpi=90)
+            plt.close(fig)
+            written.append(path)
     if table["classification"] or table["regression"]:
         fig = subjects_figure(table)
         path = folder / "subjects.png"

@@ -63,6 +63,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--first-operator", type=int, default=0, help="id of the first (ids fix physiology)"
     )
     ap.add_argument(
+        "--paper",
+        action="store_true",
+        help="train the EMG methods as the paper does (`teleop train --paper`: the envelope "
+        "features, rotations, uncentred KRR) instead of the defaults that held up on real data",
+    )
+    ap.add_argument(
         "--methods",
         default="hybrid,pca,pose_force",
         help=f"methods separated by commas, of: {', '.join(techniques())} (glove: the "
@@ -134,7 +140,8 @@ def train_models(args, operators: list[int], methods: list[str]) -> dict[tuple[i
     """A model per operator and trained method, from a synthetic session of its own. One
     after the other: the fits use both cores (two at once took two to five times longer each)."""
     folder = args.out / "models"
-    models = {(op, m): folder / f"o{op}_{m}.npz" for op in operators for m in methods}
+    tag = "_paper" if args.paper else ""
+    models = {(op, m): folder / f"o{op}_{m}{tag}.npz" for op in operators for m in methods}
     models = {k: v for k, v in models.items() if method_card(k[1]).targets != "none"}
     for op in operators:
         _train_operator(args, op, methods, models)
@@ -165,7 +172,15 @@ def _train_operator(args, op: int, methods: list[str], models) -> None:
         t = time.monotonic()
         run_step(
             f"training {m} for operator {op}",
-            teleop_argv("train", str(rec), "--out", str(model), "--method", m),
+            teleop_argv(
+                "train",
+                str(rec),
+                "--out",
+                str(model),
+                "--method",
+                m,
+                *(["--paper"] if args.paper else []),
+            ),  # fmt: skip
             logs / f"train_o{op}_{m}.log",
             1800,
         )

@@ -10,7 +10,7 @@ import numpy as np
 
 from services.decoder.filters import RunningMedian
 from services.decoder.frame_models import FrameModels, FrameResult
-from services.decoder.learning import LearnerParams, extractor
+from services.decoder.learning import LearnerParams, extractor, resolved_spec
 from services.decoder.methods.base import Decoded
 
 MEDIAN_WINDOW_S = 0.2  # the paper's median filter over the regressor's output
@@ -18,10 +18,11 @@ MEDIAN_WINDOW_S = 0.2  # the paper's median filter over the regressor's output
 
 class EnvelopeStepper:
     """``step(samples (k, C), stalled)`` -> :meth:`decode` of the frame's newest feature
-    sample (1, F), computed as the fitted ``method``'s were (its ``rate_hz_``, ``channels_``
-    and learner settings: ``features``, ``filter_window_s``, ``filter_cutoff_hz``,
-    ``feature_window_s``), with the outputs of the method's ``forest_`` and ``krr_`` (packed
-    models) on it when it has them."""
+    sample (1, F), computed as the fitted ``method``'s were (its ``rate_hz_``, ``channels_``,
+    ``signal_``, ``amplitude_floor_`` and learner settings: ``features``,
+    ``regression_features``, the filter and windows), with the outputs of the method's
+    ``forest_`` and ``krr_`` (packed models, the regressor on its own features) when it has
+    them."""
 
     def __init__(self, method, median_window_s: float | None = None) -> None:
         """``median_window_s``: the running median's length (default: the method's own
@@ -30,10 +31,20 @@ class EnvelopeStepper:
             median_window_s = getattr(method, "median_window_s", MEDIAN_WINDOW_S)
         self.method = method
         self.rate_hz, self.channels = method.rate_hz_, method.channels_
+        params = LearnerParams.of(method.get_params())
+        signal = getattr(method, "signal_", "raw")
+        floor = getattr(method, "amplitude_floor_", 1.0)
+
+        def features(spec: str):
+            return extractor(self.rate_hz, self.channels, params, spec, signal, floor)
+
+        forest, krr = getattr(method, "forest_", None), getattr(method, "krr_", None)
+        main = params.features if forest is not None or krr is None else params.regression_features
+        own = krr is not None and resolved_spec(params.regression_features, signal) != (
+            resolved_spec(main, signal)
+        )
         self.models = FrameModels(
-            extractor(self.rate_hz, self.channels, LearnerParams.of(method.get_params())),
-            getattr(method, "forest_", None),
-            getattr(method, "krr_", None),
+            features(main), forest, krr, features(params.regression_features) if own else None
         )
         self.median_window_s = median_window_s
         self.median: RunningMedian | None = None

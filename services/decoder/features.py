@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from services.decoder.compiled_tdpsd import tdpsd_window
 from services.decoder.filters import EnvelopeFilter
 
 GROUPS = {
@@ -45,7 +46,7 @@ def feature_names(spec: str) -> tuple[str, ...]:
     return tuple(dict.fromkeys(names))
 
 
-def _moving_sum(q: np.ndarray, length: int, rows: int) -> np.ndarray:
+def moving_sum(q: np.ndarray, length: int, rows: int) -> np.ndarray:
     """Sums of ``length`` consecutive rows of q (m, C), for its last ``rows`` rows."""
     c = np.cumsum(np.vstack([np.zeros((1, q.shape[1])), q]), axis=0)
     end = np.arange(len(q) - rows, len(q)) + 1
@@ -76,14 +77,29 @@ class WindowFeatures:
         self.tail = np.zeros((self.window - 1, self.channels))
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
+        s = self._push(x)
+        sums = _Sums(s, self.window, len(x))
+        return np.hstack([getattr(sums, name)() for name in self.names])
+
+    def newest(self, x: np.ndarray) -> np.ndarray:
+        """The features (1, F) of the newest sample of x (n, C) only, the state moved past
+        all of x: what a live frame needs (TDPSD in one compiled call)."""
+        s = self._push(x)
+        if self.names == GROUPS["tdpsd"]:
+            out = np.empty((1, self.width))
+            tdpsd_window(np.ascontiguousarray(s[len(s) - self.window :]), out[0])
+            return out
+        sums = _Sums(s, self.window, 1)
+        return np.hstack([getattr(sums, name)() for name in self.names])
+
+    def _push(self, x: np.ndarray) -> np.ndarray:
+        """The history and x (n, C) as one array; the history moves on past x."""
         x = np.asarray(x, float)
         if x.ndim != 2 or x.shape[1] != self.channels:
             raise ValueError(f"expected (n, {self.channels}) samples, got {x.shape}")
-        k = len(x)
         s = np.vstack([self.tail, x])
         self.tail = s[len(s) - (self.window - 1) :]
-        sums = _Sums(s, self.window, k)
-        return np.hstack([getattr(sums, name)() for name in self.names])
+        return s
 
 
 class _Sums:
@@ -95,7 +111,7 @@ class _Sums:
         self._cache: dict[str, tuple[np.ndarray, ...]] = {}
 
     def _sum(self, q: np.ndarray, length: int) -> np.ndarray:
-        return _moving_sum(q, length, self.rows)
+        return moving_sum(q, length, self.rows)
 
     def mav(self) -> np.ndarray:
         return self._sum(np.abs(self.s), self.w) / self.w
@@ -190,6 +206,10 @@ class EnvelopeFeatures:
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         return self.filter(x)
+
+    def newest(self, x: np.ndarray) -> np.ndarray:
+        """The envelope (1, C) of the newest sample of x (n, C)."""
+        return self.filter(x)[-1:]
 
 
 def feature_extractor(

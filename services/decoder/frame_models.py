@@ -33,19 +33,28 @@ class FrameResult:
 
 class FrameModels:
     """``extractor`` (the method's stateful features) then ``forest`` and ``krr`` on the
-    newest feature sample of each frame. ValueError if a model takes another feature count
-    than the extractor gives (a model file whose header lies about its channels)."""
+    newest feature sample of each frame; ``regression_extractor``, when given, computes the
+    regressor's own features. ValueError if a model takes another feature count than its
+    extractor gives (a model file whose header lies about its channels)."""
 
     def __init__(
-        self, extractor, forest: PackedForest | None, krr: PackedKernelRidge | None
+        self,
+        extractor,
+        forest: PackedForest | None,
+        krr: PackedKernelRidge | None,
+        regression_extractor=None,
     ) -> None:
         width = extractor.width
+        regression_width = (regression_extractor or extractor).width
         if forest is not None and forest.features != width:
             raise ValueError(f"the forest takes {forest.features} features, not {width}")
-        if krr is not None and krr.support.shape[1] != width:
-            raise ValueError(f"the regressor takes {krr.support.shape[1]} features, not {width}")
+        if krr is not None and krr.support.shape[1] != regression_width:
+            raise ValueError(
+                f"the regressor takes {krr.support.shape[1]} features, not {regression_width}"
+            )
         self.extractor, self.forest, self.krr = extractor, forest, krr
-        self.fused = isinstance(extractor, EnvelopeFeatures)
+        self.regression_extractor = regression_extractor
+        self.fused = isinstance(extractor, EnvelopeFeatures) and regression_extractor is None
         classes = 0 if forest is None else forest.value.shape[2]
         targets = 0 if krr is None else krr.intercept.shape[0]
         self._proba = np.zeros((1, classes))
@@ -64,11 +73,14 @@ class FrameModels:
     def __call__(self, samples: np.ndarray) -> FrameResult:
         """samples (k, C) raw EMG, checked by the caller -> :class:`FrameResult`."""
         if not self.fused or len(samples) > SMALL_CHUNK:
-            envelope = self.extractor(samples)[-1:]
+            envelope = self.extractor.newest(samples)
+            regression_x = envelope
+            if self.regression_extractor is not None:
+                regression_x = self.regression_extractor.newest(samples)
             return FrameResult(
                 envelope,
                 None if self.forest is None else self.forest.predict_proba(envelope)[0],
-                None if self.krr is None else self.krr.predict(envelope)[0],
+                None if self.krr is None else self.krr.predict(regression_x)[0],
             )
         f = self.extractor.filter
         if samples.ndim != 2 or samples.shape[1] != f.channels:

@@ -2,8 +2,20 @@
 default, features.py), the normal-motion mask, the random-forest classifier (with armband
 rotations) and the cross-validated RBF kernel ridge. Pure: arrays in, packed models out.
 
-Kernel ridge follows the paper: alpha and gamma by cross-validation on contiguous folds (the
-samples are correlated in time), on ``krr_cv_samples`` evenly spaced samples. The grid grows
+The classifier and the regressors each have their features: ``features`` (the classifier's;
+"auto" is Khushaba's TDPSD on raw EMG, which held other-day Myo sessions best, and the
+log-amplitude context on an amplitude stream) and ``regression_features`` ("context", the log
+amplitude with its recent history of context_features.py, which the regressors need on real
+recordings; the paper's Method 1 uses the envelope for both, :data:`PAPER`).
+
+Kernel ridge: alpha and gamma by cross-validation on ``krr_cv_samples`` evenly spaced
+samples, in folds of whole ``cv_block_s`` stretches dealt round-robin (the samples are
+correlated in time, so a fold never shares a stretch with its training; and every fold holds
+every part of the session: NinaPro files run one movement after another, so the paper's
+contiguous folds, ``cv_block_s`` 0, each hold out whole movements and chose worse settings,
+0.53x against 0.50x the mean predictor on DB1); with
+``krr_center`` the targets' training mean is taken out first and added back (an RBF model
+without it falls back to 0, not to the mean, far from its training samples). The grid grows
 past an edge when the best value lies on it (up to wide limits; a choice still on the edge is
 reported), so the chosen values are inside what was searched. Exact KRR on 24,000 samples needs
 ~13 GB, so the regressor is fitted on at most ``krr_max_samples`` evenly spaced samples of the
@@ -20,16 +32,24 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from sklearn.compose import TransformedTargetRegressor
 from sklearn.ensemble import RandomForestClassifier
 from sklearn.kernel_approximation import Nystroem
 from sklearn.kernel_ridge import KernelRidge
 from sklearn.linear_model import Ridge
 from sklearn.metrics.pairwise import rbf_kernel
 from sklearn.model_selection import KFold
-from sklearn.pipeline import Pipeline, make_pipeline
+from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
-from services.decoder.features import feature_extractor
+from services.decoder.context_features import (
+    ContextFeatures,
+    amplitude_stage,
+    amplitude_warm_up,
+    check_signal,
+    fitted_floor,
+)
+from services.decoder.features import feature_extractor, feature_names
 from services.decoder.packed_models import PackedForest, PackedKernelRidge
 from services.decoder.progress import Progress, Steps
 
@@ -46,18 +66,24 @@ class LearnerParams:
     filter_cutoff_hz: float = 2.0
     features: str = "envelope"
     feature_window_s: float = 0.2
+    regression_features: str = "context"
+    context_time_constants_s: tuple[float, ...] = (0.1, 0.3, 1.0, 3.0)
+    amplitude_window_s: float = 0.1
+    log_floor_fraction: float = 0.01
     n_trees: int = 100
     min_samples_leaf: int = 5
     tree_max_samples: float | None = 0.4  # rows each tree draws, a fraction (None: all)
-    rotation_augment: bool = True
+    rotation_augment: bool = False
     classifier_max_samples: int = 20_000
-    krr_max_samples: int = 2000
-    krr_cv_samples: int = 700
+    krr_max_samples: int = 4000
+    krr_cv_samples: int = 1000
+    krr_center: bool = True
     krr_solver: str = "subsample"
     nystroem_components: int = 1000
     cv_folds: int = 5
-    krr_alphas: tuple[float, ...] = (1e-3, 1e-2, 1e-1, 1.0)
-    krr_gammas: tuple[float, ...] = (0.03, 0.1, 0.3, 1.0)
+    cv_block_s: float = 10.0
+    krr_alphas: tuple[float, ...] = (1e-2, 1e-1, 1.0)
+    krr_gammas: tuple[float, ...] = (0.003, 0.01, 0.03, 0.1)
     seed: int = 0
 
     @classmethod
@@ -69,10 +95,64 @@ class LearnerParams:
         )
 
 
-def extractor(rate_hz: float, channels: int, params: LearnerParams):
-    """The stateful feature extractor ``params.features`` names (features.py)."""
+PAPER = LearnerParams(
+    features="envelope",
+    regression_features="envelope",
+    rotation_augment=True,
+    krr_max_samples=2000,
+    krr_cv_samples=700,
+    krr_center=False,
+    cv_block_s=0.0,
+    krr_alphas=(1e-3, 1e-2, 1e-1, 1.0),
+    krr_gammas=(0.03, 0.1, 0.3, 1.0),
+)
+"""The paper's Method 1 exactly: the envelope for the classifier and the regressor, every
+rotation of the band in the classifier's training, uncentred KRR on 2,000 samples."""
+PAPER_SETTINGS = {
+    name: getattr(PAPER, name)
+    for name in PAPER.__dataclass_fields__
+    if getattr(PAPER, name) != getattr(LearnerParams(), name)
+}
+
+
+def resolved_spec(spec: str, signal: str = "raw") -> str:
+    """A feature spec with "auto" resolved for the stream's ``signal`` kind: TDPSD on raw EMG,
+    the log-amplitude context on an amplitude (TDPSD's zero crossings and spectra mean nothing
+    on an RMS amplitude). ValueError for an unknown spec or signal kind."""
+    check_signal(signal)
+    spec = spec.strip().lower()
+    if spec == "auto":
+        return "tdpsd" if signal == "raw" else "context"
+    if spec != "context":
+        feature_names(spec)
+    return spec
+
+
+def extractor(
+    rate_hz: float,
+    channels: int,
+    params: LearnerParams,
+    spec: str | None = None,
+    signal: str = "raw",
+    floor: float = 1.0,
+):
+    """The stateful extractor of ``spec`` (default ``params.features``) on a ``signal``
+    stream: the context features (context_features.py, log ``floor`` in the amplitude's
+    units) or those of features.py."""
+    spec = resolved_spec(params.features if spec is None else spec, signal)
+    if spec == "context":
+        return ContextFeatures(
+            rate_hz,
+            channels,
+            signal,
+            floor,
+            tuple(params.context_time_constants_s),
+            params.amplitude_window_s,
+            params.filter_window_s,
+            params.filter_cutoff_hz,
+        )
     return feature_extractor(
-        params.features,
+        spec,
         rate_hz,
         channels,
         params.filter_window_s,
@@ -81,26 +161,63 @@ def extractor(rate_hz: float, channels: int, params: LearnerParams):
     )
 
 
-def emg_features(emg: np.ndarray, rate_hz: float, params: LearnerParams) -> np.ndarray:
-    """Features (n, F) of raw EMG (n, C), causal, exactly as the streaming decoders see them:
-    the envelope (F = C) unless ``params.features`` names windowed features."""
+def emg_features(
+    emg: np.ndarray,
+    rate_hz: float,
+    params: LearnerParams,
+    spec: str | None = None,
+    signal: str = "raw",
+    floor: float = 1.0,
+) -> np.ndarray:
+    """Features (n, F) of EMG (n, C), causal, exactly as the streaming decoders see them
+    (:func:`extractor`)."""
     emg = np.asarray(emg)
-    return extractor(rate_hz, emg.shape[1], params)(emg)
+    return extractor(rate_hz, emg.shape[1], params, spec, signal, floor)(emg)
 
 
-def warm_up_samples(rate_hz: float, params: LearnerParams) -> int:
-    """Samples at the start where the features are still settling (the filter or window)."""
-    if params.features == "envelope":
+def uses_context(params: LearnerParams, signal: str) -> bool:
+    """Whether the classifier's or the regressors' features are the context features."""
+    specs = (params.features, params.regression_features)
+    return "context" in {resolved_spec(s, signal) for s in specs}
+
+
+def amplitude_floor(emg: np.ndarray, rate_hz: float, params: LearnerParams, signal: str) -> float:
+    """The context features' log floor fitted on training EMG (n, C), in its units."""
+    emg = np.asarray(emg, float)
+    stage = amplitude_stage(
+        rate_hz,
+        emg.shape[1],
+        signal,
+        params.amplitude_window_s,
+        params.filter_window_s,
+        params.filter_cutoff_hz,
+    )
+    return fitted_floor(stage(emg), params.log_floor_fraction)
+
+
+def warm_up_samples(
+    rate_hz: float, params: LearnerParams, spec: str | None = None, signal: str = "raw"
+) -> int:
+    """Samples at the start where the features of ``spec`` (default ``params.features``) are
+    still settling (the filter or window)."""
+    spec = resolved_spec(params.features if spec is None else spec, signal)
+    if spec == "envelope":
         return int(round(params.filter_window_s * rate_hz))
+    if spec == "context":
+        return amplitude_warm_up(rate_hz, signal, params.amplitude_window_s, params.filter_window_s)
     return max(3, int(round(params.feature_window_s * rate_hz)))
 
 
 def regression_mask(
-    labels: np.ndarray, normal_label: int, rate_hz: float, params: LearnerParams
+    labels: np.ndarray,
+    normal_label: int,
+    rate_hz: float,
+    params: LearnerParams,
+    signal: str = "raw",
 ) -> np.ndarray:
-    """Normal-motion samples (n,) bool, minus the filter's warm-up and a window after each
-    gesture."""
-    margin = warm_up_samples(rate_hz, params)
+    """Normal-motion samples (n,) bool, minus the regression features' warm-up and as long
+    a window after each gesture."""
+    margin = warm_up_samples(rate_hz, params, params.regression_features, signal)
     gesture = np.asarray(labels) != normal_label
     recent = np.convolve(gesture.astype(float), np.ones(margin + 1), mode="full")[: len(gesture)]
     mask = recent == 0
@@ -208,9 +325,13 @@ GAMMA_LIMITS = (1e-5, 1e3)
 MAX_WIDENINGS = 6
 
 
-def kernel_ridge(alpha: float, gamma: float) -> Pipeline:
-    """Scaled RBF kernel ridge with these settings (unfitted)."""
-    return make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", alpha=alpha, gamma=gamma))
+def kernel_ridge(alpha: float, gamma: float, center: bool = True):
+    """Scaled RBF kernel ridge with these settings (unfitted); with ``center`` it learns the
+    targets minus their training mean and adds the mean back."""
+    pipe = make_pipeline(StandardScaler(), KernelRidge(kernel="rbf", alpha=alpha, gamma=gamma))
+    if not center:
+        return pipe
+    return TransformedTargetRegressor(pipe, transformer=StandardScaler(with_std=False))
 
 
 @dataclass(frozen=True)
@@ -253,18 +374,42 @@ def _pick(
     )
 
 
+def cv_blocks(sample_index: np.ndarray, rate_hz: float, params: LearnerParams) -> np.ndarray | None:
+    """The ``cv_block_s`` stretch (n,) of each sample (its index in the recording), or None
+    for contiguous folds (``cv_block_s`` 0, or too few stretches for the folds)."""
+    if params.cv_block_s <= 0:
+        return None
+    blocks = np.asarray(sample_index) // max(1, round(params.cv_block_s * rate_hz))
+    return blocks if len(np.unique(blocks)) >= params.cv_folds else None
+
+
+def block_folds(blocks: np.ndarray, folds: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(train, test) indices of ``folds`` folds: the k-th stretch of ``blocks`` (n,) in time
+    order goes to fold k mod ``folds``."""
+    fold_of = np.unique(blocks, return_inverse=True)[1] % folds
+    return [(np.flatnonzero(fold_of != k), np.flatnonzero(fold_of == k)) for k in range(folds)]
+
+
 def search_kernel_ridge(
-    x: np.ndarray, y: np.ndarray, params: LearnerParams, progress: Progress
+    x: np.ndarray,
+    y: np.ndarray,
+    params: LearnerParams,
+    progress: Progress,
+    blocks: np.ndarray | None = None,
 ) -> KrrChoice:
-    """alpha and gamma of scaled RBF kernel ridge by ``cv_folds`` contiguous folds on x (n, F),
-    y (n, m): the ``krr_alphas`` x ``krr_gammas`` grid, widened past an edge while the kept
-    pair (:func:`_pick`) lies on it; an axis given one value stays fixed."""
+    """alpha and gamma of scaled RBF kernel ridge by ``cv_folds``-fold CV on x (n, F),
+    y (n, m): folds of whole ``blocks`` (n,) dealt round-robin (:func:`cv_blocks`), or
+    contiguous folds without; the ``krr_alphas`` x ``krr_gammas`` grid, widened past an edge
+    while the kept pair (:func:`_pick`) lies on it; an axis given one value stays fixed."""
     alphas, gammas = sorted(params.krr_alphas), sorted(params.krr_gammas)
     centre = (
         float(np.sqrt(alphas[0] * alphas[-1])),
         float(np.sqrt(gammas[0] * gammas[-1])),
     )
-    folds = KFold(params.cv_folds, shuffle=False)
+    if blocks is None:
+        splits = list(KFold(params.cv_folds, shuffle=False).split(x))
+    else:
+        splits = block_folds(blocks, params.cv_folds)
     scores: dict[tuple[float, float], tuple[float, float]] = {}
     steps = Steps("kernel ridge search", len(alphas) * len(gammas) * params.cv_folds, progress)
 
@@ -275,15 +420,17 @@ def search_kernel_ridge(
         for a, g in pairs:
             by_gamma.setdefault(g, []).append(a)
         fold_scores: dict[tuple[float, float], list[float]] = {p: [] for p in pairs}
-        for train, test in folds.split(x):
+        for train, test in splits:
             scaler = StandardScaler().fit(x[train])
             z_train, z_test = scaler.transform(x[train]), scaler.transform(x[test])
             for g, alphas_g in by_gamma.items():
                 k_train = rbf_kernel(z_train, gamma=g)
                 k_test = rbf_kernel(z_test, z_train, gamma=g)
+                offset = y[train].mean(axis=0) if params.krr_center else 0.0
                 for a in alphas_g:
-                    model = KernelRidge(alpha=a, kernel="precomputed").fit(k_train, y[train])
-                    error = model.predict(k_test) - y[test]
+                    model = KernelRidge(alpha=a, kernel="precomputed")
+                    model.fit(k_train, y[train] - offset)
+                    error = model.predict(k_test) + offset - y[test]
                     fold_scores[(a, g)].append(float(np.sqrt(np.mean(error**2))))
                     steps.tick()
         for pair, values in fold_scores.items():
@@ -334,7 +481,8 @@ def refit_regressor(
     if params.krr_solver in ("subsample", "exact"):
         if params.krr_solver == "exact":
             progress(f"refitting exact kernel ridge on all {len(x)} normal samples")
-        return PackedKernelRidge.from_sklearn(kernel_ridge(alpha, gamma).fit(x, y))
+        model = kernel_ridge(alpha, gamma, params.krr_center).fit(x, y)
+        return PackedKernelRidge.from_sklearn(model)
     progress(f"refitting nystroem kernel ridge on all {len(x)} normal samples")
     pipe = make_pipeline(
         StandardScaler(),
@@ -349,18 +497,24 @@ def refit_regressor(
 
 
 def fit_kernel_ridge(
-    x: np.ndarray, y: np.ndarray, mask: np.ndarray, params: LearnerParams, progress: Progress
+    x: np.ndarray,
+    y: np.ndarray,
+    mask: np.ndarray,
+    params: LearnerParams,
+    progress: Progress,
+    rate_hz: float,
 ) -> tuple[PackedKernelRidge, dict[str, Any]]:
-    """Kernel ridge from features x (n, F) to targets y (n, m) on the ``mask`` samples:
-    cross-validated on ``krr_cv_samples`` of them, fitted on ``krr_max_samples`` or refitted
-    per ``krr_solver``. Returns the packed regressor and what was chosen (for a header)."""
+    """Kernel ridge from features x (n, F) of a ``rate_hz`` stream to targets y (n, m) on
+    the ``mask`` samples: cross-validated on ``krr_cv_samples`` of them, fitted on
+    ``krr_max_samples`` or refitted per ``krr_solver``. Returns the packed regressor and what
+    was chosen (for a header)."""
     idx = evenly_spaced(np.flatnonzero(mask), params.krr_max_samples)
     cv = evenly_spaced(idx, params.krr_cv_samples)
     progress(
         f"kernel ridge: alpha, gamma by {params.cv_folds}-fold CV on {len(cv)} samples, fit on "
         f"{len(idx) if params.krr_solver == 'subsample' else mask.sum()} of {mask.sum()}"
     )
-    choice = search_kernel_ridge(x[cv], y[cv], params, progress)
+    choice = search_kernel_ridge(x[cv], y[cv], params, progress, cv_blocks(cv, rate_hz, params))
     progress(f"chose alpha={choice.alpha:.3g}, gamma={choice.gamma:.3g}")
     if choice.edge_warning:
         progress(f"warning: {choice.edge_warning}")

@@ -9,11 +9,13 @@ cost).
 from __future__ import annotations
 
 import numpy as np
+from sklearn.compose import TransformedTargetRegressor
 from sklearn.ensemble import RandomForestClassifier
 from sklearn.kernel_approximation import Nystroem
 from sklearn.kernel_ridge import KernelRidge
 from sklearn.linear_model import Ridge
 from sklearn.pipeline import Pipeline
+from sklearn.preprocessing import StandardScaler
 
 from services.decoder.compiled import forest_proba, rbf_kernel_sum
 
@@ -175,7 +177,15 @@ class PackedKernelRidge:
             raise ValueError("kernel ridge intercept does not match its targets")
 
     @classmethod
-    def from_sklearn(cls, pipe: Pipeline) -> PackedKernelRidge:
+    def from_sklearn(cls, pipe: Pipeline | TransformedTargetRegressor) -> PackedKernelRidge:
+        """Pack a fitted pipeline, or one inside a TransformedTargetRegressor whose
+        transformer only shifts the targets (StandardScaler(with_std=False))."""
+        offset = 0.0
+        if isinstance(pipe, TransformedTargetRegressor):
+            shift = pipe.transformer_
+            if not isinstance(shift, StandardScaler) or shift.with_std:
+                raise ValueError("only a target shift (StandardScaler(with_std=False)) packs")
+            offset, pipe = shift.mean_, pipe.regressor_
         steps = [step for _, step in pipe.steps]
         scaler, model = steps[0], steps[-1]
         if isinstance(model, KernelRidge):
@@ -199,7 +209,7 @@ class PackedKernelRidge:
                 "krr_support": support,
                 "krr_dual": dual,
                 "krr_gamma": np.asarray(gamma),
-                "krr_intercept": intercept,
+                "krr_intercept": intercept + offset,
             }
         )
 

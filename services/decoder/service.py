@@ -291,6 +291,8 @@ class EmgNode:
                 rt.info["rate_hz"] = self.stream.rate_hz
             if self.stream.units is not None:
                 rt.info["units"] = self.stream.units
+            if self.stream.signal is not None:
+                rt.info["signal"] = self.stream.signal
         rt.subscribe(rt.keys.emg, EmgFrame, self.on_emg)
         keep = None
         if robot_state == "at-frame" and method.reads_stalls:
@@ -348,16 +350,22 @@ class EmgNode:
 
     def misfit(self, msg: EmgFrame) -> str:
         """Why the model cannot decode this frame's stream ("" when it can)."""
-        s = self.stream
-        if s is None:
-            return ""
-        if msg.channels != s.channels:
-            return f"frame has {msg.channels} channels, the model {s.channels}"
-        if s.rate_hz is not None and abs(msg.rate_hz - s.rate_hz) > 1e-6:
-            return f"frame at {msg.rate_hz} Hz, the model was trained at {s.rate_hz} Hz"
-        if s.units is not None and msg.units != s.units:
-            return f"frame in {msg.units}, the model was trained on EMG in {s.units}"
+        return stream_misfit(self.stream, msg)
+
+
+def stream_misfit(s: StreamSpec | None, msg: EmgFrame) -> str:
+    """Why a model of stream ``s`` (None: any) cannot decode this frame ("" when it can)."""
+    if s is None:
         return ""
+    if msg.channels != s.channels:
+        return f"frame has {msg.channels} channels, the model {s.channels}"
+    if s.rate_hz is not None and abs(msg.rate_hz - s.rate_hz) > 1e-6:
+        return f"frame at {msg.rate_hz} Hz, the model was trained at {s.rate_hz} Hz"
+    if s.units is not None and msg.units != s.units:
+        return f"frame in {msg.units}, the model was trained on EMG in {s.units}"
+    if s.signal is not None and msg.signal != s.signal:
+        return f"frame of {msg.signal} EMG, the model was trained on {s.signal} EMG"
+    return ""
 
 
 class GloveNode:

@@ -18,7 +18,7 @@ from common.recording import RecordingError
 from common.recording_files import ReadOptions, add_reading_args, read_recording
 from services.decoder.artifact import ArtifactError
 from services.decoder.features import FEATURE_SETS
-from services.decoder.learning import KRR_SOLVERS, LearnerParams
+from services.decoder.learning import KRR_SOLVERS, PAPER_SETTINGS, LearnerParams
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.pca import PcaMethod
 from services.decoder.settings import DECODER_SETTINGS
@@ -87,9 +87,18 @@ def build_parser() -> argparse.ArgumentParser:
         "overrides it when it runs the model)",
     )
     g.add_argument(
+        "--paper",
+        action="store_true",
+        help="the paper's Method 1 exactly (hybrid, pca): the envelope for the classifier and "
+        "the regressor, every rotation of the band, uncentred KRR on 2,000 samples; without "
+        "it the defaults that held up on real recordings (README, Real recordings)",
+    )
+    g.add_argument(
         "--features",
-        default=_L.features,
-        help=f"hybrid, pca: {', '.join(FEATURE_SETS)}, or windowed ones joined by + (mav+wl)",
+        default=None,
+        help="hybrid: the classifier's features: auto (the default: tdpsd on raw EMG, the "
+        f"log-amplitude context on an amplitude stream), context, {', '.join(FEATURE_SETS)}, "
+        "or windowed ones joined by + (mav+wl); the regressor's: --set regression_features=",
     )
     g.add_argument(
         "--feature-window",
@@ -100,12 +109,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     g.add_argument("--trees", type=int, default=_L.n_trees, help="random forest size")
     g.add_argument(
-        "--krr-max-samples", type=int, default=_L.krr_max_samples, help="KRR training samples"
+        "--krr-max-samples",
+        type=int,
+        default=None,
+        help=f"KRR training samples (default {_L.krr_max_samples}; 2000 with --paper)",
     )
     g.add_argument(
         "--krr-solver",
         choices=KRR_SOLVERS,
-        default=_L.krr_solver,
+        default=None,
         help="subsample: exact KRR on --krr-max-samples; nystroem or exact: refit on all",
     )
     g.add_argument(
@@ -118,9 +130,10 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--rotations",
         choices=("on", "off"),
-        default="on",
+        default=None,
         help="hybrid: teach the classifier every rotation of the armband too (a band put back "
-        "on turned); off when the band stays where it was trained",
+        "on turned; on with --paper). Off by default: on other days' Myo sessions, where the "
+        "band moved along the arm, the rotations cost accuracy",
     )
     ap.add_argument(
         "--no-rotation-augment",
@@ -148,6 +161,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def method_params(args: argparse.Namespace, known: dict) -> dict:
     params = {p: v for p, v in DECODER_SETTINGS[args.settings].items() if p in known}
+    if args.paper:
+        params.update({p: v for p, v in PAPER_SETTINGS.items() if p in known})
     params.update(
         {
             p: getattr(args, f)
@@ -155,7 +170,7 @@ def method_params(args: argparse.Namespace, known: dict) -> dict:
             if p in known and getattr(args, f) is not None
         }
     )
-    if "rotation_augment" in known:
+    if "rotation_augment" in known and args.rotations is not None:
         params["rotation_augment"] = args.rotations == "on"
     if "human" in known:
         params["human"] = args.human

@@ -14,10 +14,14 @@ log = logging.getLogger("emg_source")
 
 
 class DecoderCheck:
-    """Compares this source's stream (channels, rate in Hz, units) with every decoder's."""
+    """Compares this source's stream (channels, rate in Hz, units, signal kind) with every
+    decoder's."""
 
-    def __init__(self, rt: ServiceRuntime, channels: int, rate_hz: float, units: str) -> None:
+    def __init__(
+        self, rt: ServiceRuntime, channels: int, rate_hz: float, units: str, signal: str = "raw"
+    ) -> None:
         self.rt, self.channels, self.rate_hz, self.units = rt, channels, rate_hz, units
+        self.signal = signal
         rt.subscribe(rt.keys.status("decoder"), Status, self.on_status)
 
     def mismatch(self, info: dict) -> str:
@@ -30,6 +34,9 @@ class DecoderCheck:
             wrong.append(f"{rate:g} Hz (this stream is at {self.rate_hz:g} Hz)")
         if isinstance(units, str) and units != self.units:
             wrong.append(f"EMG in {units} (this stream is in {self.units})")
+        kind = info.get("signal")
+        if isinstance(kind, str) and kind != self.signal:
+            wrong.append(f"{kind} EMG (this stream is {self.signal})")
         return "; ".join(wrong)
 
     def on_status(self, msg: Status) -> None:

@@ -100,6 +100,7 @@ class ReplaySource:
                 samples=self.samples[i:end].tolist(),
                 sample_type=rec.sample_type,
                 units=rec.units,
+                signal=rec.signal,
                 published_ns=now,
             )
         )

@@ -279,13 +279,14 @@ def run_replay(args: argparse.Namespace, hand) -> int:
         raise SystemExit(f"error: {exc}") from exc
     rt = ServiceRuntime.from_args("emg_source", args, {"source": "replay", "file": str(args.file)})
     src = ReplaySource(rt, rec, frame_length(args, rec.rate_hz), args.speed, args.wait)
-    DecoderCheck(rt, rec.emg.shape[1], rec.rate_hz, rec.units)
+    DecoderCheck(rt, rec.emg.shape[1], rec.rate_hz, rec.units, rec.signal)
     for notice in rec.meta.get("notices", []):
         log.info("%s", notice)
     log.info(
-        "replaying %.1f s of %d-channel %s EMG (%s, %g Hz) from %s",
+        "replaying %.1f s of %d-channel %s %s EMG (%s, %g Hz) from %s",
         rec.duration_s,
         rec.emg.shape[1],
+        rec.signal,
         rec.sample_type,
         rec.units,
         rec.rate_hz,

@@ -21,7 +21,7 @@ def frame(**kw) -> EmgFrame:
 def test_round_trip_keeps_every_field():
     msg = frame()
     assert decode(encode(msg), encoding_of(EmgFrame), EmgFrame) == msg
-    assert encoding_of(EmgFrame) == "application/msgpack;EmgFrame/2"
+    assert encoding_of(EmgFrame) == "application/msgpack;EmgFrame/3"
     assert parse_encoding(encoding_of(SubspacePoint)) == ("SubspacePoint", 2)
 
 
@@ -45,6 +45,17 @@ def test_version_1_emg_frames_still_decode_as_myo_counts():
     del old["sample_type"], old["units"]
     msg = decode(msgpack.packb(old), "application/msgpack;EmgFrame/1", EmgFrame)
     assert msg.sample_type == "int8" and msg.units == "counts" and msg.samples[1][0] == -128
+    assert msg.signal == "raw"
+
+
+def test_version_2_frames_are_raw_emg_and_version_3_names_an_amplitude():
+    old = frame().model_dump()
+    del old["signal"]
+    assert decode(msgpack.packb(old), "application/msgpack;EmgFrame/2", EmgFrame).signal == "raw"
+    amplitude = frame().model_copy(update={"signal": "amplitude"})
+    assert decode(encode(amplitude), encoding_of(EmgFrame), EmgFrame).signal == "amplitude"
+    with pytest.raises(DecodeError, match="signal"):
+        decode(msgpack.packb({**old, "signal": "filtered"}), encoding_of(EmgFrame), EmgFrame)
 
 
 def test_frames_of_other_amplifiers():
@@ -77,7 +88,7 @@ def test_generic_decode_uses_the_encoding():
         (b"\xc1garbage", "application/msgpack;EmgFrame/1", "not msgpack"),
         (msgpack.packb([1, 2]), "application/msgpack;EmgFrame/1", "not a map"),
         (msgpack.packb({"seq": 1}), "application/msgpack;EmgFrame/1", "Field required"),
-        (encode(frame()), "application/msgpack;EmgFrame/3", "version 3 is not supported"),
+        (encode(frame()), "application/msgpack;EmgFrame/4", "version 4 is not supported"),
         (encode(frame()), "application/msgpack;Nope/1", "unknown schema"),
         (encode(frame()), "application/json", "not application/msgpack"),
         (encode(frame()), "application/msgpack;SubspacePoint/1", "expected EmgFrame"),

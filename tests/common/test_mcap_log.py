@@ -68,5 +68,5 @@ def test_a_recording_of_version_1_frames_still_loads(tmp_path):
     rec = load_mcap_recording(path)
     assert rec.emg.shape == (6, 8) and rec.sample_type == "int8" and rec.units == "counts"
     logged = list(read_mcap(path))
-    assert logged[0].encoding == "application/msgpack;EmgFrame/2"
+    assert logged[0].encoding == "application/msgpack;EmgFrame/3"
     assert logged[2].message.samples == [[2] * 8, [-2] * 8]

@@ -32,7 +32,7 @@ def test_each_emg_method_grasps_from_a_16_channel_2_khz_stream(name, human):
     summary = grasp_summary(
         method, name, human, TRAINING_MINUTES.get(name, 1.0), AMPLIFIERS["trigno16"]
     )
-    assert method.stream() == StreamSpec(16, 2000.0, "V")
+    assert method.stream() == StreamSpec(16, 2000.0, "V", "raw")
     assert summary["success"] or name == "pca", summary
     assert summary["time_to_grasp_s"] is not None, summary
     frames = summary["frames"]

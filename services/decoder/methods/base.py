@@ -53,6 +53,7 @@ class StreamSpec:
     channels: int
     rate_hz: float | None  # None: any rate
     units: str | None = None  # of the EMG it was trained on (counts, V, ...); None: any
+    signal: str | None = None  # "raw" or "amplitude" (an envelope already); None: any
 
 
 def nrmse(pred: np.ndarray, true: np.ndarray) -> np.ndarray:
@@ -85,8 +86,10 @@ class DecoderMethod(BaseEstimator):
         label_names: tuple[str, ...] = (),
         rate_hz: float = 200.0,
         progress: Callable[[str], None] | None = None,
+        signal: str = "raw",
     ) -> DecoderMethod:
-        """X raw input (n, C); y per ``targets``; labels per sample; progress: a printer."""
+        """X input (n, C); y per ``targets``; labels per sample; progress: a printer; signal:
+        what an EMG method's samples are ("raw" EMG or an "amplitude")."""
         raise NotImplementedError
 
     def stepper(self, **options: Any):
@@ -100,24 +103,39 @@ class DecoderMethod(BaseEstimator):
             return None
         rate = getattr(self, "rate_hz_", None)
         return StreamSpec(
-            int(channels), None if rate is None else float(rate), getattr(self, "units_", None)
+            int(channels),
+            None if rate is None else float(rate),
+            getattr(self, "units_", None),
+            getattr(self, "signal_", None),
         )
 
     def stream_header(self) -> dict[str, Any]:
-        """The fitted stream (rate Hz, channels, units) and training summary, for a model's
-        header."""
-        return {
+        """The fitted stream (rate Hz, channels, units, signal kind, the context features' log
+        floor in those units) and training summary, for a model's header."""
+        header = {
             "rate_hz": self.rate_hz_,
             "channels": self.channels_,
             "units": getattr(self, "units_", None),
             "training": self.summary_,
         }
+        if hasattr(self, "signal_"):
+            header["signal"] = self.signal_
+            header["amplitude_floor"] = float(getattr(self, "amplitude_floor_", 1.0))
+        return header
 
     def read_stream_header(self, header: dict[str, Any]) -> None:
-        """Set ``rate_hz_``, ``channels_``, ``units_`` (None in older files) and ``summary_``
-        back from a model's header."""
+        """Set ``rate_hz_``, ``channels_``, ``units_`` (None in older files), ``signal_`` and
+        ``amplitude_floor_`` (raw and 1 in older files) and ``summary_`` back from a model's
+        header."""
         self.rate_hz_, self.channels_ = float(header["rate_hz"]), int(header["channels"])
         self.units_ = header.get("units")
+        self.signal_ = str(header.get("signal", "raw"))
+        self.amplitude_floor_ = float(header.get("amplitude_floor", 1.0))
+        if self.signal_ not in ("raw", "amplitude") or not self.amplitude_floor_ > 0:
+            raise ValueError(
+                f"the header's signal {self.signal_!r} or log floor {self.amplitude_floor_} "
+                "is not one a model can have"
+            )
         self.summary_ = header.get("training", {})
 
     def decode(self, X: np.ndarray, samples_per_frame: int = 2) -> tuple[np.ndarray, np.ndarray]:
@@ -230,7 +248,8 @@ def fit_recording(
 ) -> DecoderMethod:
     """Fit ``method`` on a recording, with y per its ``targets``: the glove projected into T
     through ``human`` ("subspace"), the glove angles ("joints") or none ("labels", or a
-    recording without glove); an EMG method also keeps the recording's units (``units_``)."""
+    recording without glove); an EMG method also keeps the recording's units (``units_``) and
+    learns from its signal kind (raw EMG or an amplitude)."""
     y = None
     if rec.has_glove and method.targets == "subspace":
         if human is None:
@@ -245,6 +264,7 @@ def fit_recording(
         label_names=rec.label_names,
         rate_hz=rec.rate_hz,
         progress=progress,
+        **({"signal": rec.signal} if method.input == "emg" else {}),
     )
     if method.input == "emg":
         method.units_ = rec.units

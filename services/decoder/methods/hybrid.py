@@ -2,11 +2,12 @@
 contraction), RBF kernel ridge for sigma and epsilon, a 200 ms median filter and the spread /
 closing state machine (services/decoder/state_machine.py).
 
-Fitting follows the paper: features are the low-passed EMG envelope (or, with ``features``,
-windowed time-domain features); targets are the glove
-angles projected into T; the classifier learns from all data, the regressor only from normal
-motion (learning.py). Without glove targets the model is gesture-only: sigma and epsilon stay
-at ``gesture_only_psi`` outside the gestures.
+Fitting: the classifier's features are ``features`` ("auto": TDPSD on raw EMG), the
+regressor's ``regression_features`` (the log-amplitude context, learning.py); targets are the
+glove angles projected into T; the classifier learns from all data, the regressor only from
+normal motion. ``HybridMethod(**PAPER_SETTINGS)`` (``--paper``) is the paper's method exactly:
+the low-passed envelope for both, rotations of the band, uncentred KRR. Without glove targets
+the model is gesture-only: sigma and epsilon stay at ``gesture_only_psi`` outside the gestures.
 """
 
 from __future__ import annotations
@@ -22,11 +23,14 @@ from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
 from services.decoder.learning import (
     LearnerParams,
+    amplitude_floor,
     emg_features,
+    extractor,
     fit_classifier,
     fit_kernel_ridge,
     regression_mask,
     training_summary,
+    uses_context,
     warm_up_samples,
 )
 from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
@@ -64,8 +68,12 @@ class HybridMethod(DecoderMethod):
         filter_window_s=_L.filter_window_s,
         filter_cutoff_hz=_L.filter_cutoff_hz,
         median_window_s=MEDIAN_WINDOW_S,
-        features=_L.features,
+        features="auto",
         feature_window_s=_L.feature_window_s,
+        regression_features=_L.regression_features,
+        context_time_constants_s=_L.context_time_constants_s,
+        amplitude_window_s=_L.amplitude_window_s,
+        log_floor_fraction=_L.log_floor_fraction,
         n_trees=_L.n_trees,
         min_samples_leaf=_L.min_samples_leaf,
         tree_max_samples=_L.tree_max_samples,
@@ -73,9 +81,11 @@ class HybridMethod(DecoderMethod):
         classifier_max_samples=_L.classifier_max_samples,
         krr_max_samples=_L.krr_max_samples,
         krr_cv_samples=_L.krr_cv_samples,
+        krr_center=_L.krr_center,
         krr_solver=_L.krr_solver,
         nystroem_components=_L.nystroem_components,
         cv_folds=_L.cv_folds,
+        cv_block_s=_L.cv_block_s,
         krr_alphas=_L.krr_alphas,
         krr_gammas=_L.krr_gammas,
         seed=_L.seed,
@@ -86,6 +96,10 @@ class HybridMethod(DecoderMethod):
         self.median_window_s = median_window_s
         self.features = features
         self.feature_window_s = feature_window_s
+        self.regression_features = regression_features
+        self.context_time_constants_s = context_time_constants_s
+        self.amplitude_window_s = amplitude_window_s
+        self.log_floor_fraction = log_floor_fraction
         self.n_trees = n_trees
         self.min_samples_leaf = min_samples_leaf
         self.tree_max_samples = tree_max_samples
@@ -93,17 +107,30 @@ class HybridMethod(DecoderMethod):
         self.classifier_max_samples = classifier_max_samples
         self.krr_max_samples = krr_max_samples
         self.krr_cv_samples = krr_cv_samples
+        self.krr_center = krr_center
         self.krr_solver = krr_solver
         self.nystroem_components = nystroem_components
         self.cv_folds = cv_folds
+        self.cv_block_s = cv_block_s
         self.krr_alphas = krr_alphas
         self.krr_gammas = krr_gammas
         self.seed = seed
         self.gesture_only_psi = gesture_only_psi
 
-    def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
-        """X raw EMG (n, C); y psi targets (n, 3), or None for a gesture-only model (no glove);
-        labels (n,) index ``label_names``, which must hold "normal"."""
+    def fit(
+        self,
+        X,
+        y=None,
+        *,
+        labels=None,
+        label_names=(),
+        rate_hz=200.0,
+        progress=None,
+        signal="raw",
+    ):
+        """X EMG (n, C) of a ``signal`` stream (raw or amplitude); y psi targets (n, 3), or
+        None for a gesture-only model (no glove); labels (n,) index ``label_names``, which
+        must hold "normal"."""
         progress = progress or (lambda _: None)
         label_names = tuple(label_names)
         if labels is None:
@@ -113,9 +140,10 @@ class HybridMethod(DecoderMethod):
         t0 = time.perf_counter()
         params = LearnerParams.of(self.get_params())
         X, labels = np.asarray(X), np.asarray(labels)
-        x = emg_features(X, rate_hz, params)
+        floor = amplitude_floor(X, rate_hz, params, signal) if uses_context(params, signal) else 1.0
+        x = emg_features(X, rate_hz, params, params.features, signal, floor)
         labelled = labels >= 0
-        labelled[: warm_up_samples(rate_hz, params)] = False
+        labelled[: warm_up_samples(rate_hz, params, None, signal)] = False
         classes = np.unique(labels[labelled])
         if len(classes) < 2:
             found = ", ".join(label_names[c] for c in classes) or "no labelled samples"
@@ -126,17 +154,20 @@ class HybridMethod(DecoderMethod):
         if y is None:
             psi = self.gesture_only_psi
             progress(f"no glove data: a gesture-only model, sigma, epsilon = {psi}")
-            self.krr_ = PackedKernelRidge.constant(self.gesture_only_psi, x.shape[1])
+            width = extractor(rate_hz, X.shape[1], params, params.regression_features, signal).width
+            self.krr_ = PackedKernelRidge.constant(self.gesture_only_psi, width)
             chosen: dict[str, Any] = {"regression_samples": 0}
         else:
-            mask = regression_mask(labels, label_names.index("normal"), rate_hz, params)
+            mask = regression_mask(labels, label_names.index("normal"), rate_hz, params, signal)
             if mask.sum() < 50:
                 raise ValueError("the recording has too little normal motion to fit the regressor")
+            xr = emg_features(X, rate_hz, params, params.regression_features, signal, floor)
             self.krr_, chosen = fit_kernel_ridge(
-                x, np.asarray(y, float)[:, 1:], mask, params, progress
+                xr, np.asarray(y, float)[:, 1:], mask, params, progress, rate_hz
             )
         self.label_names_ = label_names
         self.rate_hz_, self.channels_ = float(rate_hz), int(X.shape[1])
+        self.signal_, self.amplitude_floor_ = signal, floor
         self.summary_ = {
             **summary,
             **chosen,

@@ -128,7 +128,17 @@ class MatroneMethod(DecoderMethod):
         self.filter_cutoff_hz = filter_cutoff_hz
         self.median_window_s = median_window_s
 
-    def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
+    def fit(
+        self,
+        X,
+        y=None,
+        *,
+        labels=None,
+        label_names=(),
+        rate_hz=200.0,
+        progress=None,
+        signal="raw",
+    ):
         """X raw EMG (n, C); labels per sample: "normal" (or "rest") while the wrist rests, and
         the MVC holds of flexion, extension, abduction and adduction; other labels are ignored.
         ``channels`` (flexion, extension, abduction, adduction electrodes) overrides the choice."""
@@ -149,6 +159,7 @@ class MatroneMethod(DecoderMethod):
         )
         self.channels_used_ = chosen
         self.rate_hz_, self.channels_ = float(rate_hz), int(X.shape[1])
+        self.signal_ = signal
         self.summary_ = training_summary(labels, tuple(label_names), len(X), rate_hz, t0)
         return self
 

@@ -2,7 +2,8 @@
 
 PCA on the training glove angles keeps the components that explain ``variance`` (90 %) of
 their variance; an RBF kernel ridge (the same cross-validated regressor as Method 1) maps the
-EMG envelope to the PCA coordinates; live, the prediction is median-filtered, projected back
+EMG's ``regression_features`` (the log-amplitude context; "envelope" with ``--paper``) to the
+PCA coordinates; live, the prediction is median-filtered, projected back
 to the human joint angles and into T through the human model (common/subspace.py PcaBasis), so
 it publishes psi like any other decoder. The basis changes with the training data, so no
 classifier can be combined with it.
@@ -24,10 +25,12 @@ from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
 from services.decoder.learning import (
     LearnerParams,
+    amplitude_floor,
     emg_features,
     fit_kernel_ridge,
     regression_mask,
     training_summary,
+    uses_context,
     warm_up_samples,
 )
 from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
@@ -66,13 +69,18 @@ class PcaMethod(DecoderMethod):
         filter_window_s=_L.filter_window_s,
         filter_cutoff_hz=_L.filter_cutoff_hz,
         median_window_s=MEDIAN_WINDOW_S,
-        features=_L.features,
+        regression_features=_L.regression_features,
         feature_window_s=_L.feature_window_s,
+        context_time_constants_s=_L.context_time_constants_s,
+        amplitude_window_s=_L.amplitude_window_s,
+        log_floor_fraction=_L.log_floor_fraction,
         krr_max_samples=_L.krr_max_samples,
         krr_cv_samples=_L.krr_cv_samples,
+        krr_center=_L.krr_center,
         krr_solver=_L.krr_solver,
         nystroem_components=_L.nystroem_components,
         cv_folds=_L.cv_folds,
+        cv_block_s=_L.cv_block_s,
         krr_alphas=_L.krr_alphas,
         krr_gammas=_L.krr_gammas,
         seed=_L.seed,
@@ -83,13 +91,18 @@ class PcaMethod(DecoderMethod):
         self.filter_window_s = filter_window_s
         self.filter_cutoff_hz = filter_cutoff_hz
         self.median_window_s = median_window_s
-        self.features = features
+        self.regression_features = regression_features
         self.feature_window_s = feature_window_s
+        self.context_time_constants_s = context_time_constants_s
+        self.amplitude_window_s = amplitude_window_s
+        self.log_floor_fraction = log_floor_fraction
         self.krr_max_samples = krr_max_samples
         self.krr_cv_samples = krr_cv_samples
+        self.krr_center = krr_center
         self.krr_solver = krr_solver
         self.nystroem_components = nystroem_components
         self.cv_folds = cv_folds
+        self.cv_block_s = cv_block_s
         self.krr_alphas = krr_alphas
         self.krr_gammas = krr_gammas
         self.seed = seed
@@ -97,9 +110,19 @@ class PcaMethod(DecoderMethod):
     def _human(self) -> SubspaceMap:
         return human_map(load_hand(self.human), self.calibration)
 
-    def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
-        """X raw EMG (n, C); y glove angles (n, J) rad of the ``human`` model; labels, when
-        given, keep the regression to normal motion."""
+    def fit(
+        self,
+        X,
+        y=None,
+        *,
+        labels=None,
+        label_names=(),
+        rate_hz=200.0,
+        progress=None,
+        signal="raw",
+    ):
+        """X EMG (n, C) of a ``signal`` stream (raw or amplitude); y glove angles (n, J) rad of
+        the ``human`` model; labels, when given, keep the regression to normal motion."""
         if y is None:
             raise ValueError("the pca method needs glove angles (y)")
         progress = progress or (lambda _: None)
@@ -107,20 +130,25 @@ class PcaMethod(DecoderMethod):
         params = LearnerParams.of(self.get_params())
         human = self._human()
         X, glove = np.asarray(X), np.asarray(y, float)
-        x = emg_features(X, rate_hz, params)
+        spec = params.regression_features
+        floor = amplitude_floor(X, rate_hz, params, signal) if uses_context(params, signal) else 1.0
+        x = emg_features(X, rate_hz, params, spec, signal, floor)
         label_names = tuple(label_names)
         if labels is not None and "normal" in label_names:
-            mask = regression_mask(labels, label_names.index("normal"), rate_hz, params)
+            mask = regression_mask(labels, label_names.index("normal"), rate_hz, params, signal)
         else:
             mask = np.ones(len(x), bool)
-        mask[: warm_up_samples(rate_hz, params)] = False
+        mask[: warm_up_samples(rate_hz, params, spec, signal)] = False
         pca = PCA(n_components=self.variance, svd_solver="full").fit(glove[mask])
         progress(
             f"PCA keeps {pca.n_components_} components ({pca.explained_variance_ratio_.sum():.1%})"
         )
-        self.krr_, chosen = fit_kernel_ridge(x, pca.transform(glove), mask, params, progress)
+        self.krr_, chosen = fit_kernel_ridge(
+            x, pca.transform(glove), mask, params, progress, rate_hz
+        )
         self.basis_ = PcaBasis.of(pca.mean_, pca.components_, human)
         self.rate_hz_, self.channels_ = float(rate_hz), int(X.shape[1])
+        self.signal_, self.amplitude_floor_ = signal, floor
         self.summary_ = {
             **training_summary(labels, label_names, len(X), rate_hz, t0),
             "components": int(pca.n_components_),

@@ -115,7 +115,17 @@ class PoseForceMethod(DecoderMethod):
         self.classifier_max_samples = classifier_max_samples
         self.seed = seed
 
-    def fit(self, X, y=None, *, labels=None, label_names=(), rate_hz=200.0, progress=None):
+    def fit(
+        self,
+        X,
+        y=None,
+        *,
+        labels=None,
+        label_names=(),
+        rate_hz=200.0,
+        progress=None,
+        signal="raw",
+    ):
         """X raw EMG (n, C); labels per sample naming the pose held (power, precision, pinch),
         relaxed and at maximum contraction; other labels are ignored."""
         missing = [p for p in POSES if p not in label_names]
@@ -136,6 +146,7 @@ class PoseForceMethod(DecoderMethod):
         self.forest_ = fit_classifier(env[keep], pose[keep], params, progress=progress)
         self.poses_ = POSES
         self.rate_hz_, self.channels_ = float(rate_hz), int(X.shape[1])
+        self.signal_ = signal
         self.summary_ = training_summary(labels, tuple(label_names), len(X), rate_hz, t0)
         return self
 

@@ -50,3 +50,14 @@ def test_bad_specs_say_what_is_known():
         feature_names("mav+foo")
     with pytest.raises(ValueError, match="do not combine"):
         feature_names("envelope+mav")
+
+
+@pytest.mark.parametrize("spec", ["tdpsd", "td", "mav+wl", "envelope"])
+def test_the_newest_window_of_a_frame_equals_the_whole_stream(spec):
+    """What a live frame computes (its newest sample's features, TDPSD compiled) equals the
+    features of the whole stream at that sample, from the first frames on."""
+    x = np.random.default_rng(4).normal(size=(300, 8)) * 40
+    whole = feature_extractor(spec, 200.0, 8, 0.5, 2.0, 0.2)(x)
+    live = feature_extractor(spec, 200.0, 8, 0.5, 2.0, 0.2)
+    newest = np.vstack([live.newest(x[i : i + 3]) for i in range(0, 300, 3)])
+    np.testing.assert_allclose(newest, whole[2::3], rtol=1e-9, atol=1e-9)

@@ -27,7 +27,9 @@ def load(folder, reps, params):
 
 
 def test_separates_rest_open_close_on_a_new_repetition(libemg_dir):
-    params = LearnerParams()
+    # repetition 3 finds the band turned: only a forest that learnt every rotation holds
+    # (0.57 without them, which is why rotations are an option, off by default)
+    params = LearnerParams(rotation_augment=True)
     x_train, y_train = load(libemg_dir, [0, 1, 2], params)
     x_test, y_test = load(libemg_dir, [3], params)
     forest = fit_classifier(x_train, y_train, params)
@@ -84,3 +86,18 @@ def test_rotations_shift_every_feature_block_alike_and_cap_the_rows():
     )
     assert np.array_equal(xs, expected) and np.array_equal(ys, np.tile([0, 1, 2], 8))
     assert len(channel_rotations(x, np.array([0, 1, 2]), 10, channels=8)[0]) == 10
+
+
+def test_cv_folds_are_whole_stretches_dealt_round_robin():
+    from services.decoder.learning import block_folds, cv_blocks
+
+    params = LearnerParams(cv_block_s=1.0, cv_folds=3)
+    blocks = cv_blocks(np.arange(0, 1000, 10), 100.0, params)  # 10 s at 100 Hz: 10 stretches
+    np.testing.assert_array_equal(blocks, np.arange(100) // 10)
+    assert cv_blocks(np.arange(100), 100.0, params) is None  # one stretch: contiguous folds
+    assert cv_blocks(np.arange(1000), 100.0, LearnerParams(cv_block_s=0.0)) is None
+    folds = block_folds(blocks, 3)
+    for k, (train, test) in enumerate(folds):
+        assert set(blocks[test]) == set(range(k, 10, 3))  # from the start, middle and end
+        assert not set(blocks[train]) & set(blocks[test])
+    assert sorted(np.concatenate([t for _, t in folds]).tolist()) == list(range(100))

@@ -101,3 +101,25 @@ def test_packed_kernel_ridge_refuses_arrays_the_compiled_sum_would_overrun():
             PackedKernelRidge({**good, key: value})
     with pytest.raises(ValueError, match="takes 3 features, not 2"):
         PackedKernelRidge(good).predict(x[:, :2])
+
+
+def test_centred_kernel_ridge_packs_its_mean_and_returns_to_it_far_from_the_data():
+    from sklearn.compose import TransformedTargetRegressor
+
+    from services.decoder.learning import kernel_ridge
+
+    rng = np.random.default_rng(2)
+    x = rng.normal(size=(300, 4))
+    y = np.c_[5.0 + np.sin(x[:, 0]), -3.0 + x[:, 1] ** 2]
+    model = kernel_ridge(0.1, 0.5).fit(x, y)
+    packed = PackedKernelRidge(PackedKernelRidge.from_sklearn(model).arrays())
+    test = rng.normal(size=(40, 4))
+    np.testing.assert_allclose(packed.predict(test), model.predict(test), atol=1e-9)
+    far = np.full((1, 4), 50.0)  # no training sample near: the training mean, not 0
+    np.testing.assert_allclose(packed.predict(far)[0], y.mean(axis=0), atol=1e-9)
+    assert np.allclose(kernel_ridge(0.1, 0.5, center=False).fit(x, y).predict(far), 0.0)
+    scaled = TransformedTargetRegressor(
+        make_pipeline(StandardScaler(), KernelRidge(kernel="rbf")), transformer=StandardScaler()
+    ).fit(x, y)
+    with pytest.raises(ValueError, match="only a target shift"):
+        PackedKernelRidge.from_sklearn(scaled)

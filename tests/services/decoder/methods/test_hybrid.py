@@ -23,18 +23,21 @@ def trained(human, tmp_path_factory):
     return HybridMethod.load(path)
 
 
-def features(method, rec):
+def features(method, rec, spec=None):
+    """The method's classifier features of rec (``spec`` None) or those of ``spec``."""
     params = LearnerParams.of(method.get_params())
-    return params, emg_features(rec.emg, rec.rate_hz, params)
+    kind, floor = method.signal_, method.amplitude_floor_
+    return params, emg_features(rec.emg, rec.rate_hz, params, spec, kind, floor)
 
 
 @pytest.mark.slow
 def test_meets_the_issue_targets_on_another_session(trained, human):
     test = record_synthetic(human, training_protocol(), operator=0, seed=12)
     params, x = features(trained, test)
+    _, xr = features(trained, test, params.regression_features)
     y = SubspaceMap.for_hand(human).to_subspace(test.glove_at_emg())
     mask = regression_mask(test.labels, test.label_names.index("normal"), test.rate_hz, params)
-    pred = trained.krr_.predict(x[mask])
+    pred = trained.krr_.predict(xr[mask])
     assert nrmse(pred[:, 0], y[mask, 1]) <= 0.10
     assert nrmse(pred[:, 1], y[mask, 2]) <= 0.20
     warm = int(trained.filter_window_s * test.rate_hz)
@@ -48,7 +51,7 @@ def test_meets_the_issue_targets_on_another_session(trained, human):
 @pytest.mark.slow
 def test_regressor_beats_predicting_the_mean(trained, human):
     test = record_synthetic(human, training_protocol(minutes=1), operator=0, seed=13)
-    params, x = features(trained, test)
+    params, x = features(trained, test, LearnerParams.of(trained.get_params()).regression_features)
     y = SubspaceMap.for_hand(human).to_subspace(test.glove_at_emg())[:, 1]
     mask = regression_mask(test.labels, 0, test.rate_hz, params)
     model_err = nrmse(trained.krr_.predict(x[mask])[:, 0], y[mask])
