@@ -124,7 +124,10 @@ def resolved_spec(spec: str, signal: str = "raw") -> str:
     if spec == "auto":
         return "tdpsd" if signal == "raw" else "context"
     if spec != "context":
-        feature_names(spec)
+        try:
+            feature_names(spec)
+        except ValueError as exc:
+            raise ValueError(f"{exc}; or auto, context (the log-amplitude context)") from exc
     return spec
 
 
