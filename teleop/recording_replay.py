@@ -34,19 +34,13 @@ from common.session import client_config, open_session
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording, load_method, nrmse
 from teleop.demo_report import Capture, operator_stream, robot_states
+from teleop.evaluate import reps
 from teleop.launch import local_supervisor
 from teleop.launch_spec import ServiceSpec, one_machine
 from teleop.processes import port_free, wait_for_port
 
 SERVICES = ("robot_bridge", "mapper", "decoder")
 PSI_AXES = ("alpha", "sigma", "epsilon")
-
-
-def numbers(spec: str, flag: str) -> list[int]:
-    try:
-        return [int(r) for r in filter(None, spec.split(","))]
-    except ValueError as exc:
-        raise ValueError(f"{flag} {spec!r}: use numbers separated by commas") from exc
 
 
 def subset(rec: Recording, keep: np.ndarray) -> Recording:
@@ -231,9 +225,7 @@ def main(args: argparse.Namespace) -> int:
         for notice in rec.meta.get("notices", []):
             print(f"  {notice}", flush=True)
         human = human_map(load_hand(args.human), None)
-        train_mask, play_mask = masks(
-            rec, numbers(args.train_reps, "--train-reps"), numbers(args.reps, "--reps")
-        )
+        train_mask, play_mask = masks(rec, reps(args.train_reps), reps(args.reps))
         train = subset(rec, train_mask)
         print(f"[1/3] {args.method} on {train.duration_s:.0f} s of {args.file}", flush=True)
         model = args.model or train_model(args.method, train, human, out)

@@ -185,7 +185,10 @@ def uses_context(params: LearnerParams, signal: str) -> bool:
 
 
 def amplitude_floor(emg: np.ndarray, rate_hz: float, params: LearnerParams, signal: str) -> float:
-    """The context features' log floor fitted on training EMG (n, C), in its units."""
+    """The context features' log floor fitted on training EMG (n, C), in its units (1.0,
+    unused, when neither the classifier's nor the regressors' features are the context)."""
+    if not uses_context(params, signal):
+        return 1.0
     emg = np.asarray(emg, float)
     stage = amplitude_stage(
         rate_hz,

@@ -30,7 +30,6 @@ from services.decoder.learning import (
     fit_kernel_ridge,
     regression_mask,
     training_summary,
-    uses_context,
     warm_up_samples,
 )
 from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
@@ -140,7 +139,7 @@ class HybridMethod(DecoderMethod):
         t0 = time.perf_counter()
         params = LearnerParams.of(self.get_params())
         X, labels = np.asarray(X), np.asarray(labels)
-        floor = amplitude_floor(X, rate_hz, params, signal) if uses_context(params, signal) else 1.0
+        floor = amplitude_floor(X, rate_hz, params, signal)
         x = emg_features(X, rate_hz, params, params.features, signal, floor)
         labelled = labels >= 0
         labelled[: warm_up_samples(rate_hz, params, None, signal)] = False

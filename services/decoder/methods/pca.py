@@ -30,7 +30,6 @@ from services.decoder.learning import (
     fit_kernel_ridge,
     regression_mask,
     training_summary,
-    uses_context,
     warm_up_samples,
 )
 from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
@@ -131,7 +130,7 @@ class PcaMethod(DecoderMethod):
         human = self._human()
         X, glove = np.asarray(X), np.asarray(y, float)
         spec = params.regression_features
-        floor = amplitude_floor(X, rate_hz, params, signal) if uses_context(params, signal) else 1.0
+        floor = amplitude_floor(X, rate_hz, params, signal)
         x = emg_features(X, rate_hz, params, spec, signal, floor)
         label_names = tuple(label_names)
         if labels is not None and "normal" in label_names:
