@@ -47,7 +47,7 @@ from services.decoder.learning import (
     random_forest,
     regression_mask,
     resolved_spec,
-    search_kernel_ridge,
+    search_kernel_ridges,
     training_rows,
     warm_up_samples,
 )
@@ -171,18 +171,19 @@ def regressors(
     """The regressors of Table II, each fitting every target set (name -> y (n, m)) on x;
     ``positions`` (n,): each training sample's place in the training data (for the KRR
     search's folds of whole stretches, learning.cv_blocks). Kernel ridge searches alpha and
-    gamma per target set and fits the sets that chose the same pair as one model (one solve
-    and one kernel per test set instead of two)."""
+    gamma per target set (all sets scored from the same solves) and fits the sets that chose
+    the same pair as one model (one solve and one kernel per test set instead of two)."""
 
     def krr(x, ys):
         idx = _thin(len(x), params.krr_max_samples)
         cv = idx[_thin(len(idx), params.krr_cv_samples)]
         blocks = cv_blocks(positions[cv], rate_hz, params)
-        choices = {}
-        for tname, y in ys.items():
-            choices[tname] = search_kernel_ridge(x[cv], y[cv], params, progress, blocks)
-            if choices[tname].edge_warning:
-                progress(f"warning: KRR {tname}: {choices[tname].edge_warning}")
+        choices = search_kernel_ridges(
+            x[cv], {t: y[cv] for t, y in ys.items()}, params, progress, blocks
+        )
+        for tname, choice in choices.items():
+            if choice.edge_warning:
+                progress(f"warning: KRR {tname}: {choice.edge_warning}")
         out: Fitted = {}
         for pair in dict.fromkeys((c.alpha, c.gamma) for c in choices.values()):
             names = [t for t, c in choices.items() if (c.alpha, c.gamma) == pair]

@@ -403,10 +403,23 @@ def search_kernel_ridge(
     progress: Progress,
     blocks: np.ndarray | None = None,
 ) -> KrrChoice:
-    """alpha and gamma of scaled RBF kernel ridge by ``cv_folds``-fold CV on x (n, F),
-    y (n, m): folds of whole ``blocks`` (n,) dealt round-robin (:func:`cv_blocks`), or
-    contiguous folds without; the ``krr_alphas`` x ``krr_gammas`` grid, widened past an edge
-    while the kept pair (:func:`_pick`) lies on it; an axis given one value stays fixed."""
+    """alpha and gamma of scaled RBF kernel ridge for x (n, F) -> y (n, m): the one target
+    set of :func:`search_kernel_ridges`."""
+    return search_kernel_ridges(x, {"y": y}, params, progress, blocks)["y"]
+
+
+def search_kernel_ridges(
+    x: np.ndarray,
+    ys: dict[str, np.ndarray],
+    params: LearnerParams,
+    progress: Progress,
+    blocks: np.ndarray | None = None,
+) -> dict[str, KrrChoice]:
+    """alpha and gamma of scaled RBF kernel ridge per target set (name -> y (n, m)) by
+    ``cv_folds``-fold CV on x (n, F): folds of whole ``blocks`` (n,) dealt round-robin
+    (:func:`cv_blocks`), or contiguous folds without; the ``krr_alphas`` x ``krr_gammas``
+    grid, widened past an edge while a set's kept pair (:func:`_pick`) lies on it; an axis
+    given one value stays fixed. Every set is scored from the same kernels and solves."""
     alphas, gammas = sorted(params.krr_alphas), sorted(params.krr_gammas)
     centre = (
         float(np.sqrt(alphas[0] * alphas[-1])),
@@ -416,53 +429,71 @@ def search_kernel_ridge(
         splits = list(KFold(params.cv_folds, shuffle=False).split(x))
     else:
         splits = block_folds(blocks, params.cv_folds)
-    scores: dict[tuple[float, float], tuple[float, float]] = {}
+    names = list(ys)
+    sets = [np.asarray(ys[t], dtype=float).reshape(len(x), -1) for t in names]
+    y = np.hstack(sets)
+    ends = np.cumsum([s.shape[1] for s in sets])
+    columns = {t: slice(end - s.shape[1], end) for t, s, end in zip(names, sets, ends, strict=True)}
+    scores: dict[str, dict[tuple[float, float], tuple[float, float]]] = {t: {} for t in names}
     steps = Steps("kernel ridge search", len(alphas) * len(gammas) * params.cv_folds, progress)
 
     def score(pairs: list[tuple[float, float]]) -> None:
-        """Mean and standard error over the folds of each pair's RMSE; the kernel of a
-        fold and gamma is computed once for all its alphas."""
+        """Mean and standard error over the folds of each set's RMSE at each pair; the kernel
+        of a fold and gamma is computed once for all its alphas."""
         by_gamma: dict[float, list[float]] = {}
         for a, g in pairs:
             by_gamma.setdefault(g, []).append(a)
-        fold_scores: dict[tuple[float, float], list[float]] = {p: [] for p in pairs}
+        fold_scores: dict[tuple[float, float], list[np.ndarray]] = {p: [] for p in pairs}
         for train, test in splits:
             scaler = StandardScaler().fit(x[train])
             z_train, z_test = scaler.transform(x[train]), scaler.transform(x[test])
+            offset = y[train].mean(axis=0) if params.krr_center else 0.0
             for g, alphas_g in by_gamma.items():
                 k_train = rbf_kernel(z_train, gamma=g)
                 k_test = rbf_kernel(z_test, z_train, gamma=g)
-                offset = y[train].mean(axis=0) if params.krr_center else 0.0
                 for a in alphas_g:
                     model = KernelRidge(alpha=a, kernel="precomputed")
                     model.fit(k_train, y[train] - offset)
                     error = model.predict(k_test) + offset - y[test]
-                    fold_scores[(a, g)].append(float(np.sqrt(np.mean(error**2))))
+                    fold_scores[(a, g)].append(np.mean(error**2, axis=0))
                     steps.tick()
-        for pair, values in fold_scores.items():
-            se = np.std(values, ddof=1) / np.sqrt(len(values)) if len(values) > 1 else 0.0
-            scores[pair] = (float(np.mean(values)), float(se))
+        for pair, per_fold in fold_scores.items():
+            squared = np.array(per_fold)  # (folds, columns)
+            for t in names:
+                values = np.sqrt(squared[:, columns[t]].mean(axis=1))
+                se = np.std(values, ddof=1) / np.sqrt(len(values)) if len(values) > 1 else 0.0
+                scores[t][pair] = (float(np.mean(values)), float(se))
 
     score([(a, g) for a in alphas for g in gammas])
     for _ in range(MAX_WIDENINGS):
-        kept_a, kept_g = _pick(scores, centre)
-        new_a = _widen(alphas, kept_a, ALPHA_LIMITS)
-        new_g = _widen(gammas, kept_g, GAMMA_LIMITS)
-        if new_a is None and new_g is None:
+        new_alphas, new_gammas = set(), set()
+        for t in names:
+            kept_a, kept_g = _pick(scores[t], centre)
+            new_alphas.add(_widen(alphas, kept_a, ALPHA_LIMITS))
+            new_gammas.add(_widen(gammas, kept_g, GAMMA_LIMITS))
+        new_alphas.discard(None)
+        new_gammas.discard(None)
+        if not new_alphas and not new_gammas:
             break
-        pairs = []
-        if new_a is not None:
-            alphas = sorted([*alphas, new_a])
-            pairs += [(new_a, g) for g in gammas]
-        if new_g is not None:
-            gammas = sorted([*gammas, new_g])
-            pairs += [(a, new_g) for a in alphas if (a, new_g) not in scores]
+        alphas = sorted({*alphas, *new_alphas})
+        gammas = sorted({*gammas, *new_gammas})
+        pairs = [(a, g) for a in alphas for g in gammas if (a, g) not in scores[names[0]]]
         progress(
             "best pair on the grid's edge: widening to "
             f"alpha {alphas[0]:.3g}..{alphas[-1]:.3g}, gamma {gammas[0]:.3g}..{gammas[-1]:.3g}"
         )
         steps.add(len(pairs) * params.cv_folds)
         score(pairs)
+    return {t: _choice(scores[t], centre, alphas, gammas) for t in names}
+
+
+def _choice(
+    scores: dict[tuple[float, float], tuple[float, float]],
+    centre: tuple[float, float],
+    alphas: list[float],
+    gammas: list[float],
+) -> KrrChoice:
+    """The kept pair of one target set's ``scores`` on the final grid, with its edge warning."""
     kept_a, kept_g = _pick(scores, centre)
     edges = [
         f"{name}={best:.3g} is at the edge of the searched {values[0]:.3g}..{values[-1]:.3g}"

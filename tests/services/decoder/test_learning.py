@@ -2,6 +2,7 @@
 Close, reps 0-2 -> rep 3) and the masks and subsets the methods fit on."""
 
 import numpy as np
+import pytest
 
 from services.decoder.filters import EnvelopeFilter
 from services.decoder.learning import (
@@ -74,6 +75,25 @@ def test_kernel_ridge_search_widens_past_an_edge_and_says_when_it_cannot():
     edge = search_kernel_ridge(x, smooth, LearnerParams(krr_alphas=low, cv_folds=3), print)
     assert edge.alpha == ALPHA_LIMITS[0] == min(a for a, _ in edge.scores)
     assert "alpha=1e-08 is at the edge" in edge.edge_warning and "limit" in edge.edge_warning
+
+
+def test_one_search_of_several_target_sets_scores_each_as_its_own_search_would():
+    from services.decoder.learning import search_kernel_ridge, search_kernel_ridges
+
+    rng = np.random.default_rng(1)
+    x = rng.uniform(-2, 2, (300, 3))
+    ys = {
+        "smooth": np.sin(x[:, :2]) + 0.05 * rng.standard_normal((300, 2)),
+        "rough": np.sin(4 * x[:, 2:]) + 0.3 * rng.standard_normal((300, 1)),
+    }
+    params = LearnerParams(krr_alphas=(0.01, 0.1, 1.0), krr_gammas=(0.03, 0.3, 3.0), cv_folds=3)
+    joint = search_kernel_ridges(x, ys, params, lambda _: None)
+    for name, y in ys.items():
+        alone = search_kernel_ridge(x, y, params, lambda _: None)
+        assert (joint[name].alpha, joint[name].gamma) == (alone.alpha, alone.gamma)
+        for pair, rmse in alone.scores.items():
+            assert joint[name].scores[pair] == pytest.approx(rmse, rel=1e-9)
+    assert joint["smooth"].cv_rmse < joint["rough"].cv_rmse
 
 
 def test_rotations_shift_every_feature_block_alike_and_cap_the_rows():
