@@ -1,9 +1,10 @@
 """EMG from CSV: one sample per row, one channel per column (LibEMG's and most loggers' layout).
 
-A folder of ``R_<rep>_C_<class>_EMG.csv`` (this project's and LibEMG's examples) or
-``R_<rep>_C_<class>.csv`` (LibEMG's own naming) files is read in repetition, then class order,
-each sample labelled ``class_<class>``. A CSV carries no clock, units or channel count: the
-reader takes them from :class:`CsvFormat` and refuses files that do not match.
+A folder of ``R_<rep>_C_<class>_EMG.csv`` (this project's and LibEMG's examples),
+``R_<rep>_C_<class>.csv`` (LibEMG's own naming) or ``D<day>M<class>T<rep>.csv`` (the long-term
+armband dataset of Kanoga et al. 2020: one day's folder) files is read in repetition, then
+class order, each sample labelled ``class_<class>``. A CSV carries no clock, units or channel
+count: the reader takes them from :class:`CsvFormat` and refuses files that do not match.
 """
 
 from __future__ import annotations
@@ -18,10 +19,11 @@ from common.messages import INT_RANGES
 from common.recording import Recording, RecordingError
 
 CSV_NAMES = (
-    re.compile(r"^R_(\d+)_C_(\d+)_EMG\.csv$"),
-    re.compile(r"^R_(\d+)_C_(\d+)\.csv$"),
+    re.compile(r"^R_(?P<rep>\d+)_C_(?P<cls>\d+)_EMG\.csv$"),
+    re.compile(r"^R_(?P<rep>\d+)_C_(?P<cls>\d+)\.csv$"),
+    re.compile(r"^D\d+M(?P<cls>\d+)T(?P<rep>\d+)\.csv$"),
 )
-NAMING = "R_<rep>_C_<class>_EMG.csv or R_<rep>_C_<class>.csv"
+NAMING = "R_<rep>_C_<class>_EMG.csv, R_<rep>_C_<class>.csv or D<day>M<class>T<rep>.csv"
 
 
 @dataclass(frozen=True)
@@ -35,10 +37,10 @@ class CsvFormat:
 
 
 def match_name(name: str) -> tuple[int, int] | None:
-    """(repetition, class) of a file named after the LibEMG convention, else None."""
+    """(repetition, class) of a file named by one of the conventions, else None."""
     for pattern in CSV_NAMES:
         if m := pattern.match(name):
-            return int(m[1]), int(m[2])
+            return int(m["rep"]), int(m["cls"])
     return None
 
 

@@ -31,3 +31,24 @@ def training_schedule(
             holds.append((t, t + hold_s, gestures[k % len(gestures)]))
             t += hold_s + GAP_S
     return holds
+
+
+def recalibration_schedule(
+    hold_s: float = 3.0,
+    gestures: tuple[str, ...] = ("spread", "contraction"),
+    repeats: int = 1,
+    relax_s: float | None = None,
+    lead_s: float = 3.0,
+) -> tuple[list[tuple[float, float, str]], float]:
+    """The holds (start_s, end_s, gesture) of a short recalibration, and its length s: after
+    ``lead_s`` of free motion, each gesture ``repeats`` times for ``hold_s``, each followed by
+    ``relax_s`` (default ``hold_s``) of free motion (the "normal" class)."""
+    relax_s = hold_s if relax_s is None else relax_s
+    if min(hold_s, relax_s) <= 0 or lead_s < 0 or repeats < 1 or not gestures:
+        raise ValueError("hold, relax and repeats must be positive, with at least one gesture")
+    holds, t = [], lead_s
+    for gesture in gestures:
+        for _ in range(repeats):
+            holds.append((t, t + hold_s, gesture))
+            t += hold_s + relax_s
+    return holds, t

@@ -4,7 +4,9 @@ Free motion with a prompted gesture every ``--interval`` seconds: the terminal c
 says when to hold and when to relax, and the gesture labels are published on the ``gesture``
 key and written with the EMG and the glove to one MCAP file that `teleop train` reads. At the
 end it checks that EMG and glove both arrived at their rates. The session starts with the
-first EMG frame (the armband may come up after the command).
+first EMG frame (the armband may come up after the command). ``--recalibrate``: the band put
+on again, a few seconds of each gesture and of free motion instead (about 15 s), for
+`teleop train --update MODEL`.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode_any, encode, encoding_of
 from common.mcap_log import McapLog
 from common.messages import EmgFrame, GestureLabel, GloveFrame
-from common.protocol import training_schedule
+from common.protocol import recalibration_schedule, training_schedule
 from common.session import add_session_args, keyspace_from_args, session_from_args
 
 SAY = {
@@ -45,10 +47,20 @@ def build_parser() -> argparse.ArgumentParser:
         description=__doc__,
     )
     ap.add_argument("--out", type=Path, required=True, help="file to write (.mcap)")
+    ap.add_argument(
+        "--recalibrate",
+        action="store_true",
+        help="a short recalibration after putting the band on again: each gesture once for "
+        "--hold s (--repeats times) with as long of free motion after it, instead of "
+        "--minutes of the training protocol (15 s for two gestures of 3 s); then teleop train "
+        "REC --update MODEL --out NEW",
+    )
     ap.add_argument("--minutes", type=float, default=2.0, help="session length")
     ap.add_argument("--interval", type=float, default=30.0, metavar="S", help="between prompts")
     ap.add_argument("--hold", type=float, default=3.0, metavar="S", help="length of one hold")
-    ap.add_argument("--repeats", type=int, default=2, help="holds per prompt")
+    ap.add_argument(
+        "--repeats", type=int, help="holds per prompt (default 2; 1 with --recalibrate)"
+    )
     ap.add_argument(
         "--gestures",
         default="spread,contraction",
@@ -62,7 +74,11 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--rate-tolerance", type=float, default=0.05, help="EMG rate tolerance (fraction)"
     )
-    ap.add_argument("--min-glove-hz", type=float, default=20.0, help="0: the glove is optional")
+    ap.add_argument(
+        "--min-glove-hz",
+        type=float,
+        help="0: the glove is optional (default 20; 0 with --recalibrate, which needs no glove)",
+    )
     ap.add_argument(
         "--wait",
         type=float,
@@ -80,6 +96,16 @@ def gestures(args: argparse.Namespace) -> tuple[str, ...]:
     if unknown or not names:
         raise ValueError(f"--gestures {args.gestures!r}: use names from {', '.join(SAY)}")
     return names
+
+
+def schedule(args: argparse.Namespace) -> tuple[list[tuple[float, float, str]], float]:
+    """The holds (start_s, end_s, gesture) to prompt and the session's length s."""
+    if args.recalibrate:
+        repeats = 1 if args.repeats is None else args.repeats
+        return recalibration_schedule(args.hold, gestures(args), repeats, lead_s=args.countdown)
+    repeats = 2 if args.repeats is None else args.repeats
+    holds = training_schedule(args.minutes, args.interval, args.hold, repeats, gestures(args))
+    return holds, args.minutes * 60.0
 
 
 class Collector:
@@ -162,9 +188,9 @@ class Collector:
             return 1
         self.counts["glove"] = 0
         self.emg_samples = 0
-        holds = training_schedule(a.minutes, a.interval, a.hold, a.repeats, gestures(a))
+        holds, length_s = schedule(a)
         print(
-            f"{a.minutes:g} min: move your hand freely at a moderate pace, over its whole range; "
+            f"{length_s:g} s: move your hand freely at a moderate pace, over its whole range; "
             f"{len(holds)} gesture holds will be prompted. Recording to {a.out}",
             flush=True,
         )
@@ -177,7 +203,7 @@ class Collector:
             self.wait_until(t0 + end, stop, show=f"  >>> {SAY[gesture]} <<<")
             self.label(gesture, "stop")
             print("  relax, move freely", flush=True)
-        self.wait_until(t0 + a.minutes * 60.0, stop)
+        self.wait_until(t0 + length_s, stop)
         self.label("", "done")
         elapsed = time.monotonic() - t0
         time.sleep(0.3)
@@ -191,8 +217,9 @@ class Collector:
         if abs(rate / self.emg_rate - 1) > a.rate_tolerance:
             problems.append(f"EMG arrived at {rate:.1f} Hz, expected {self.emg_rate:.0f} Hz")
         glove_hz = self.counts["glove"] / elapsed
-        if a.min_glove_hz > 0 and glove_hz < a.min_glove_hz:
-            problems.append(f"glove arrived at {glove_hz:.1f} Hz, need {a.min_glove_hz:.0f} Hz")
+        need_hz = a.min_glove_hz if a.min_glove_hz is not None else 0.0 if a.recalibrate else 20.0
+        if need_hz > 0 and glove_hz < need_hz:
+            problems.append(f"glove arrived at {glove_hz:.1f} Hz, need {need_hz:.0f} Hz")
         print(
             f"recorded {self.emg_samples} EMG samples ({self.emg_samples / elapsed:.1f} Hz), "
             f"{self.counts['glove']} glove frames ({glove_hz:.1f} Hz) in {elapsed:.1f} s"
@@ -214,7 +241,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.out.suffix.lower() != ".mcap":
         raise SystemExit(f"error: {args.out} should end in .mcap")
     try:
-        training_schedule(args.minutes, args.interval, args.hold, args.repeats, gestures(args))
+        schedule(args)
     except ValueError as exc:
         raise SystemExit(f"error: {exc}") from exc
     stop: list = []

@@ -58,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="+",
         metavar="DIR",
         help="one folder per subject: a CSV folder or one recording split by --train-reps / "
-        "--test-reps, or train* and test* recordings",
+        "--test-reps, train* and test* recordings, or day<N> sessions (trained on the first)",
     )
     ap.add_argument(
         "--test",
@@ -109,6 +109,23 @@ def build_parser() -> argparse.ArgumentParser:
         type=Path,
         metavar="FILE",
         help="operator calibration (teleop calibrate) to project the glove into T",
+    )
+    ap.add_argument(
+        "--recalibrate",
+        type=float,
+        metavar="K",
+        help="the band put on again: instead of Table II, score Method 1's classifier trained "
+        "on --train on each later --test session as is, with the band's rotation found and "
+        "undone, recalibrated with K seconds of that session (teleop train --update; those "
+        "seconds not scored) and as a fresh model of those K seconds, beside the same-session "
+        "accuracy and the staleness monitor's verdicts (README, Wearing the band again)",
+    )
+    ap.add_argument(
+        "--turn",
+        type=int,
+        metavar="N",
+        help="with --recalibrate: turn the test sessions' channels by N electrodes first (a "
+        "known rotation, to check that it is found)",
     )
     ap.add_argument("--json", type=Path, metavar="OUT", help="also write the table as JSON")
     ap.add_argument("--plots", type=Path, metavar="DIR", help="write a PNG report into DIR")
@@ -236,10 +253,20 @@ def load_subject(
     return Subject(name, train, tests, labels)
 
 
+def day_number(path: Path) -> int | None:
+    """N of a folder or recording named day<N>, else None."""
+    digits = path.stem[3:]
+    return int(digits) if path.stem.lower().startswith("day") and digits.isdigit() else None
+
+
 def subject_files(folder: Path, split: bool) -> tuple[list[Path], list[Path]]:
-    """A subject folder's training and test recordings."""
+    """A subject folder's training and test recordings: the first of its day<N> sessions
+    and the later ones, or as :func:`named_files` finds them."""
     if not folder.is_dir():
         raise ValueError(f"--subjects {folder}: not a folder")
+    days = sorted((n, p) for p in folder.iterdir() if (n := day_number(p)) is not None)
+    if len(days) >= 2 and not split:
+        return [days[0][1]], [p for _, p in days[1:]]
     if split:
         mats = sorted(folder.glob("*.mat"))
         return (mats or [folder]), []
@@ -253,7 +280,8 @@ def subject_files(folder: Path, split: bool) -> tuple[list[Path], list[Path]]:
     if not train or not test:
         raise ValueError(
             f"{folder}: expected recordings named train* and test* (.mcap, .csv, .mat or CSV "
-            "folders), or a recording split by --train-reps / --test-reps"
+            "folders), sessions named day<N> (trained on the first), or a recording split by "
+            "--train-reps / --test-reps"
         )
     return train, test
 
@@ -273,6 +301,8 @@ def run(args: argparse.Namespace) -> dict:
     for name, train, test in plan:
         print(f"reading {name}", flush=True)
         subjects.append(load_subject(name, train, test, args, options))
+    if args.recalibrate is not None:
+        return run_sessions(args, subjects, params)
     print("  computing features", flush=True)
     prepared = {s.name: s.prepared(human, params) for s in subjects}
     total = sum(
@@ -308,6 +338,27 @@ def run(args: argparse.Namespace) -> dict:
     return result
 
 
+def run_sessions(args: argparse.Namespace, subjects: list[Subject], params: LearnerParams) -> dict:
+    """--recalibrate: the cross-session table of each subject and their pool."""
+    from teleop.cross_session import evaluate_sessions, pool_sessions
+
+    if not args.recalibrate > 0:
+        raise ValueError(f"--recalibrate {args.recalibrate}: give seconds > 0")
+    tables = {}
+    for s in subjects:
+        print(f"evaluating {s.name}", flush=True)
+        table = evaluate_sessions(
+            s.train, s.tests, params, args.recalibrate, lambda m: print(f"  {m}", flush=True),
+            args.turn,
+        )  # fmt: skip
+        table["tests"] = s.test_labels
+        tables[s.name] = table
+    out: dict = {"cross_session": tables, "features": params.features}
+    if len(tables) > 1:
+        out["pooled"] = pool_sessions(tables)
+    return out
+
+
 def _merge(table: dict, part: dict, suffix: str) -> dict:
     """Add the rows of the learnt models in ``part`` to ``table``, named with ``suffix``."""
     for tname, rows in part["regression"].items():
@@ -334,6 +385,8 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"wrote {path}")
     except (RecordingError, HandModelError, CalibrationError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
+    if "cross_session" in table:
+        return print_sessions(table, args.json)
     table["train"] = [str(p) for p in args.train or args.subjects]
     if args.train and len(table["subjects"]) == 1:
         table["test"] = table["subjects"]["subject"]["test"]
@@ -347,6 +400,19 @@ def main(argv: list[str] | None = None) -> int:
         table.pop("traces", None)
         args.json.write_text(json.dumps(table, indent=2))
         print(f"wrote {args.json}")
+    return 0
+
+
+def print_sessions(table: dict, json_path: Path | None) -> int:
+    from teleop.cross_session import render_pooled, render_sessions
+
+    for name, t in table["cross_session"].items():
+        print(render_sessions(t, name if len(table["cross_session"]) > 1 else ""))
+    if "pooled" in table:
+        print(render_pooled(table["pooled"]))
+    if json_path:
+        json_path.write_text(json.dumps(table, indent=2))
+        print(f"wrote {json_path}")
     return 0
 
 

@@ -4,7 +4,8 @@ A service is listed when its liveliness token is up (it disappears the moment th
 ends, even when it crashes); its heartbeat (``<prefix>/<rig>/status/<service>``) adds host,
 pid, method, uptime, message rates and rejected messages, and in NOTE what needs a look: a
 problem the service reports (a decoder refusing the stream, a source whose stream the decoder
-cannot take), what the robot does (``holding: no commands``), why a service failed. Routers
+cannot take), a decoder advising a recalibration (the band no longer fits its model), what
+the robot does (``holding: no commands``), why a service failed. Routers
 are listed from their admin space (``@/<zid>/router``): host, pid, listening endpoints (in the
 METHOD column).
 """
@@ -28,7 +29,7 @@ from common.session import TOOL_CONNECT_TIMEOUT_S, add_session_args, session_fro
 COLUMNS = (
     "service", "rig", "host", "pid", "method", "uptime_s", "in_hz", "out_hz", "rejected", "note",
 )  # fmt: skip
-NOTE_KEYS = ("failed", "problem", "robot")  # the first of these a service's info holds
+NOTE_KEYS = ("failed", "problem", "recalibrate", "robot")  # the first a service's info holds
 
 
 def parse_token(key: str) -> tuple[str, str, str] | None:

@@ -14,10 +14,11 @@ Topics (``R`` is the rig id):
   their frames, the table, the object and its goal);
 * ``/R/latency``: per hop, ms, from the messages' own stamps (emg -> subspace -> command; the
   hosts' clocks are assumed to agree, as `teleop ps` does);
-* ``/R/status/<service>``: each heartbeat's rates (Hz), counters and latency figures (ms);
+* ``/R/status/<service>``: each heartbeat's rates (Hz), counters and latency figures (ms),
+  and a decoder's ``donning_confidence`` (its classifier's live confidence, staleness.py);
 * ``/R/rates``: messages per second per topic as this viewer receives them;
 * ``/log`` (``foxglove.Log``): task events, gesture cues, calibration prompts, decoder mode
-  changes and services appearing.
+  changes, services appearing and a decoder advising a recalibration.
 """
 
 from __future__ import annotations
@@ -133,6 +134,7 @@ class RigView:
         self._emg_published: OrderedDict[int, int] = OrderedDict()
         self._mode: str | None = None
         self._services: set[str] = set()
+        self._advice: dict[str, str | None] = {}  # a decoder's recalibration advice, logged once
         self._last_tf_ns = self._last_scene_ns = -(2**62)
         self._counts: dict[str, int] = {}
         self._rates_since_ns: int | None = None
@@ -300,6 +302,8 @@ class RigView:
         for name, fig in msg.latency.items():
             body[f"{name}_p50_ms"] = fig.p50_ms
             body[f"{name}_p99_ms"] = fig.p99_ms
+        if "donning_confidence" in msg.info:
+            body["donning_confidence"] = float(msg.info["donning_confidence"])
         out = [
             _json(
                 self.topic(f"status/{msg.service}"),
@@ -310,6 +314,10 @@ class RigView:
             )
         ]
         who = f"{msg.service} {msg.instance}"
+        advice = msg.info.get("recalibrate")
+        if advice and self._advice.get(who) != advice.split(" (")[0]:
+            out.append(self._log(LogLevel.Warning, f"{who}: {advice}", msg.service, t_ns))
+        self._advice[who] = advice.split(" (")[0] if advice else None
         if who not in self._services:
             self._services.add(who)
             text = f"{who} up on {msg.host} (pid {msg.pid}, {msg.uptime_s:.1f} s)"

@@ -8,10 +8,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from services.decoder.donning import unrotate
 from services.decoder.filters import RunningMedian
 from services.decoder.frame_models import FrameModels, FrameResult
 from services.decoder.learning import LearnerParams, extractor, resolved_spec
 from services.decoder.methods.base import Decoded
+from services.decoder.online_adaptation import OnlineGain, session_level
+from services.decoder.staleness import StalenessMonitor
 
 MEDIAN_WINDOW_S = 0.2  # the paper's median filter over the regressor's output
 
@@ -22,11 +25,14 @@ class EnvelopeStepper:
     ``signal_``, ``amplitude_floor_`` and learner settings: ``features``,
     ``regression_features``, the filter and windows), with the outputs of the method's
     ``forest_`` and ``krr_`` (packed models, the regressor on its own features) when it has
-    them."""
+    them. A model that keeps its session (``anchor_``) has the band's rotation undone on every
+    frame first (then, opt-in, each electrode's gain re-centred: ``online``) and its forest's
+    confidence watched (``staleness``, staleness.py)."""
 
-    def __init__(self, method, median_window_s: float | None = None) -> None:
+    def __init__(self, method, median_window_s: float | None = None, adapt: bool = False) -> None:
         """``median_window_s``: the running median's length (default: the method's own
-        ``median_window_s``, else the paper's)."""
+        ``median_window_s``, else the paper's); ``adapt``: re-centre each electrode's gain
+        online (online_adaptation.py; needs a model that keeps its session)."""
         if median_window_s is None:
             median_window_s = getattr(method, "median_window_s", MEDIAN_WINDOW_S)
         self.method = method
@@ -49,13 +55,32 @@ class EnvelopeStepper:
         self.median_window_s = median_window_s
         self.median: RunningMedian | None = None
         self.frames_per_s = 0.0
+        anchor = getattr(method, "anchor_", None)
+        self.rotation = 0 if anchor is None else anchor.rotation
+        self.staleness = None
+        if anchor is not None and forest is not None:
+            self.staleness = StalenessMonitor(anchor.confidence)
+        self.online: OnlineGain | None = None
+        if adapt:
+            if anchor is None:
+                raise ValueError(
+                    "online adaptation needs a model that keeps its training session (one "
+                    "trained by this version of teleop train)"
+                )
+            self.online = OnlineGain(session_level(anchor.profile), self.rate_hz, signal)
 
     def step(self, samples: np.ndarray, stalled: bool = False) -> Decoded:
         samples = np.asarray(samples)
         if self.median is None:
             self.frames_per_s = self.rate_hz / len(samples)
             self.median = RunningMedian(round(self.median_window_s * self.frames_per_s))
-        return self.decode(self.models(samples), len(samples), stalled)
+        samples = unrotate(samples, self.rotation)
+        if self.online is not None:
+            samples = self.online.apply(samples)
+        frame = self.models(samples)
+        if self.staleness is not None and frame.proba is not None:
+            self.staleness.add(float(frame.proba.max()), len(samples) / self.rate_hz)
+        return self.decode(frame, len(samples), stalled)
 
     def decode(self, frame: FrameResult, k: int, stalled: bool) -> Decoded:
         """The decoded point from a frame of ``k`` samples: its newest feature sample and

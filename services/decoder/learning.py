@@ -261,14 +261,15 @@ def grow_forest(
     progress: Progress,
     label: str = "random forest",
     batch: int = 25,
+    sample_weight: np.ndarray | None = None,
 ) -> RandomForestClassifier:
     """Fit ``forest`` ``batch`` trees at a time (warm start: the same trees as one fit),
-    reporting the trees grown with an ETA."""
+    reporting the trees grown with an ETA; ``sample_weight`` (n,) weighs the rows."""
     total = forest.n_estimators
     steps = Steps(f"{label}, trees", total, progress)
     forest.set_params(warm_start=True)
     for n in range(min(batch, total), total + batch, batch):
-        forest.set_params(n_estimators=min(n, total)).fit(x, labels)
+        forest.set_params(n_estimators=min(n, total)).fit(x, labels, sample_weight)
         steps.tick(len(forest.estimators_) - steps.done)
     return forest.set_params(warm_start=False)
 

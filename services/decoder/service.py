@@ -125,6 +125,13 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"hybrid: a gesture counts after lasting this long (default {_SM.min_gesture_s})",
     )
     g.add_argument(
+        "--adapt",
+        action="store_true",
+        help="hybrid: keep re-centring each electrode's gain to the live stream, slowly and "
+        "within x0.5..x2 (opt-in online adaptation; unsupervised, so a long hold of one "
+        "gesture pulls it: README, Wearing the band again)",
+    )
+    g.add_argument(
         "--median-window",
         type=float,
         dest="median_window_s",
@@ -187,6 +194,7 @@ STEPPER_OPTIONS = ("spread_rate_per_s", "close_rate_per_s", "min_gesture_s", "me
 
 
 INPUT_SILENCE_S = 1.0  # frames stopped for this long after flowing: info.problem says so
+DONNING_REPORT_S = 1.0  # how often the band's fit to the model goes into the status
 
 
 def psi_message(
@@ -266,7 +274,8 @@ class EmgNode:
     of the newest state stamped at least ``state_delay_s`` before the frame, holding the frame
     until that state is known (services/decoder/state_at_frame.py): a lockstep study then
     decodes the same on every run. A method that reads no stall flags decodes every frame at
-    once either way."""
+    once either way. A model that keeps its session reports the band's fit every
+    ``DONNING_REPORT_S`` (:meth:`report_donning`)."""
 
     def __init__(
         self,
@@ -293,6 +302,9 @@ class EmgNode:
                 rt.info["units"] = self.stream.units
             if self.stream.signal is not None:
                 rt.info["signal"] = self.stream.signal
+        if getattr(stepper, "staleness", None) is not None:
+            rt.info["band_rotation_electrodes"] = stepper.rotation
+            rt.every(DONNING_REPORT_S, self.report_donning)
         rt.subscribe(rt.keys.emg, EmgFrame, self.on_emg)
         keep = None
         if robot_state == "at-frame" and method.reads_stalls:
@@ -302,6 +314,19 @@ class EmgNode:
             rt.every(STATE_WAIT_S / 5, self.decode_ready)
             keep = KEEP_ALL  # every state's stamp counts for the match
         rt.subscribe(rt.keys.state, RobotState, self.on_state, keep=keep)
+
+    def report_donning(self) -> None:
+        """The staleness monitor's verdict in the status: ``donning`` always, ``recalibrate``
+        (shown by teleop ps) while a recalibration is advised."""
+        status = self.stepper.staleness.status()
+        self.rt.info["donning"] = status.describe()
+        self.rt.info["donning_confidence"] = round(status.confidence, 3)
+        if status.state == "advised":
+            if "recalibrate" not in self.rt.info:
+                log.warning("%s", status.describe())
+            self.rt.info["recalibrate"] = status.describe()
+        elif self.rt.info.pop("recalibrate", None):
+            log.info("the band fits the model again: %s", status.describe())
 
     def on_state(self, msg: RobotState) -> None:
         stalled = sum(msg.stalled) >= self.stall_fingers
@@ -434,6 +459,8 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         raise SystemExit(f"error: --rig-model names {', '.join(unknown)}, not in --rigs")
     options = {k: getattr(args, k) for k in STEPPER_OPTIONS if getattr(args, k) is not None}
+    if args.adapt:
+        options["adapt"] = True
     methods: dict[Path | None, DecoderMethod] = {}
     served = []
     try:
@@ -442,6 +469,11 @@ def main(argv: list[str] | None = None) -> int:
             if model not in methods:
                 methods[model] = build_method(args, model)
             method = methods[model]
+            if args.adapt and getattr(method, "anchor_", None) is None:
+                raise ValueError(
+                    f"--adapt: this {method.name} model keeps no rows of its training session "
+                    "(Method 1 models from this version of teleop train do)"
+                )
             served.append((rig, model, method, method.stepper(**options)))
     except (ArtifactError, CalibrationError, HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc

@@ -16,10 +16,10 @@ from common.hand_model import HandModelError, load_hand
 from common.method_registry import method_class, method_names
 from common.recording import RecordingError
 from common.recording_files import ReadOptions, add_reading_args, read_recording
-from services.decoder.artifact import ArtifactError
+from services.decoder.artifact import ArtifactError, load_artifact
 from services.decoder.features import FEATURE_SETS
 from services.decoder.learning import KRR_SOLVERS, PAPER_SETTINGS, LearnerParams
-from services.decoder.methods.base import fit_recording
+from services.decoder.methods.base import fit_recording, load_method, update_recording
 from services.decoder.methods.pca import PcaMethod
 from services.decoder.settings import DECODER_SETTINGS
 
@@ -55,6 +55,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="session: .mcap (teleop record / collect, the synthetic protocol), CSV or .mat",
     )
     ap.add_argument("--out", type=Path, required=True, help="model file to write (.npz)")
+    ap.add_argument(
+        "--update",
+        type=Path,
+        metavar="MODEL",
+        help="instead of training anew, update MODEL (of --method) for a new donning of the "
+        "band from this short recording of prompted classes (teleop collect --recalibrate): "
+        "the band's rotation found and undone, the classifier grown again on the model's kept "
+        "rows and the new ones, the regressor kept. Seconds, not minutes",
+    )
     ap.add_argument(
         "--method",
         default="hybrid",
@@ -195,8 +204,29 @@ def assignments(items: list[str], known: set[str]) -> dict:
     return out
 
 
+def update_main(args: argparse.Namespace) -> int:
+    """--update: the updated model, saved with what it was updated from."""
+    try:
+        old = load_method(args.update, args.method)
+        digest = load_artifact(args.update, old.name)[0].get("digest")
+        rec = read_recording(args.recording, ReadOptions.from_args(args))
+        t0 = time.perf_counter()
+        with threadpool_limits(limits=max(1, args.threads)):
+            new = update_recording(old, rec, progress=lambda m: print(f"  {m}", flush=True))
+        update = new.updates_[-1]
+        update.update(model=str(args.update), model_digest=digest, recording=str(args.recording))
+        path = new.save(args.out)
+    except (RecordingError, HandModelError, ArtifactError, ValueError) as exc:
+        raise SystemExit(f"error: {exc}") from exc
+    print(json.dumps(update))
+    print(f"saved the updated {old.name} model to {path} ({time.perf_counter() - t0:.1f} s)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if args.update is not None:
+        return update_main(args)
     try:
         cls = method_class(args.method)
         if cls.targets == "none":

@@ -113,7 +113,10 @@ class SyntheticOperator:
         motion_cutoff_hz: float = 0.1,
         redon_seed: int | None = None,
         amplifier: Amplifier = AMPLIFIERS["myo"],
+        band_turn: int = 0,
     ) -> None:
+        """``redon_seed``: the band put on again (contact varies); ``band_turn``: and turned
+        by that many electrodes (channel c then sees what c - band_turn saw)."""
         self.fs_hz, self.amplifier = fs_hz, amplifier
         # one stream per purpose: the output does not depend on how it is chunked
         motion_rng, tremor_rng, emg_rng, glove_rng = (
@@ -124,6 +127,8 @@ class SyntheticOperator:
         phys = Physiology.for_operator(operator, amplifier.channels)
         if redon_seed is not None:
             phys = phys.donned(np.random.default_rng(redon_seed))
+        if band_turn:
+            phys = Physiology(np.roll(phys.gains, band_turn, axis=0), phys.full_scale_counts)
         self.emg = EmgGenerator(phys, fs_hz, emg_rng, amplifier)
         self.motion = SmoothNoise(3, motion_cutoff_hz, fs_hz, motion_rng)
         self.tremor = SmoothNoise(3, 2.0, fs_hz, tremor_rng)

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from common import scene
-from common.protocol import training_schedule
+from common.protocol import recalibration_schedule, training_schedule
 from services.emg_source.forward_model import GRASPS, WRIST_MOTIONS
 from services.emg_source.operator import Segment
 
@@ -31,6 +31,20 @@ def training_protocol(
         segments.append(Segment(gesture, end - start))  # type: ignore[arg-type]
         t = end
     segments.append(Segment("free", minutes * 60.0 - t))
+    return segments
+
+
+def recalibration_protocol() -> list[Segment]:
+    """`teleop collect --recalibrate`'s defaults as segments: free motion, each Method 1
+    gesture held 3 s with 3 s of free motion after it (15 s)."""
+    holds, length_s = recalibration_schedule()
+    segments: list[Segment] = []
+    t = 0.0
+    for start, end, gesture in holds:
+        segments.append(Segment("free", start - t))
+        segments.append(Segment(gesture, end - start))  # type: ignore[arg-type]
+        t = end
+    segments.append(Segment("free", length_s - t))
     return segments
 
 
@@ -157,6 +171,11 @@ SCENARIOS: dict[str, tuple[Callable[[float], list[Segment]], str]] = {
     "training": (
         lambda minutes: training_protocol(minutes=minutes),
         "the paper's protocol: free motion, a prompted gesture every 30 s (--minutes long)",
+    ),
+    "recalibration": (
+        lambda _: recalibration_protocol(),
+        "Method 1 after the band was put on again: each gesture held once, free motion "
+        "around (15 s; what teleop collect --recalibrate prompts)",
     ),
     "pose_training": (
         lambda _: pose_training(),

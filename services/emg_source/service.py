@@ -90,6 +90,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     g.add_argument("--operator", type=int, default=0, help="operator id: fixes the physiology")
     g.add_argument("--seed", type=int, default=0, help="session seed: motion and noise")
+    g.add_argument(
+        "--band-turn",
+        type=int,
+        default=0,
+        metavar="N",
+        help="the armband worn turned by N electrodes from the operator's usual placement (a "
+        "new donning: try teleop train --update)",
+    )
     g.add_argument("--minutes", type=float, default=2.0, help="length of the training scenario")
     g.add_argument("--tracker-rate-hz", type=float, default=50.0, help="0 to publish no pose")
     g.add_argument("--save", type=Path, metavar="FILE", help="also save the session (.mcap)")
@@ -228,18 +236,21 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
     amplifier = AMPLIFIERS[args.amplifier]
     args.rate_hz = args.rate_hz or amplifier.rate_hz
     args.samples_per_frame = frame_length(args, args.rate_hz)
+    person = {
+        "operator": args.operator,
+        "seed": args.seed,
+        "fs_hz": args.rate_hz,
+        "amplifier": amplifier,
+        "band_turn": args.band_turn,
+    }
     if args.offline:
         if segments is None or args.save is None:
             raise SystemExit("error: --offline needs --save FILE and a finite --scenario")
-        rec = record_synthetic(
-            hand, segments, args.operator, args.seed, args.rate_hz, amplifier=amplifier
-        )
+        rec = record_synthetic(hand, segments, **person)
         rec.save(args.save, samples_per_frame=args.samples_per_frame)
         print(f"saved {rec.duration_s:.0f} s ({len(rec.emg)} samples) to {args.save}")
         return 0
-    op = SyntheticOperator(
-        hand, segments, args.operator, args.seed, args.rate_hz, amplifier=amplifier
-    )
+    op = SyntheticOperator(hand, segments, **person)
     rt = ServiceRuntime.from_args(
         "emg_source",
         args,

@@ -20,14 +20,21 @@ def record_synthetic(
     fs_hz: float | None = None,
     glove_every: int | None = None,
     amplifier: Amplifier = AMPLIFIERS["myo"],
+    band_turn: int = 0,
 ) -> Recording:
     """Generate a whole script at ``fs_hz`` (default: the amplifier's rate) with the
-    ``amplifier``'s electrodes and samples; glove kept every ``glove_every`` samples (default:
-    100 Hz)."""
+    ``amplifier``'s electrodes and samples, the band turned by ``band_turn`` electrodes; glove
+    kept every ``glove_every`` samples (default: 100 Hz)."""
     fs_hz = fs_hz or amplifier.rate_hz
     glove_every = glove_every or max(1, round(fs_hz / 100.0))
     op = SyntheticOperator(
-        hand, segments, operator=operator, seed=seed, fs_hz=fs_hz, amplifier=amplifier
+        hand,
+        segments,
+        operator=operator,
+        seed=seed,
+        fs_hz=fs_hz,
+        amplifier=amplifier,
+        band_turn=band_turn,
     )
     chunk = op.generate(op.total_samples)
     t0 = time.time_ns()

@@ -271,6 +271,32 @@ def fit_recording(
     return method
 
 
+def update_recording(
+    method: DecoderMethod, rec: Recording, progress: Callable[[str], None] | None = None
+) -> DecoderMethod:
+    """A copy of the fitted ``method`` updated for a new donning from a short recording of
+    it (labelled classes, e.g. `teleop collect --recalibrate`); ValueError when the method
+    cannot be updated or the recording is of another stream."""
+    update = getattr(method, "update", None)
+    if update is None:
+        raise ValueError(
+            f"method {method.name!r} cannot be updated from a short recording: train it again"
+        )
+    units = getattr(method, "units_", None)
+    if units is not None and rec.units != units:
+        raise ValueError(f"the new recording's EMG is in {rec.units}, the model's in {units}")
+    new = update(
+        rec.emg,
+        labels=rec.labels,
+        label_names=rec.label_names,
+        rate_hz=rec.rate_hz,
+        progress=progress,
+        signal=rec.signal,
+    )
+    new.units_ = units
+    return new
+
+
 def load_method(path: str | Path, spec: str, trust: bool = False) -> DecoderMethod:
     """Load a model file for the method ``spec`` names (see :meth:`DecoderMethod.load`)."""
     return method_class(spec).load(path, trust)

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from common.method_card import Instructions, MethodCard
+from services.decoder.donning import channel_profile, estimate_rotation, unrotate
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
 from services.decoder.learning import (
@@ -34,6 +35,12 @@ from services.decoder.learning import (
 )
 from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
 from services.decoder.packed_models import PackedForest, PackedKernelRidge
+from services.decoder.recalibration import (
+    SessionAnchor,
+    anchor_rows,
+    held_out_confidence,
+    updated_forest,
+)
 from services.decoder.state_machine import HybridStateMachine, StateMachineConfig
 
 _L = LearnerParams()
@@ -56,7 +63,8 @@ CARD = MethodCard(
 
 class HybridMethod(DecoderMethod):
     """Method 1. Fitted: ``forest_``, ``krr_``, ``label_names_``, ``rate_hz_``, ``channels_``,
-    ``summary_``."""
+    ``summary_``, ``anchor_`` (what it keeps of its session, None in older files), ``updates_``
+    (each recalibration since its training: what was found and done)."""
 
     card = CARD
     scored_axes = (1, 2)  # sigma, epsilon: the regressor's; alpha moves only by gestures
@@ -149,6 +157,15 @@ class HybridMethod(DecoderMethod):
             raise ValueError(f"the hybrid classifier needs at least two classes; found {found}")
         progress(f"random forest on {labelled.sum()} samples, {len(classes)} classes")
         self.forest_ = fit_classifier(x[labelled], labels[labelled], params, X.shape[1], progress)
+        keep_x, keep_y = anchor_rows(x[labelled], labels[labelled])
+        self.anchor_ = SessionAnchor(
+            keep_x,
+            keep_y,
+            channel_profile(X[labelled], labels[labelled], len(label_names), signal),
+            held_out_confidence(
+                x[labelled], labels[labelled], params, X.shape[1], rate_hz, progress
+            ),
+        )
         summary = training_summary(labels, label_names, len(X), rate_hz, t0)
         if y is None:
             psi = self.gesture_only_psi
@@ -165,6 +182,7 @@ class HybridMethod(DecoderMethod):
                 xr, np.asarray(y, float)[:, 1:], mask, params, progress, rate_hz
             )
         self.label_names_ = label_names
+        self.updates_: list[dict[str, Any]] = []
         self.rate_hz_, self.channels_ = float(rate_hz), int(X.shape[1])
         self.signal_, self.amplitude_floor_ = signal, floor
         self.summary_ = {
@@ -175,20 +193,100 @@ class HybridMethod(DecoderMethod):
         }
         return self
 
-    def stepper(self, median_window_s: float | None = None, **options: Any) -> HybridStepper:
+    def update(
+        self,
+        X,
+        *,
+        labels,
+        label_names=(),
+        rate_hz=200.0,
+        progress=None,
+        signal="raw",
+    ) -> HybridMethod:
+        """A copy of this model for a new donning, from a short recording of it: X EMG (n, C),
+        labels (n,) of ``label_names`` (the prompted classes, some of the model's). The band's
+        rotation is found and undone, the classifier grown again on its session's kept rows and
+        the new ones (recalibration.py); the regressor is kept."""
+        progress = progress or (lambda _: None)
+        if self.anchor_ is None:
+            raise ValueError(
+                "this model keeps no rows of its training session (written before updates "
+                "existed): train it again once, then it can be updated"
+            )
+        if (float(rate_hz), int(np.shape(X)[1]), signal) != (
+            self.rate_hz_,
+            self.channels_,
+            self.signal_,
+        ):
+            raise ValueError(
+                f"the new recording is {np.shape(X)[1]} channels of {signal} EMG at {rate_hz} "
+                f"Hz, the model {self.channels_} of {self.signal_} at {self.rate_hz_} Hz"
+            )
+        mapping = {i: self.label_names_.index(n) for i, n in enumerate(label_names) if n in
+                   self.label_names_}  # fmt: skip
+        unknown = sorted(set(label_names) - set(self.label_names_))
+        if unknown:
+            raise ValueError(
+                f"the new recording's classes {unknown} are not the model's "
+                f"({', '.join(self.label_names_)})"
+            )
+        t0 = time.perf_counter()
+        params = LearnerParams.of(self.get_params())
+        X = np.asarray(X, float)
+        y = np.array([mapping.get(int(v), -1) for v in np.asarray(labels)])
+        labelled = y >= 0
+        labelled[: warm_up_samples(rate_hz, params, None, signal)] = False
+        if len(np.unique(y[labelled])) < 2:
+            raise ValueError("the new recording needs at least two of the model's classes")
+        profile = channel_profile(X[labelled], y[labelled], len(self.label_names_), signal)
+        rotation = estimate_rotation(self.anchor_.profile, profile)
+        progress(rotation.describe())
+        turned = unrotate(X, rotation.electrodes)
+        x = emg_features(turned, rate_hz, params, params.features, signal, self.amplitude_floor_)
+        new = HybridMethod(**self.get_params())
+        new.forest_, done = updated_forest(
+            self.anchor_, x[labelled], y[labelled], params, self.channels_, progress
+        )
+        new.krr_, new.label_names_ = self.krr_, self.label_names_
+        new.rate_hz_, new.channels_ = self.rate_hz_, self.channels_
+        new.signal_, new.amplitude_floor_ = self.signal_, self.amplitude_floor_
+        new.anchor_ = SessionAnchor(
+            self.anchor_.x, self.anchor_.y, self.anchor_.profile, self.anchor_.confidence,
+            rotation.electrodes,
+        )  # fmt: skip
+        new.summary_ = dict(self.summary_)
+        new.updates_ = [
+            *self.updates_,
+            {
+                "rotation_electrodes": rotation.electrodes,
+                "rotation_clarity": round(rotation.clarity, 3),
+                "seconds": round(len(X) / rate_hz, 3),
+                "classes": sorted({self.label_names_[k] for k in np.unique(y[labelled])}),
+                **done,
+                "fit_time_s": round(time.perf_counter() - t0, 3),
+            },
+        ]
+        return new
+
+    def stepper(
+        self, median_window_s: float | None = None, adapt: bool = False, **options: Any
+    ) -> HybridStepper:
         """``options``: StateMachineConfig fields (spread_rate_per_s, close_rate_per_s,
-        min_gesture_s, ...); the envelope's settling time is the filter window."""
+        min_gesture_s, ...); the envelope's settling time is the filter window. ``adapt``:
+        the opt-in online gain adaptation (online_adaptation.py)."""
         known = {f.name for f in fields(StateMachineConfig)}
         given = {k: v for k, v in options.items() if k in known}
         config = StateMachineConfig(**{"settle_s": self.filter_window_s, **given})
-        return HybridStepper(self, config, median_window_s)
+        return HybridStepper(self, config, median_window_s, adapt)
 
     def to_arrays(self):
         header = {
             "label_names": list(self.label_names_),
             **self.stream_header(),
         }
-        return {**self.forest_.arrays(), **self.krr_.arrays()}, header
+        header["updates"] = self.updates_
+        anchor = {} if self.anchor_ is None else self.anchor_.arrays()
+        return {**self.forest_.arrays(), **self.krr_.arrays(), **anchor}, header
 
     @classmethod
     def from_arrays(cls, arrays, header):
@@ -196,6 +294,8 @@ class HybridMethod(DecoderMethod):
         method.forest_ = PackedForest(arrays)
         method.krr_ = PackedKernelRidge(arrays)
         method.label_names_ = tuple(header["label_names"])
+        method.anchor_ = SessionAnchor.from_arrays(arrays)
+        method.updates_ = list(header.get("updates", []))
         method.read_stream_header(header)
         return method
 
@@ -205,9 +305,13 @@ class HybridStepper(EnvelopeStepper):
     machine -> psi."""
 
     def __init__(
-        self, method: HybridMethod, config: StateMachineConfig, median_window_s: float | None
+        self,
+        method: HybridMethod,
+        config: StateMachineConfig,
+        median_window_s: float | None,
+        adapt: bool = False,
     ) -> None:
-        super().__init__(method, median_window_s)
+        super().__init__(method, median_window_s, adapt)
         self.machine = HybridStateMachine(config)
 
     def decode(self, frame: FrameResult, k: int, stalled: bool) -> Decoded:
