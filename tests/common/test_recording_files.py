@@ -50,7 +50,8 @@ def test_wrong_and_mixed_column_counts_name_the_file(libemg_dir, tmp_path):
     other = tmp_path / "other"
     other.mkdir()
     (other / "open_1.csv").write_text("1,2\n")
-    with pytest.raises(RecordingError, match=r"no files named R_<rep>_C_<class>_EMG.csv .*open_1"):
+    named = r"no files named R_<rep>_C_<class>_EMG.csv, .*D<day>M<class>T<rep>.csv .*open_1"
+    with pytest.raises(RecordingError, match=named):
         load_recording(other)
     res = subprocess.run(
         teleop("run", "emg_source", "--source", "replay", "--file", str(seven)),
