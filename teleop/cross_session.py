@@ -7,7 +7,7 @@ K seconds and undone); *recalibrated* (the model updated with those K seconds, a
 online gain adaptation running from the session's start, `teleop run decoder --adapt`). The
 K seconds are each class's first K / classes seconds of the session, as a guided recalibration
 prompts them, and are not scored. Beside them: the same-session accuracy (leave one
-repetition of the training session out, or one of three stretches) and the staleness monitor's
+repetition of the training session out, or a third of each class) and the staleness monitor's
 verdict on each scored stream (its mean top probability over the model's held-out one).
 Every model is the live one (learning.fit_classifier, recalibration.py, donning.py).
 """
@@ -198,14 +198,17 @@ def later_session(
 def same_session(
     s: Stream, params: LearnerParams, classes: int, progress: Progress
 ) -> tuple[float, list[float]]:
-    """Accuracy of the training session on its own held-out repetitions (or three stretches
-    when it has fewer than two), and each held-out one's confidence over its fold model's
-    reference (the staleness monitor fires under ``DEFAULT_RATIO``)."""
+    """Accuracy of the training session on its own held-out repetitions (or, with fewer than
+    two, on each third of every class's samples), and each held-out one's confidence over its
+    fold model's reference (the staleness monitor fires under ``DEFAULT_RATIO``)."""
     reps = sorted(set(s.rep.tolist()) - {-1})
     if len(reps) >= 2:
         folds = [s.rep == r for r in reps]
-    else:
-        third = np.arange(len(s.emg)) * 3 // max(1, len(s.emg))
+    else:  # each class's samples in three stretches, one of each held out in turn
+        third = np.zeros(len(s.emg), int)
+        for k in range(classes):
+            idx = np.flatnonzero(s.labels == k)
+            third[idx] = np.arange(len(idx)) * 3 // max(1, len(idx))
         folds = [third == k for k in range(3)]
     hits, ratios = [], []
     for k, test in enumerate(folds):
@@ -292,18 +295,19 @@ def render_sessions(table: dict, name: str = "") -> str:
     )
     lines = [
         head,
-        "  session            as is  rotation-corr.  recalibrated  fresh  online  turn  stale",
+        "  session                    as is  rotation-corr.  recalibrated  fresh  online  turn  "
+        "stale",
     ]
     for k, r in enumerate(table["sessions"]):
         known = f" (known {r['rotation_known']:+d})" if "rotation_known" in r else ""
         lines.append(
-            f"  {Path(str(table.get('tests', range(99))[k])).name:<18.18} {r['as_is']:6.1%} "
+            f"  {Path(str(table.get('tests', range(99))[k])).name:<26.26} {r['as_is']:6.1%} "
             f"{r['rotation_corrected']:14.1%} {r['recalibrated']:13.1%} {r['fresh']:6.1%} "
             f"{r['online']:7.1%} {r['rotation_electrodes']:+5d}{known}  "
             f"{'yes' if r['stale'] else 'no'}"
         )
     lines.append(
-        f"  {'mean':<18} {table['as_is']:6.1%} {table['rotation_corrected']:14.1%} "
+        f"  {'mean':<26} {table['as_is']:6.1%} {table['rotation_corrected']:14.1%} "
         f"{table['recalibrated']:13.1%} {table['fresh']:6.1%} {table['online']:7.1%}"
     )
     stale = sum(table["same_session_stale"])

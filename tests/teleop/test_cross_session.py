@@ -72,3 +72,15 @@ def test_real_re_worn_days_recalibrated_beat_the_unadapted_model(tmp_path):
     row = json.loads(out.read_text())["cross_session"]["subject"]["sessions"][0]
     # day 3 is a shifted placement (the dataset's "O"): the unadapted model loses accuracy
     assert row["recalibrated"] > max(row["as_is"], row["fresh"]) and row["stale"]
+
+
+def test_a_session_of_one_repetition_is_held_out_by_thirds_of_each_class(libemg_dir, tmp_path):
+    """LibEMG's real Myo recordings: trained on repetition 0, its same-session accuracy is
+    scored on a third of each class at a time, and the same band raises no alarm."""
+    out = tmp_path / "myo.json"
+    run("--train", str(libemg_dir), "--train-reps", "0", "--test-reps", "1", "--classes",
+        "rest=2,open=1,close=0", "--recalibrate", "3", "--json", str(out))  # fmt: skip
+    table = json.loads(out.read_text())["cross_session"]["subject"]
+    assert table["same_session"] > 0.8 and len(table["same_session_stale"]) == 3
+    assert not any(table["same_session_stale"])
+    assert table["sessions"][0]["as_is"] > 0.9 and not table["sessions"][0]["stale"]
