@@ -3,12 +3,13 @@ later ones as the live decoder would meet them (``teleop evaluate --recalibrate 
 
 Columns per later session: *as is*; *rotation-corrected* (the band's turn found from the first
 K seconds and undone); *recalibrated* (the model updated with those K seconds, as `teleop train
---update` does); *fresh* (a model of those K seconds alone); *online* (as is, with the opt-in
-online gain adaptation running from the session's start, `teleop run decoder --adapt`). The
-K seconds are each class's first K / classes seconds of the session, as a guided recalibration
-prompts them, and are not scored. Beside them: the same-session accuracy (leave one
-repetition of the training session out, or a third of each class) and the staleness monitor's
-verdict on each scored stream (its mean top probability over the model's held-out one).
+--update` does: turn and gains undone, classifier grown again); *fresh* (a model of those K
+seconds alone); *online* (as is, with the opt-in online gain adaptation running from the
+session's start, `teleop run decoder --adapt`). The K seconds are each class's first
+K / classes seconds of the session, as a guided recalibration prompts them, and are not scored.
+Beside them: the same-session accuracy (leave one repetition of the training session out, or a
+third of each class) and the staleness monitor's verdict on each scored stream (its mean top
+probability over the model's held-out one).
 Every model is the live one (learning.fit_classifier, recalibration.py, donning.py).
 """
 
@@ -20,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from common.recording import Recording
-from services.decoder.donning import channel_profile, estimate_rotation, unrotate
+from services.decoder.donning import channel_profile, estimate_rotation, gain_change, to_model_frame
 from services.decoder.learning import (
     LearnerParams,
     Progress,
@@ -93,17 +94,23 @@ def stream(parts: list[Part], classes: list[str]) -> Stream:
 
 
 def features(
-    s: Stream, params: LearnerParams, floor: float, rotation: int = 0
+    s: Stream,
+    params: LearnerParams,
+    floor: float,
+    rotation: int = 0,
+    log_gain: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Features of every continuous run of ``s`` (its band's ``rotation`` undone), the
-    warm-up of each run left out: (m, F) and which samples of ``s`` they are (m,)."""
+    """Features of every continuous run of ``s`` (its band's ``rotation`` and electrodes'
+    ``log_gain`` undone), the warm-up of each run left out: (m, F) and which samples of ``s``
+    they are (m,)."""
+    log_gain = np.zeros(s.emg.shape[1]) if log_gain is None else log_gain
     warm = warm_up_samples(s.rate_hz, params, None, s.signal)
     rows, which = [], []
     runs = np.flatnonzero(np.diff(s.segment, prepend=-1) | (np.diff(s.position, prepend=-2) != 1))
     for a, b in zip(runs, [*runs[1:], len(s.emg)], strict=True):
         if b - a <= warm:
             continue
-        emg = unrotate(s.emg[a:b], rotation)
+        emg = to_model_frame(s.emg[a:b], rotation, log_gain)
         rows.append(emg_features(emg, s.rate_hz, params, params.features, s.signal, floor)[warm:])
         which.append(np.arange(a + warm, b))
     if not rows:
@@ -148,9 +155,16 @@ class Model:
             held_out_confidence(x, y, params, channels, s.rate_hz),
         )
 
-    def accuracy(self, forest: PackedForest, s: Stream, scored: np.ndarray, rotation: int):
+    def accuracy(
+        self,
+        forest: PackedForest,
+        s: Stream,
+        scored: np.ndarray,
+        rotation: int,
+        log_gain: np.ndarray | None = None,
+    ):
         """Accuracy on the ``scored`` samples of ``s`` and their mean top probability."""
-        x, which = features(s, self.params, self.floor, rotation)
+        x, which = features(s, self.params, self.floor, rotation, log_gain)
         keep = scored[which]
         proba = forest.predict_proba(x[keep])
         hit = forest.classes[np.argmax(proba, axis=1)] == s.labels[which][keep]
@@ -169,7 +183,11 @@ def later_session(
     k = rotation.electrodes
     as_is, confidence = model.accuracy(model.forest, s, scored, 0)
     turned = model.accuracy(model.forest, s, scored, k)[0] if k else as_is
-    x, which = features(s.subset(recal), model.params, model.floor, k)
+    back = to_model_frame(s.emg[recal], k, np.zeros(s.emg.shape[1]))
+    log_gain = gain_change(
+        model.anchor.profile, channel_profile(back, s.labels[recal], classes, s.signal)
+    )
+    x, which = features(s.subset(recal), model.params, model.floor, k, log_gain)
     y = s.labels[recal][which]
     channels = s.emg.shape[1]
     updated, _ = updated_forest(model.anchor, x, y, model.params, channels)
@@ -178,7 +196,7 @@ def later_session(
     row = {
         "as_is": as_is,
         "rotation_corrected": turned,
-        "recalibrated": model.accuracy(updated, s, scored, k)[0],
+        "recalibrated": model.accuracy(updated, s, scored, k, log_gain)[0],
         "fresh": model.accuracy(fresh, s, scored, 0)[0],
         "online": model.accuracy(
             model.forest, adapted(s, session_level(model.anchor.profile)), scored, 0

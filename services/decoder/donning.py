@@ -1,6 +1,7 @@
 """The armband put on again: each class's per-electrode amplitude (a session's *profile*), the
-band's rotation found by matching a new session's profile to the model's, and the rotation
-undone on the samples before anything else sees them.
+band's rotation found by matching a new session's profile to the model's, each electrode's
+change of gain (contact) once the rotation is undone, and both undone on the samples before
+anything else sees them.
 
 Convention: a band turned by ``k`` electrodes shows on its channel ``c`` what the model's
 session showed on channel ``c - k`` (mod C): new samples are ``np.roll(old, k, axis=1)``, and
@@ -14,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 LOG_FLOOR = 1e-9  # added to an RMS before its log (a dead channel of zeros)
+GAIN_BOUND = float(np.log(2.0))  # a re-estimated gain stays within x0.5 .. x2 (log units)
 
 
 def channel_profile(emg: np.ndarray, labels: np.ndarray, classes: int, signal: str) -> np.ndarray:
@@ -70,3 +72,21 @@ def estimate_rotation(reference: np.ndarray, profile: np.ndarray) -> Rotation:
 def unrotate(samples: np.ndarray, electrodes: int) -> np.ndarray:
     """Samples (k, C) of a band turned by ``electrodes`` as the model's session saw them."""
     return np.roll(samples, -electrodes, axis=1) if electrodes else samples
+
+
+def gain_change(reference: np.ndarray, profile: np.ndarray) -> np.ndarray:
+    """Each electrode's change of log gain (C,) from ``reference`` to ``profile`` (classes, C,
+    the rotation already undone): the median over the classes both have, within
+    ``GAIN_BOUND``."""
+    both = ~np.isnan(reference).any(axis=1) & ~np.isnan(profile).any(axis=1)
+    if not both.any():
+        raise ValueError("the new recording has none of the classes of the model's session")
+    change = np.median(profile[both] - reference[both], axis=0)
+    return np.clip(change, -GAIN_BOUND, GAIN_BOUND)
+
+
+def to_model_frame(samples: np.ndarray, electrodes: int, log_gain: np.ndarray) -> np.ndarray:
+    """Samples (k, C) of a band turned by ``electrodes`` whose electrodes' gains changed by
+    ``log_gain`` (C, in the model's order) as the model's session saw them."""
+    back = unrotate(samples, electrodes)
+    return back * np.exp(-log_gain) if np.any(log_gain) else back

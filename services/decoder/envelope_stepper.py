@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from services.decoder.donning import unrotate
+from services.decoder.donning import to_model_frame
 from services.decoder.filters import RunningMedian
 from services.decoder.frame_models import FrameModels, FrameResult
 from services.decoder.learning import LearnerParams, extractor, resolved_spec
@@ -25,9 +25,9 @@ class EnvelopeStepper:
     ``signal_``, ``amplitude_floor_`` and learner settings: ``features``,
     ``regression_features``, the filter and windows), with the outputs of the method's
     ``forest_`` and ``krr_`` (packed models, the regressor on its own features) when it has
-    them. A model that keeps its session (``anchor_``) has the band's rotation undone on every
-    frame first (then, opt-in, each electrode's gain re-centred: ``online``) and its forest's
-    confidence watched (``staleness``, staleness.py)."""
+    them. A model that keeps its session (``anchor_``) has the band's rotation and gains undone
+    on every frame first (then, opt-in, each electrode's gain re-centred: ``online``) and its
+    forest's confidence watched (``staleness``, staleness.py)."""
 
     def __init__(self, method, median_window_s: float | None = None, adapt: bool = False) -> None:
         """``median_window_s``: the running median's length (default: the method's own
@@ -57,6 +57,7 @@ class EnvelopeStepper:
         self.frames_per_s = 0.0
         anchor = getattr(method, "anchor_", None)
         self.rotation = 0 if anchor is None else anchor.rotation
+        self.log_gain = np.zeros(self.channels) if anchor is None else anchor.gain
         self.staleness = None
         if anchor is not None and forest is not None:
             self.staleness = StalenessMonitor(anchor.confidence)
@@ -74,7 +75,7 @@ class EnvelopeStepper:
         if self.median is None:
             self.frames_per_s = self.rate_hz / len(samples)
             self.median = RunningMedian(round(self.median_window_s * self.frames_per_s))
-        samples = unrotate(samples, self.rotation)
+        samples = to_model_frame(samples, self.rotation, self.log_gain)
         if self.online is not None:
             samples = self.online.apply(samples)
         frame = self.models(samples)

@@ -3,12 +3,14 @@
 A model keeps an *anchor*: an evenly spaced sample of the features its forest learnt from
 (float32) with their labels, each class's per-electrode amplitude (donning.channel_profile),
 and the forest's mean confidence on held-out stretches of its own session. Updating it from a
-few seconds of a new donning: the band's rotation is found by matching profiles and undone
-on the new samples, then the forest is grown again on the anchor plus the new rows, the new
-rows weighted to count as much as the whole anchor (on five subjects' re-worn days: above the
-unadapted model on every subject and above a model of the new seconds alone on the median one;
-weights of 1x or 3x did about as well: README, "Wearing the band again"). Regressors are kept:
-a short prompted recording has no glove to refit them on; they see the unrotated samples.
+few seconds of a new donning: the band's rotation is found by matching profiles, then each
+electrode's change of gain (donning.py); both are undone on the new samples and on every live
+frame after, so the regressors see the band as they learnt it; then the forest is grown again
+on the anchor plus the new rows, the new rows weighted to count as much as the whole anchor.
+On five subjects' re-worn days this was above the unadapted model on every subject and above a
+model of the new seconds alone on all five; weights of 1x or 3x did about as well (README,
+"Wearing the band again"). Regressors are kept: a short prompted recording has no glove to
+refit them on.
 """
 
 from __future__ import annotations
@@ -43,13 +45,20 @@ class SessionAnchor:
     """x (m, F) float32 features and y (m,) class indices of the training session; profile
     (classes, C) mean log RMS per class and electrode; confidence: the forest's mean top class
     probability on held-out stretches of the session (0..1); rotation: electrodes the band has
-    turned since (undone on every frame before decoding)."""
+    turned since and log_gain how each electrode's gain changed (both undone on every frame
+    before decoding)."""
 
     x: np.ndarray
     y: np.ndarray
     profile: np.ndarray
     confidence: float
     rotation: int = 0
+    log_gain: np.ndarray | None = None  # (C,) each electrode's change of gain since, log
+
+    @property
+    def gain(self) -> np.ndarray:
+        """The change of log gain (C,) undone on every frame (zeros before any update)."""
+        return np.zeros(self.profile.shape[1]) if self.log_gain is None else self.log_gain
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {
@@ -58,6 +67,7 @@ class SessionAnchor:
             "anchor_profile": self.profile,
             "anchor_confidence": np.array(self.confidence),
             "anchor_rotation": np.array(self.rotation, np.int16),
+            "anchor_log_gain": self.gain,
         }
 
     @classmethod
@@ -75,6 +85,7 @@ class SessionAnchor:
             profile,
             float(arrays["anchor_confidence"]),
             int(arrays["anchor_rotation"]),
+            np.asarray(arrays["anchor_log_gain"], float) if "anchor_log_gain" in arrays else None,
         )
 
 

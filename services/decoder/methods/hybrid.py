@@ -19,7 +19,13 @@ from typing import Any
 import numpy as np
 
 from common.method_card import Instructions, MethodCard
-from services.decoder.donning import channel_profile, estimate_rotation, unrotate
+from services.decoder.donning import (
+    channel_profile,
+    estimate_rotation,
+    gain_change,
+    to_model_frame,
+    unrotate,
+)
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
 from services.decoder.learning import (
@@ -205,8 +211,9 @@ class HybridMethod(DecoderMethod):
     ) -> HybridMethod:
         """A copy of this model for a new donning, from a short recording of it: X EMG (n, C),
         labels (n,) of ``label_names`` (the prompted classes, some of the model's). The band's
-        rotation is found and undone, the classifier grown again on its session's kept rows and
-        the new ones (recalibration.py); the regressor is kept."""
+        rotation and each electrode's change of gain are found and undone, the classifier grown
+        again on its session's kept rows and the new ones (recalibration.py); the regressor is
+        kept."""
         progress = progress or (lambda _: None)
         if self.anchor_ is None:
             raise ValueError(
@@ -241,7 +248,13 @@ class HybridMethod(DecoderMethod):
         profile = channel_profile(X[labelled], y[labelled], len(self.label_names_), signal)
         rotation = estimate_rotation(self.anchor_.profile, profile)
         progress(rotation.describe())
-        turned = unrotate(X, rotation.electrodes)
+        back = unrotate(X, rotation.electrodes)
+        log_gain = gain_change(
+            self.anchor_.profile,
+            channel_profile(back[labelled], y[labelled], len(self.label_names_), signal),
+        )
+        progress(f"electrode gains changed x{', x'.join(f'{g:.2f}' for g in np.exp(log_gain))}")
+        turned = to_model_frame(X, rotation.electrodes, log_gain)
         x = emg_features(turned, rate_hz, params, params.features, signal, self.amplitude_floor_)
         new = HybridMethod(**self.get_params())
         new.forest_, done = updated_forest(
@@ -252,7 +265,7 @@ class HybridMethod(DecoderMethod):
         new.signal_, new.amplitude_floor_ = self.signal_, self.amplitude_floor_
         new.anchor_ = SessionAnchor(
             self.anchor_.x, self.anchor_.y, self.anchor_.profile, self.anchor_.confidence,
-            rotation.electrodes,
+            rotation.electrodes, log_gain,
         )  # fmt: skip
         new.summary_ = dict(self.summary_)
         new.updates_ = [
@@ -260,6 +273,7 @@ class HybridMethod(DecoderMethod):
             {
                 "rotation_electrodes": rotation.electrodes,
                 "rotation_clarity": round(rotation.clarity, 3),
+                "electrode_gains": np.exp(log_gain).round(3).tolist(),
                 "seconds": round(len(X) / rate_hz, 3),
                 "classes": sorted({self.label_names_[k] for k in np.unique(y[labelled])}),
                 **done,

@@ -39,3 +39,19 @@ def test_classes_missing_on_one_side_are_left_out_and_none_in_common_is_an_error
     assert estimate_rotation(ref, partial).electrodes == 2
     with pytest.raises(ValueError, match="none of the classes"):
         estimate_rotation(ref[:1] * np.nan, partial)
+
+
+def test_each_electrode_s_change_of_gain_is_found_within_its_bound_and_undone():
+    from services.decoder.donning import GAIN_BOUND, gain_change, to_model_frame
+
+    rng = np.random.default_rng(3)
+    ref = channel_profile(*session(rng), 3, "raw")
+    contact = np.array([1.0, 1.3, 0.8, 1.0, 1.0, 1.5, 1.0, 0.1])  # the last nearly lost
+    emg, labels = session(rng, turn=1)
+    emg = emg * np.roll(contact, 1)  # the band turned by one, its electrodes' contact changed
+    back = to_model_frame(emg, 1, np.zeros(8))
+    change = gain_change(ref, channel_profile(back, labels, 3, "raw"))
+    np.testing.assert_allclose(change[:7], np.log(contact[:7]), atol=0.1)
+    assert change[7] == pytest.approx(-GAIN_BOUND)
+    fixed = channel_profile(to_model_frame(emg, 1, change), labels, 3, "raw")
+    np.testing.assert_allclose(fixed[:, :7], ref[:, :7], atol=0.15)

@@ -54,6 +54,7 @@ def test_an_update_finds_the_turn_and_brings_the_accuracy_back(model, turned, hu
     loaded = HybridMethod.load(path)
     assert loaded.anchor_.rotation == TURN and loaded.updates_[0]["rotation_electrodes"] == TURN
     assert loaded.updates_[0]["seconds"] == pytest.approx(15.0)
+    assert len(loaded.updates_[0]["electrode_gains"]) == 8 and loaded.anchor_.gain.shape == (8,)
     assert decode(loaded, turned)[0] == pytest.approx(after)
     assert model.anchor_.rotation == 0  # the original is left as it was
 
