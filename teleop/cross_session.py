@@ -30,7 +30,7 @@ from services.decoder.learning import (
     fit_classifier,
     warm_up_samples,
 )
-from services.decoder.online_adaptation import OnlineGain, session_level
+from services.decoder.online_adaptation import LevelTracker, OnlineGain, session_level
 from services.decoder.packed_models import PackedForest
 from services.decoder.recalibration import (
     SessionAnchor,
@@ -121,7 +121,7 @@ def features(
 def adapted(s: Stream, level: np.ndarray) -> Stream:
     """``s`` as the opt-in online adaptation (online_adaptation.py) hands it to the models,
     frame by frame in time order from the session's start."""
-    gain = OnlineGain(level, s.rate_hz, s.signal)
+    gain = OnlineGain(LevelTracker(level, s.rate_hz, s.signal))
     out = np.empty_like(s.emg)
     for i in range(0, len(s.emg), FRAME):
         out[i : i + FRAME] = gain.apply(s.emg[i : i + FRAME])

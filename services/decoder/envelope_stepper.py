@@ -8,15 +8,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from services.decoder.donning import to_model_frame
+from services.decoder.donning import unrotate
 from services.decoder.filters import RunningMedian
 from services.decoder.frame_models import FrameModels, FrameResult
 from services.decoder.learning import LearnerParams, extractor, resolved_spec
 from services.decoder.methods.base import Decoded
-from services.decoder.online_adaptation import OnlineGain, session_level
+from services.decoder.online_adaptation import LevelTracker, OnlineGain, session_level
 from services.decoder.staleness import StalenessMonitor
 
 MEDIAN_WINDOW_S = 0.2  # the paper's median filter over the regressor's output
+LEVEL_EVERY_FRAMES = 10  # frames per look of the input level watch (shown, not decoded with)
 
 
 class EnvelopeStepper:
@@ -26,8 +27,9 @@ class EnvelopeStepper:
     ``regression_features``, the filter and windows), with the outputs of the method's
     ``forest_`` and ``krr_`` (packed models, the regressor on its own features) when it has
     them. A model that keeps its session (``anchor_``) has the band's rotation and gains undone
-    on every frame first (then, opt-in, each electrode's gain re-centred: ``online``) and its
-    forest's confidence watched (``staleness``, staleness.py)."""
+    on every frame first (then, opt-in, each electrode's gain re-centred: ``online``), its
+    forest's confidence watched (``staleness``, staleness.py) and each electrode's live level
+    tracked against the session's (``levels``)."""
 
     def __init__(self, method, median_window_s: float | None = None, adapt: bool = False) -> None:
         """``median_window_s``: the running median's length (default: the method's own
@@ -57,27 +59,36 @@ class EnvelopeStepper:
         self.frames_per_s = 0.0
         anchor = getattr(method, "anchor_", None)
         self.rotation = 0 if anchor is None else anchor.rotation
-        self.log_gain = np.zeros(self.channels) if anchor is None else anchor.gain
+        log_gain = np.zeros(self.channels) if anchor is None else anchor.gain
+        self.gain_scale = np.exp(-log_gain) if np.any(log_gain) else None  # undoes the change
         self.staleness = None
         if anchor is not None and forest is not None:
             self.staleness = StalenessMonitor(anchor.confidence)
+        self.levels: LevelTracker | None = None  # the live input against the session's
+        if anchor is not None:
+            self.levels = LevelTracker(session_level(anchor.profile), self.rate_hz, signal,
+                                       every=1 if adapt else LEVEL_EVERY_FRAMES)  # fmt: skip
         self.online: OnlineGain | None = None
         if adapt:
-            if anchor is None:
+            if self.levels is None:
                 raise ValueError(
                     "online adaptation needs a model that keeps its training session (one "
                     "trained by this version of teleop train)"
                 )
-            self.online = OnlineGain(session_level(anchor.profile), self.rate_hz, signal)
+            self.online = OnlineGain(self.levels)
 
     def step(self, samples: np.ndarray, stalled: bool = False) -> Decoded:
         samples = np.asarray(samples)
         if self.median is None:
             self.frames_per_s = self.rate_hz / len(samples)
             self.median = RunningMedian(round(self.median_window_s * self.frames_per_s))
-        samples = to_model_frame(samples, self.rotation, self.log_gain)
+        samples = unrotate(samples, self.rotation)
+        if self.gain_scale is not None:
+            samples = samples * self.gain_scale
         if self.online is not None:
             samples = self.online.apply(samples)
+        elif self.levels is not None:
+            self.levels.update(samples)
         frame = self.models(samples)
         if self.staleness is not None and frame.proba is not None:
             self.staleness.add(float(frame.proba.max()), len(samples) / self.rate_hz)

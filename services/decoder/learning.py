@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from datetime import datetime, timezone
 from typing import Any
 
 import numpy as np
@@ -575,7 +576,7 @@ def training_summary(
     labels: np.ndarray | None, label_names: tuple[str, ...], n: int, rate_hz: float, t0: float
 ) -> dict[str, Any]:
     """What a model was trained on, for its file's header: samples, duration s, class counts,
-    fit time s (``t0``: ``time.perf_counter()`` when the fit began)."""
+    fit time s (``t0``: ``time.perf_counter()`` when the fit began), when (UTC, ISO 8601)."""
     counts: dict[str, int] = {}
     if labels is not None:
         labels = np.asarray(labels)
@@ -588,4 +589,5 @@ def training_summary(
         "duration_s": round(n / rate_hz, 3),
         "class_counts": counts,
         "fit_time_s": round(time.perf_counter() - t0, 3),
+        "trained_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     }

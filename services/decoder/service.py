@@ -13,6 +13,7 @@ import logging
 import math
 import sys
 import time
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -302,6 +303,7 @@ class EmgNode:
                 rt.info["units"] = self.stream.units
             if self.stream.signal is not None:
                 rt.info["signal"] = self.stream.signal
+        self.calibrated_at = getattr(method, "calibrated_at", lambda: None)()
         if getattr(stepper, "staleness", None) is not None:
             rt.info["band_rotation_electrodes"] = stepper.rotation
             rt.every(DONNING_REPORT_S, self.report_donning)
@@ -317,10 +319,17 @@ class EmgNode:
 
     def report_donning(self) -> None:
         """The staleness monitor's verdict in the status: ``donning`` always, ``recalibrate``
-        (shown by teleop ps) while a recalibration is advised."""
+        (shown by teleop ps) while a recalibration is advised; beside it the electrodes' live
+        levels against the session's (``input_levels``) and the hours since the model last met
+        its band (``calibrated_h_ago``: trained or updated)."""
         status = self.stepper.staleness.status()
         self.rt.info["donning"] = status.describe()
         self.rt.info["donning_confidence"] = round(status.confidence, 3)
+        gains = np.exp(self.stepper.levels.change)
+        self.rt.info["input_levels"] = f"x{gains.min():.2f}..x{gains.max():.2f} of its session's"
+        if self.calibrated_at is not None:
+            age_s = (datetime.now(timezone.utc) - self.calibrated_at).total_seconds()
+            self.rt.info["calibrated_h_ago"] = round(age_s / 3600, 1)
         if status.state == "advised":
             if "recalibrate" not in self.rt.info:
                 log.warning("%s", status.describe())

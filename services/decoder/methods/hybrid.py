@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import fields
+from datetime import datetime, timezone
 from typing import Any
 
 import numpy as np
@@ -278,9 +279,18 @@ class HybridMethod(DecoderMethod):
                 "classes": sorted({self.label_names_[k] for k in np.unique(y[labelled])}),
                 **done,
                 "fit_time_s": round(time.perf_counter() - t0, 3),
+                "at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             },
         ]
         return new
+
+    def calibrated_at(self) -> datetime | None:
+        """When the model last met its band: its newest update, else its training (None in
+        files that do not say)."""
+        at = (self.updates_[-1] if self.updates_ else self.summary_).get(
+            "at" if self.updates_ else "trained_at"
+        )
+        return datetime.fromisoformat(at) if isinstance(at, str) else None
 
     def stepper(
         self, median_window_s: float | None = None, adapt: bool = False, **options: Any

@@ -4,7 +4,12 @@ session's level, slowly and within its bounds."""
 import numpy as np
 import pytest
 
-from services.decoder.online_adaptation import DEFAULT_BOUND, OnlineGain, session_level
+from services.decoder.online_adaptation import (
+    DEFAULT_BOUND,
+    LevelTracker,
+    OnlineGain,
+    session_level,
+)
 
 
 def run(gain: OnlineGain, emg: np.ndarray, frame: int = 2) -> np.ndarray:
@@ -16,7 +21,9 @@ def test_a_changed_contact_is_re_centred_within_the_bounds():
     rate = 200.0
     level = np.log(np.full(4, 10.0))  # the session: RMS 10 on every electrode
     emg = rng.standard_normal((int(300 * rate), 4)) * 10.0 * np.array([1.0, 0.7, 1.4, 0.1])
-    out = run(OnlineGain(level, rate, time_constant_s=20.0), emg)
+    gain = OnlineGain(LevelTracker(level, rate, time_constant_s=20.0))
+    out = run(gain, emg)
+    np.testing.assert_allclose(np.exp(gain.levels.change[:3]), [1.0, 0.7, 1.4], rtol=0.08)
     late = np.sqrt(np.mean(out[-int(30 * rate) :] ** 2, axis=0))
     np.testing.assert_allclose(late[:3], 10.0, rtol=0.08)
     # a nearly dead electrode is lifted only as far as the bound allows

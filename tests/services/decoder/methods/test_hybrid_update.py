@@ -75,6 +75,7 @@ def test_the_decoder_status_says_when_to_recalibrate(model, turned):
     node.report_donning()
     assert rt.info["band_rotation_electrodes"] == 0
     assert "recalibration advised" in rt.info["recalibrate"] and "confidence" in rt.info["donning"]
+    assert rt.info["input_levels"].endswith("of its session's") and rt.info["calibrated_h_ago"] < 1
 
 
 def test_updates_that_cannot_be_made_say_why(model, human, tmp_path):
