@@ -26,13 +26,8 @@ from threadpoolctl import threadpool_limits
 from common.hand_model import load_hand
 from common.method_registry import method_class
 from common.subspace import SubspaceMap
-from services.decoder.learning import (
-    LearnerParams,
-    emg_features,
-    fit_kernel_ridge,
-    regression_mask,
-    training_rows,
-)
+from services.decoder.learner_params import LearnerParams
+from services.decoder.learning import emg_features, fit_kernel_ridge, regression_mask, training_rows
 from services.decoder.methods.base import fit_recording
 from services.emg_source.scenarios import SCENARIOS
 from services.emg_source.session_file import record_synthetic

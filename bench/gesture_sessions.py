@@ -22,9 +22,8 @@ import numpy as np
 from sklearn.ensemble import RandomForestClassifier
 from threadpoolctl import threadpool_limits
 
+from services.decoder.learner_params import PAPER, LearnerParams
 from services.decoder.learning import (
-    PAPER,
-    LearnerParams,
     block_scale,
     emg_features,
     random_forest,

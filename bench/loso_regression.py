@@ -24,7 +24,7 @@ from threadpoolctl import threadpool_limits
 from common.calibration import human_map
 from common.hand_model import load_hand
 from common.recording_files import ReadOptions
-from services.decoder.learning import PAPER, LearnerParams
+from services.decoder.learner_params import PAPER, LearnerParams
 from teleop.evaluate import build_parser, load_subject
 from teleop.evaluation import evaluate, ratios
 

@@ -100,7 +100,7 @@ def add_reading_args(ap: argparse.ArgumentParser) -> None:
         help='raw glove readings (NinaPro) to angles: a JSON file {"offset": [...], '
         '"gain_rad": [...]} per sensor; `limits` (the default) spreads the whole raw range over '
         "the joint limits; `recording` each sensor's 1-99 %% range in the file (on NinaPro DB1 "
-        "its targets were harder to predict: README, Real recordings)",
+        "its targets were harder to predict: docs/real_recordings.md)",
     )
 
 

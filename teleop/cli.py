@@ -49,6 +49,14 @@ _MODULES = {
     "evaluate": "teleop.evaluate",
     "variance-check": "teleop.variance_check",
 }
+# Commands whose modules import the learning code (scikit-learn, scipy: seconds): their parsers
+# live apart and run first, so --help and a wrong argument answer before those imports.
+_PARSERS = {
+    "train": "services.decoder.train_args",
+    "evaluate": "teleop.evaluate_args",
+    "demo": "teleop.demo_args",
+    "variance-check": "teleop.variance_check_args",
+}
 
 USAGE = (
     "usage: teleop <command> [options]\n\ncommands:\n"
@@ -93,6 +101,8 @@ def main(argv: list[str] | None = None) -> int:
         rest = rest[1:]
     elif command in _MODULES:
         module = _MODULES[command]
+        if command in _PARSERS:
+            importlib.import_module(_PARSERS[command]).build_parser().parse_args(rest)
     else:
         print(f"error: unknown command {command!r}\n\n{USAGE}", file=sys.stderr)
         return 2

@@ -22,8 +22,8 @@ import numpy as np
 
 from common.recording import Recording
 from services.decoder.donning import channel_profile, estimate_rotation, gain_change, to_model_frame
+from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import (
-    LearnerParams,
     Progress,
     amplitude_floor,
     emg_features,

@@ -36,8 +36,8 @@ from sklearn.svm import SVC
 
 from common.recording import Recording
 from common.subspace import SubspaceMap
+from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import (
-    LearnerParams,
     amplitude_floor,
     block_scale,
     cv_blocks,

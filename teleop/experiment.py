@@ -71,7 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--methods",
         default="hybrid,pca,pose_force",
-        help=f"methods separated by commas, of: {', '.join(techniques())} (glove: the "
+        help="methods separated by commas: those `teleop methods` lists (glove: the "
         "dataglove reference; joint_map, fingertip_map: the earlier dataglove mappings, joint to "
         "joint and fingertip to fingertip)",
     )

@@ -1,23 +1,16 @@
-"""`teleop variance-check`: does Method 3 (Matrone) suit this armband placement?
-
-The paper's check: project a recording's EMG onto Matrone's axes C1 (wrist flexion/extension)
-and C2 (abduction/adduction) and compare the variance along each axis at rest, during
-flexion/extension and during abduction/adduction. An axis that does not vary more during its
-own motion than during the other one does not follow that motion, and the method will not work.
-"""
+"""`teleop variance-check`: the variance along Matrone's axes per motion (the check itself:
+variance_check_args.py, its command line)."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
-from pathlib import Path
 
 import numpy as np
 
-from common.arguments import ArgumentParser
 from common.recording import RecordingError
-from common.recording_files import ReadOptions, add_reading_args, read_recording
+from common.recording_files import ReadOptions, read_recording
 from services.decoder.artifact import ArtifactError
 from services.decoder.filters import EnvelopeFilter
 from services.decoder.methods.matrone import (
@@ -27,6 +20,7 @@ from services.decoder.methods.matrone import (
     MatroneMethod,
     variance_check,
 )
+from teleop.variance_check_args import build_parser
 
 # the paper's measurement (Section IV-C): variance along C1 and C2 per condition
 PAPER = {
@@ -34,26 +28,6 @@ PAPER = {
     "flexion/extension": ("66x rest", "0.02"),
     "abduction/adduction": ("", "0.02"),
 }
-
-
-def build_parser() -> argparse.ArgumentParser:
-    ap = ArgumentParser(
-        prog="teleop variance-check",
-        description=__doc__
-        + "\nThe recording needs rest (label normal or rest) and labelled wrist motions: e.g. "
-        "`teleop collect --gestures flexion,extension,abduction,adduction` or the synthetic "
-        "`--scenario wrist`.",
-    )
-    ap.add_argument("recording", type=Path, help=".mcap recording, CSV folder or .mat")
-    ap.add_argument(
-        "--model",
-        type=Path,
-        help="a matrone model (teleop train --method matrone); default: calibrate on the "
-        "recording's own MVC holds",
-    )
-    add_reading_args(ap)
-    ap.add_argument("--json", type=Path, metavar="OUT", help="also write the table as JSON")
-    return ap
 
 
 def run(args: argparse.Namespace) -> dict:

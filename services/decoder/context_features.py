@@ -16,8 +16,7 @@ Three causal stages per channel:
 
 Columns are feature-major blocks of ``channels``: z, then each average (the layout armband
 rotations and block scaling expect). On NinaPro DB1 (4 subjects, Method 1 KRR, ratio to the
-mean predictor) the stages took the median from 0.69x to about 0.5x (README, "Real
-recordings").
+mean predictor) the stages took the median from 0.69x to about 0.5x (docs/real_recordings.md).
 """
 
 from __future__ import annotations

@@ -11,7 +11,8 @@ import numpy as np
 from services.decoder.donning import unrotate
 from services.decoder.filters import RunningMedian
 from services.decoder.frame_models import FrameModels, FrameResult
-from services.decoder.learning import LearnerParams, extractor, resolved_spec
+from services.decoder.learner_params import LearnerParams
+from services.decoder.learning import extractor, resolved_spec
 from services.decoder.methods.base import Decoded
 from services.decoder.online_adaptation import LevelTracker, OnlineGain, session_level
 from services.decoder.staleness import StalenessMonitor

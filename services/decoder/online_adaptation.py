@@ -4,7 +4,7 @@ within bounds, so that its live amplitude level matches the training session's.
 Unsupervised: it assumes the live mix of gestures resembles the training session's (its
 level is the class-balanced mean of the session's log RMS per electrode), which a long stretch
 of one gesture breaks; hence the bounds and the slowness, and off by default (`teleop run
-decoder --adapt`; measured in README, "Wearing the band again").
+decoder --adapt`; measured in docs/real_recordings.md, "Wearing the band again").
 """
 
 from __future__ import annotations

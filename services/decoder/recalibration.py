@@ -8,9 +8,9 @@ electrode's change of gain (donning.py); both are undone on the new samples and 
 frame after, so the regressors see the band as they learnt it; then the forest is grown again
 on the anchor plus the new rows, the new rows weighted to count as much as the whole anchor.
 On five subjects' re-worn days this was above the unadapted model on every subject and above a
-model of the new seconds alone on all five; weights of 1x or 3x did about as well (README,
-"Wearing the band again"). Regressors are kept: a short prompted recording has no glove to
-refit them on.
+model of the new seconds alone on all five; weights of 1x or 3x did about as well
+(docs/real_recordings.md, "Wearing the band again"). Regressors are kept: a short prompted
+recording has no glove to refit them on.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import (
-    LearnerParams,
     Progress,
     block_folds,
     block_scale,

@@ -130,7 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="hybrid: keep re-centring each electrode's gain to the live stream, slowly and "
         "within x0.5..x2 (opt-in online adaptation; unsupervised, so a long hold of one "
-        "gesture pulls it: README, Wearing the band again)",
+        "gesture pulls it: docs/real_recordings.md, Wearing the band again)",
     )
     g.add_argument(
         "--median-window",

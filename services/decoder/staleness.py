@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 DEFAULT_WINDOW_S = 20.0
-DEFAULT_RATIO = 0.95  # chosen on the long-term dataset (README, "Wearing the band again")
+DEFAULT_RATIO = 0.95  # chosen on the long-term dataset (docs/real_recordings.md)
 CLEAR_MARGIN = 0.02  # the ratio must come back this far above to clear the advice
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from common.arguments import ArgumentParser, HelpFormatter
-from teleop.cli import _MODULES, SERVICES
+from teleop.cli import _MODULES, _PARSERS, SERVICES
 from tests.conftest import teleop
 
 PARSERS = {name: module for name, module in _MODULES.items()} | {
@@ -86,3 +86,33 @@ def test_view_and_record_say_what_is_wrong():
         )
     assert res.returncode == 1 and f"cannot serve on 127.0.0.1:{port}" in res.stderr
     assert "Traceback" not in res.stderr
+
+
+PROBE = """
+import sys
+from teleop.cli import main
+try:
+    main(sys.argv[1:])
+except SystemExit as stop:
+    code = stop.code
+heavy = sorted({m.split(".")[0] for m in sys.modules} & {"sklearn", "scipy", "numba"})
+print("heavy:", ",".join(heavy))
+sys.exit(code)
+"""
+
+
+@pytest.mark.parametrize("argument", ["--help", "--no-such-option"])
+@pytest.mark.parametrize("command", sorted(_PARSERS))
+def test_help_and_bad_arguments_answer_before_the_learning_code_loads(command, argument):
+    """`teleop train|evaluate|demo|variance-check --help` (and a wrong option) is answered by
+    their light parsers: scikit-learn, scipy and numba are never imported (bench/cli_help_time.py
+    times every command)."""
+    done = subprocess.run(
+        [sys.executable, "-c", PROBE, command, argument], capture_output=True, text=True
+    )
+    assert done.returncode == (0 if argument == "--help" else 2), done.stderr
+    assert done.stdout.strip().endswith("heavy:"), done.stdout[-300:]
+    if argument == "--help":
+        assert f"teleop {command}" in done.stdout
+    else:
+        assert f"teleop {command}: error:" in done.stderr

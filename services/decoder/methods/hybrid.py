@@ -29,8 +29,8 @@ from services.decoder.donning import (
 )
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
+from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import (
-    LearnerParams,
     amplitude_floor,
     emg_features,
     extractor,

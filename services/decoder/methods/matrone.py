@@ -28,12 +28,8 @@ import numpy as np
 from common.method_card import Instructions, MethodCard
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
-from services.decoder.learning import (
-    LearnerParams,
-    emg_features,
-    training_summary,
-    warm_up_samples,
-)
+from services.decoder.learner_params import LearnerParams
+from services.decoder.learning import emg_features, training_summary, warm_up_samples
 from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
 
 MOTIONS = ("flexion", "extension", "abduction", "adduction")

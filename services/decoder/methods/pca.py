@@ -23,8 +23,8 @@ from common.method_card import Instructions, MethodCard
 from common.subspace import PcaBasis, SubspaceMap
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
+from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import (
-    LearnerParams,
     amplitude_floor,
     emg_features,
     fit_kernel_ridge,

@@ -22,8 +22,8 @@ import numpy as np
 from common.method_card import Instructions, MethodCard
 from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
+from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import (
-    LearnerParams,
     emg_features,
     fit_classifier,
     training_summary,

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from services.decoder.context_features import ContextFeatures, fitted_floor
-from services.decoder.learning import LearnerParams, extractor, resolved_spec
+from services.decoder.learner_params import LearnerParams
+from services.decoder.learning import extractor, resolved_spec
 
 
 def features(rate_hz=100.0, kind="amplitude", taus=(0.1, 1.0)):

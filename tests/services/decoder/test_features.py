@@ -6,7 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from services.decoder.features import FEATURE_SETS, feature_extractor, feature_names
+from services.decoder.feature_specs import FEATURE_SETS, feature_names
+from services.decoder.features import feature_extractor
 
 REFERENCE = Path(__file__).resolve().parents[2] / "data" / "libemg_features" / "reference.npz"
 NAMES = ("MAV", "RMS", "WL", "ZC", "SSC", "VAR", "M0", "M2", "M4", "SPARSI", "IRF", "WLF")

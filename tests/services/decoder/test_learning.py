@@ -5,12 +5,8 @@ import numpy as np
 import pytest
 
 from services.decoder.filters import EnvelopeFilter
-from services.decoder.learning import (
-    LearnerParams,
-    evenly_spaced,
-    fit_classifier,
-    regression_mask,
-)
+from services.decoder.learner_params import LearnerParams
+from services.decoder.learning import evenly_spaced, fit_classifier, regression_mask
 
 CLASSES = {2: "normal", 1: "spread", 0: "contraction"}  # libemg class -> Method 1 class
 

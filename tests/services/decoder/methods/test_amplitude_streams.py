@@ -7,7 +7,8 @@ import pytest
 
 from common.messages import EmgFrame
 from common.recording_files import ReadOptions, read_recording
-from services.decoder.learning import LearnerParams, emg_features
+from services.decoder.learner_params import LearnerParams
+from services.decoder.learning import emg_features
 from services.decoder.methods.base import fit_recording, nrmse
 from services.decoder.methods.pca import PcaMethod
 from tests.fakes.db1_file import db1_like

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from common.subspace import SubspaceMap
-from services.decoder.learning import LearnerParams, emg_features, regression_mask
+from services.decoder.learner_params import LearnerParams
+from services.decoder.learning import emg_features, regression_mask
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.hybrid import HybridMethod
 from services.emg_source.scenarios import training_protocol
