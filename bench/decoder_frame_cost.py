@@ -29,8 +29,8 @@ from common.subspace import SubspaceMap
 from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import emg_features, fit_kernel_ridge, regression_mask, training_rows
 from services.decoder.methods.base import fit_recording
-from services.emg_source.scenarios import SCENARIOS
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import SCENARIOS
+from services.emg_source.simulated_operator.session_file import record_synthetic
 
 EMG_METHODS = ("hybrid", "pca", "matrone", "pose_force")
 

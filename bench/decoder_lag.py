@@ -26,8 +26,8 @@ from services.decoder.filters import EnvelopeFilter, RunningMedian
 from services.decoder.methods.base import fit_recording, nrmse
 from services.decoder.methods.hybrid import HybridMethod
 from services.decoder.settings import DECODER_SETTINGS
-from services.emg_source.scenarios import SCENARIOS
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import SCENARIOS
+from services.emg_source.simulated_operator.session_file import record_synthetic
 
 REAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "libemg_myo"
 RATE_HZ = 200.0

@@ -24,8 +24,8 @@ import time
 from pathlib import Path
 
 from common.hand_model import load_hand
-from services.emg_source.scenarios import training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import training_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 
 
 def spin(stop) -> None:

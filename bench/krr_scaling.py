@@ -19,8 +19,8 @@ from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import emg_features, regression_mask
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.hybrid import HybridMethod
-from services.emg_source.scenarios import training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import training_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 
 
 def nrmse(pred: np.ndarray, true: np.ndarray) -> float:

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from services.robot_bridge.objects import BY_NAME
-from services.robot_bridge.pick_place_scene import PickPlaceScene
+from services.robot_bridge.sim.objects import BY_NAME
+from services.robot_bridge.sim.pick_place_scene import PickPlaceScene
 
 
 def rig_alone(seconds: float = 5.0) -> float:

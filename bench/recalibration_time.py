@@ -24,8 +24,11 @@ from common.hand_model import load_hand
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording, update_recording
 from services.decoder.methods.hybrid import HybridMethod
-from services.emg_source.scenarios import recalibration_protocol, training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import (
+    recalibration_protocol,
+    training_protocol,
+)
+from services.emg_source.simulated_operator.session_file import record_synthetic
 
 
 def main() -> int:

@@ -13,8 +13,8 @@ import math
 import statistics
 import time
 
-from services.robot_bridge.sdh2_device import Sdh2Device
-from services.robot_bridge.sdh_hand import SDH
+from services.robot_bridge.sdh2.device import Sdh2Device
+from services.robot_bridge.sim.sdh_hand import SDH
 from tests.fakes.sdh2_firmware import FakeFirmware
 from tests.fakes.sdh2_server import PtyServer, TcpServer
 

@@ -22,8 +22,8 @@ from common.hand_model import load_hand
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording, nrmse
 from services.decoder.methods.hybrid import HybridMethod
-from services.emg_source.scenarios import SCENARIOS
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import SCENARIOS
+from services.emg_source.simulated_operator.session_file import record_synthetic
 
 
 def setting(text: str) -> tuple[str, object]:

@@ -302,7 +302,7 @@ class GestureLabel(Message):
 
 
 class TaskEvent(Message):
-    """An event of a pick-and-place trial (services/robot_bridge/trial_scoring.py): a trial
+    """An event of a pick-and-place trial (services/robot_bridge/sim/trial_scoring.py): a trial
     starts, the object is picked, placed, dropped or knocked over, or time runs out."""
 
     SCHEMA: ClassVar[str] = "TaskEvent"

@@ -5,8 +5,8 @@ A card names the stream the method decodes, what its training needs, the synthet
 is trained on and demonstrated with (emg_source scenarios), and the instructions a person gets
 for using it: which gestures open the robot hand, close it on an object and release it, each
 held until the person sees a condition. Gestures are words of :data:`GESTURES`, conditions of
-:data:`UNTIL`; the simulated study operator (services/emg_source/novice.py) knows a method only
-by these.
+:data:`UNTIL`; the simulated study operator
+(services/emg_source/simulated_operator/novice.py) knows a method only by these.
 """
 
 from __future__ import annotations

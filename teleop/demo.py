@@ -19,7 +19,7 @@ from common.method_card import MethodCard
 from common.method_registry import method_card, method_class
 from common.session import client_config, open_session
 from services.decoder.methods.base import load_method
-from services.emg_source.scenarios import SCENARIOS
+from services.emg_source.simulated_operator.scenarios import SCENARIOS
 from teleop.demo_args import build_parser
 from teleop.demo_report import Capture, summarise, write_timeline
 from teleop.in_process import InProcessPipeline

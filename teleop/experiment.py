@@ -9,11 +9,11 @@ same nodes on an in-memory bus, one process per session (faster). Either way as 
 machine allows. Each session starts with --practice practice trials, then every object of
 --objects is picked and placed (or fails after the time limit).
 
-Every operator follows the same model of a person (services/emg_source/novice.py): it knows a
-method only by its card's instructions, sees the rig late and noisily, and gets better with
-practice; its constants, with their sources, are in operator_model.md. --perturb F reruns the
-study --perturb-runs times with every constant drawn within +-F and reports whether the
-result holds.
+Every operator follows the same model of a person
+(services/emg_source/simulated_operator/novice.py): it knows a method only by its card's
+instructions, sees the rig late and noisily, and gets better with practice; its constants, with
+their sources, are in operator_model.md. --perturb F reruns the study --perturb-runs times with
+every constant drawn within +-F and reports whether the result holds.
 
 Writes into --out: trials.csv (every timed trial), table.md and table.json (Table III and the
 per-category times, the paper's figures beside, a sentence per comparison), times_per_object.png,
@@ -40,10 +40,10 @@ from common.keys import KeySpace
 from common.messages import TaskEvent
 from common.method_registry import method_card
 from common.session import client_config, open_session
-from services.emg_source.body import techniques
-from services.emg_source.operator_constants import OperatorModel, constants_table
-from services.robot_bridge.objects import select
-from services.robot_bridge.trial_scoring import TIMEOUT_S
+from services.emg_source.simulated_operator.body import techniques
+from services.emg_source.simulated_operator.operator_constants import OperatorModel, constants_table
+from services.robot_bridge.sim.objects import select
+from services.robot_bridge.sim.trial_scoring import TIMEOUT_S
 from teleop.launch import local_supervisor
 from teleop.launch_spec import ServiceSpec, one_machine
 from teleop.processes import exit_on_sigterm, port_free, run_step, teleop_argv, wait_for_port
@@ -306,8 +306,8 @@ def stall_state_delay_s() -> float:
     one state period more lets the decoder work ahead while the bridge steps instead of in
     turns with it (a 13-object Method 1 session ran 3.4x real time so, 2.2-2.7x with the least),
     and 1 ms more keeps rounding in the stamps from costing a state period."""
-    from services.emg_source.synthetic_source import SourceSettings
-    from services.robot_bridge.node import BridgeSettings
+    from services.emg_source.simulated_operator.synthetic_source import SourceSettings
+    from services.robot_bridge.sim.node import BridgeSettings
 
     bridge, source = BridgeSettings(), SourceSettings()
     frame_s = source.samples_per_frame / source.rate_hz
@@ -475,7 +475,9 @@ def write_report(args, run: StudyRun, trials: list[dict], wall_s: float, extra: 
     (run.out / "operator_model.md").write_text(
         "# The simulated operator's constants\n\n"
         "Typical values; each operator is drawn around them by the spread shown "
-        "(services/emg_source/operator_constants.py).\n\n" + constants_table(run.model) + "\n"
+        "(services/emg_source/simulated_operator/operator_constants.py).\n\n"
+        + constants_table(run.model)
+        + "\n"
     )
     from teleop.study_chart import write_chart  # matplotlib: not for --help
 

@@ -15,14 +15,14 @@ from common.keys import KeySpace
 from common.runtime import ServiceRuntime
 from services.decoder.methods.base import DecoderMethod
 from services.decoder.service import attach
-from services.emg_source.forward_model import AMPLIFIERS, Amplifier
-from services.emg_source.operator import Segment, SyntheticOperator
-from services.emg_source.synthetic_source import SourceSettings, SyntheticSource
+from services.emg_source.simulated_operator.forward_model import AMPLIFIERS, Amplifier
+from services.emg_source.simulated_operator.operator import Segment, SyntheticOperator
+from services.emg_source.simulated_operator.synthetic_source import SourceSettings, SyntheticSource
 from services.mapper.core import HandMapper
 from services.mapper.node import MapperNode
 from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
-from services.robot_bridge.node import BridgeNode, BridgeSettings
-from services.robot_bridge.sim import SdhSimulation, SimConfig
+from services.robot_bridge.sim.node import BridgeNode, BridgeSettings
+from services.robot_bridge.sim.simulation import SdhSimulation, SimConfig
 from teleop.demo_report import Capture
 
 ORDER = ("emg_source", "decoder", "mapper", "robot_bridge")  # upstream first, each instant

@@ -19,17 +19,17 @@ from common.method_registry import method_card, method_class
 from common.runtime import ServiceRuntime
 from services.decoder.methods.base import DecoderMethod, load_method
 from services.decoder.service import attach
-from services.emg_source.operator import SyntheticOperator
-from services.emg_source.operator_constants import OperatorModel
-from services.emg_source.study_source import StudySource
-from services.emg_source.synthetic_source import SourceSettings
+from services.emg_source.simulated_operator.operator import SyntheticOperator
+from services.emg_source.simulated_operator.operator_constants import OperatorModel
+from services.emg_source.simulated_operator.study_source import StudySource
+from services.emg_source.simulated_operator.synthetic_source import SourceSettings
 from services.mapper.core import HandMapper
 from services.mapper.node import MapperNode
 from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
-from services.robot_bridge.node import BridgeNode, BridgeSettings
-from services.robot_bridge.objects import select
-from services.robot_bridge.pick_place_scene import PickPlaceScene
-from services.robot_bridge.pick_place_trials import PickPlaceTrials, TrialResult
+from services.robot_bridge.sim.node import BridgeNode, BridgeSettings
+from services.robot_bridge.sim.objects import select
+from services.robot_bridge.sim.pick_place_scene import PickPlaceScene
+from services.robot_bridge.sim.pick_place_trials import PickPlaceTrials, TrialResult
 from teleop.in_process import ORDER, step_runtimes
 
 

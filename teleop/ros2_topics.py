@@ -19,7 +19,7 @@ import numpy as np
 from common.keys import split_key
 from common.mcap_ros2 import Ros2Message, ros_topic
 from common.messages import EmgFrame, HandCommand, Message, RobotState, SubspacePoint, TrackerPose
-from services.robot_bridge.ros2_wire import (
+from services.robot_bridge.ros2.wire import (
     JOINT_STATE,
     POSE_STAMPED,
     encode,

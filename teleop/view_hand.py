@@ -12,7 +12,7 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
-from services.robot_bridge.sim import GANTRY, SimConfig, urdf_path
+from services.robot_bridge.sim.simulation import GANTRY, SimConfig, urdf_path
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]  # x, y, z, w

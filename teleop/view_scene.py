@@ -21,7 +21,7 @@ from foxglove.messages import (
 
 from common import scene
 from common.messages import TaskState
-from services.robot_bridge.sim import SimConfig
+from services.robot_bridge.sim.simulation import SimConfig
 from teleop.view_hand import PosedHand, Visual
 
 SIM = SimConfig()  # robot_bridge's default scene: the table and the object when no trial runs

@@ -18,19 +18,19 @@ from common.method_registry import method_names
 from common.recording import RecordingError
 from common.recording_files import ReadOptions, add_reading_args, read_recording
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
-from services.emg_source.body import instructions
-from services.emg_source.cyberglove_source import CyberGloveSource
+from services.emg_source.cyberglove.source import CyberGloveSource
 from services.emg_source.decoder_check import DecoderCheck
-from services.emg_source.forward_model import AMPLIFIERS
 from services.emg_source.myo import protocol as myo_protocol
-from services.emg_source.myo_source import MyoSource
-from services.emg_source.operator import SyntheticOperator
-from services.emg_source.operator_constants import OperatorModel
-from services.emg_source.replay import ReplaySource
-from services.emg_source.scenarios import SCENARIOS
-from services.emg_source.session_file import record_synthetic
-from services.emg_source.study_source import StudySource
-from services.emg_source.synthetic_source import SourceSettings, SyntheticSource
+from services.emg_source.myo.source import MyoSource
+from services.emg_source.replay.source import ReplaySource
+from services.emg_source.simulated_operator.body import instructions
+from services.emg_source.simulated_operator.forward_model import AMPLIFIERS
+from services.emg_source.simulated_operator.operator import SyntheticOperator
+from services.emg_source.simulated_operator.operator_constants import OperatorModel
+from services.emg_source.simulated_operator.scenarios import SCENARIOS
+from services.emg_source.simulated_operator.session_file import record_synthetic
+from services.emg_source.simulated_operator.study_source import StudySource
+from services.emg_source.simulated_operator.synthetic_source import SourceSettings, SyntheticSource
 
 log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
@@ -78,7 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--scenario",
         choices=SCENARIO_NAMES,
         default="free",
-        help="what the synthetic operator does (services/emg_source/scenarios.py)",
+        help="what the synthetic operator does (simulated_operator/scenarios.py)",
     )
     g.add_argument(
         "--amplifier",
@@ -128,7 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=Path,
         metavar="FILE",
         help="pick_place: a JSON object of operator constants (name -> typical value) to use "
-        "instead of the defaults (services/emg_source/operator_constants.py)",
+        "instead of the defaults (services/emg_source/simulated_operator/operator_constants.py)",
     )
     g.add_argument(
         "--experience",

@@ -11,13 +11,13 @@ from common.hand_model import HandModelError, load_hand
 from common.runtime import ServiceRuntime
 from services.robot_bridge.device import DeviceRefused, HandDevice
 from services.robot_bridge.device_node import DeviceBridgeNode, DeviceSettings
-from services.robot_bridge.joint_map import JointMapError, load_joint_map
-from services.robot_bridge.ros2_device import Ros2Device, Ros2Topics
-from services.robot_bridge.ros2_mirror import Ros2Mirror
-from services.robot_bridge.ros2_participant import Ros2Participant
-from services.robot_bridge.sdh2_device import Sdh2Device
-from services.robot_bridge.sdh2_link import parse_device
-from services.robot_bridge.sim import urdf_path
+from services.robot_bridge.ros2.device import Ros2Device, Ros2Topics
+from services.robot_bridge.ros2.joint_names import JointMapError, load_joint_map
+from services.robot_bridge.ros2.mirror import Ros2Mirror
+from services.robot_bridge.ros2.participant import Ros2Participant
+from services.robot_bridge.sdh2.device import Sdh2Device
+from services.robot_bridge.sdh2.link import parse_device
+from services.robot_bridge.sim.simulation import urdf_path
 
 log = logging.getLogger("robot_bridge")
 

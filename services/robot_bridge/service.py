@@ -12,13 +12,13 @@ from pathlib import Path
 from common.arguments import ArgumentParser
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
 from services.robot_bridge.device_service import add_device_args, attach_mirror, run_device
-from services.robot_bridge.node import BridgeNode, BridgeSettings
-from services.robot_bridge.objects import select
-from services.robot_bridge.pick_place_scene import Layout, PickPlaceScene
-from services.robot_bridge.pick_place_trials import PickPlaceTrials
-from services.robot_bridge.sdh_hand import SDH
-from services.robot_bridge.sim import SdhSimulation, SimConfig
-from services.robot_bridge.trial_scoring import TIMEOUT_S
+from services.robot_bridge.sim.node import BridgeNode, BridgeSettings
+from services.robot_bridge.sim.objects import select
+from services.robot_bridge.sim.pick_place_scene import Layout, PickPlaceScene
+from services.robot_bridge.sim.pick_place_trials import PickPlaceTrials
+from services.robot_bridge.sim.sdh_hand import SDH
+from services.robot_bridge.sim.simulation import SdhSimulation, SimConfig
+from services.robot_bridge.sim.trial_scoring import TIMEOUT_S
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -10,7 +10,7 @@ from common.calibration import (
     save_calibration,
 )
 from common.hand_model import load_hand
-from services.emg_source.hand_motion import operator_poses
+from services.emg_source.simulated_operator.hand_motion import operator_poses
 
 
 def test_file_round_trip_and_it_changes_the_mapping(tmp_path):

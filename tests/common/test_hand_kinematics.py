@@ -8,7 +8,7 @@ from pybullet_utils.bullet_client import BulletClient
 
 from common.hand_kinematics import fingertip_positions
 from common.hand_model import HandModelError, available_hands, load_hand
-from services.robot_bridge.sim import urdf_path
+from services.robot_bridge.sim.simulation import urdf_path
 
 TIP_M = 0.0685  # the SDH's distal link, from its joint to the tip (the URDF's collision box)
 

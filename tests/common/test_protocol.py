@@ -3,7 +3,7 @@
 import pytest
 
 from common.protocol import recalibration_schedule, training_schedule
-from services.emg_source.scenarios import recalibration_protocol
+from services.emg_source.simulated_operator.scenarios import recalibration_protocol
 
 
 def test_a_recalibration_prompts_each_gesture_once_with_free_motion_around():

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from common.hand_model import HandModel
-from services.emg_source.operator import Segment
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.operator import Segment
+from services.emg_source.simulated_operator.session_file import record_synthetic
 
 SEGMENT_S = 1.5  # the dataset's
 MOTIONS = {1: "free", 2: "spread", 3: "contraction"}

@@ -9,7 +9,7 @@ import threading
 import time
 from collections.abc import Callable
 
-from services.robot_bridge.sdh2_protocol import (
+from services.robot_bridge.sdh2.protocol import (
     N_AXES,
     AxisState,
     BinaryFrame,

@@ -10,8 +10,8 @@ import pytest
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.hybrid import HybridMethod
-from services.emg_source.scenarios import training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import training_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from tests.conftest import teleop, wait_for
 
 pytestmark = [pytest.mark.realtime, pytest.mark.slow]

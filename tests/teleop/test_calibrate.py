@@ -7,7 +7,7 @@ import pytest
 
 from common.calibration import human_map, load_calibration
 from common.hand_model import load_hand
-from services.emg_source.hand_motion import operator_poses
+from services.emg_source.simulated_operator.hand_motion import operator_poses
 from tests.conftest import teleop
 
 pytestmark = pytest.mark.realtime

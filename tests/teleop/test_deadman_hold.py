@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from common.method_registry import method_class
-from services.emg_source.scenarios import SCENARIOS
-from services.robot_bridge.sim import GANTRY
+from services.emg_source.simulated_operator.scenarios import SCENARIOS
+from services.robot_bridge.sim.simulation import GANTRY
 from teleop.in_process import InProcessPipeline
 
 HOLD_S = 3.0

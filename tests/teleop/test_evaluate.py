@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from sklearn.ensemble import RandomForestClassifier
 
-from services.emg_source.scenarios import pose_training, training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import pose_training, training_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from tests.conftest import teleop
 
 

@@ -36,8 +36,8 @@ from common.messages import (
 from common.method_registry import method_class
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording
-from services.emg_source.scenarios import training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import training_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from tests.common.wire_examples import SDH_JOINTS, examples
 from tests.conftest import wait_for
 from tests.fuzz_payloads import Fuzzer

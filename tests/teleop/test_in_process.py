@@ -10,9 +10,9 @@ import pytest
 from common.method_registry import method_card, method_class
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording
-from services.emg_source.forward_model import AMPLIFIERS, Amplifier
-from services.emg_source.scenarios import SCENARIOS
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.forward_model import AMPLIFIERS, Amplifier
+from services.emg_source.simulated_operator.scenarios import SCENARIOS
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from teleop.demo_report import Capture, summarise
 from teleop.in_process import InProcessPipeline
 from tests.conftest import teleop

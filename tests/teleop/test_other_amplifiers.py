@@ -7,9 +7,9 @@ import pytest
 from common.method_registry import method_class
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import StreamSpec, fit_recording, nrmse
-from services.emg_source.forward_model import AMPLIFIERS
-from services.emg_source.scenarios import training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.forward_model import AMPLIFIERS
+from services.emg_source.simulated_operator.scenarios import training_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from tests.teleop.test_in_process import TRAINING_MINUTES, grasp_summary
 
 SMALL = {

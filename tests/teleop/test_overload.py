@@ -16,8 +16,8 @@ from common.keys import KeySpace
 from common.method_registry import method_class
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording
-from services.emg_source.scenarios import training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import training_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from tests.conftest import wait_for
 
 pytestmark = [pytest.mark.realtime, pytest.mark.slow]

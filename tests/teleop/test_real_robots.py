@@ -16,7 +16,7 @@ import zenoh
 from common.codec import decode_any
 from common.messages import RobotState, Status
 from common.session import client_config
-from services.robot_bridge.sdh_hand import SDH
+from services.robot_bridge.sim.sdh_hand import SDH
 from tests.conftest import free_port, teleop, wait_for
 from tests.fakes.ros2_robot import STORE, FakeRos2Robot
 from tests.fakes.sdh2_firmware import FakeFirmware

@@ -11,8 +11,8 @@ from common.messages import EmgFrame, SubspacePoint
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.hybrid import HybridMethod
-from services.emg_source.scenarios import training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import training_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from tests.conftest import wait_for
 
 # every hop blocks instead of dropping, and the comparison does not depend on timing: this runs

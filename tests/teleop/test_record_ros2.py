@@ -12,7 +12,7 @@ from common.codec import encode, encoding_of
 from common.mcap_log import McapLogError, read_mcap
 from common.mcap_ros2 import ros_topic
 from common.messages import RobotState, TaskState
-from services.robot_bridge.sdh_hand import SDH
+from services.robot_bridge.sim.sdh_hand import SDH
 from teleop.record import Ros2Recording
 from tests.teleop.test_view_topics import T0, frame, psi
 

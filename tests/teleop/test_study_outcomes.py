@@ -9,8 +9,8 @@ from common.hand_model import load_hand
 from common.method_registry import method_card, method_class
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording
-from services.emg_source.scenarios import SCENARIOS
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import SCENARIOS
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from teleop.in_process_study import SessionJob, run_session
 
 OBJECTS = "can,cup_large,wood_block"

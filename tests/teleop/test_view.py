@@ -13,7 +13,7 @@ import pytest
 from mcap.reader import make_reader
 
 from common.mcap_log import read_mcap
-from services.robot_bridge.sdh_hand import SDH
+from services.robot_bridge.sim.sdh_hand import SDH
 from tests.conftest import free_port, teleop, wait_for
 from tests.teleop.foxglove_client import collect
 

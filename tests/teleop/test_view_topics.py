@@ -13,7 +13,7 @@ from mcap.reader import make_reader
 from common.keys import split_key
 from common.mcap_log import McapLog, read_mcap
 from common.messages import EmgFrame, HandCommand, RobotState, SubspacePoint, TaskState
-from services.robot_bridge.sdh_hand import SDH
+from services.robot_bridge.sim.sdh_hand import SDH
 from teleop.record import write_view
 from teleop.view_hand import PosedHand
 from teleop.view_topics import TrafficView

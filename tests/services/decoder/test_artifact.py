@@ -35,8 +35,8 @@ def test_pickled_content_is_never_loaded(tmp_path):
 @pytest.fixture(scope="module")
 def model_file(tmp_path_factory, human):
     from common.subspace import SubspaceMap
-    from services.emg_source.scenarios import training_protocol
-    from services.emg_source.session_file import record_synthetic
+    from services.emg_source.simulated_operator.scenarios import training_protocol
+    from services.emg_source.simulated_operator.session_file import record_synthetic
 
     rec = record_synthetic(human, training_protocol(minutes=0.5), seed=5)
     psi = SubspaceMap.for_hand(human).to_subspace(rec.glove_at_emg())

@@ -2,7 +2,7 @@
 
 import pytest
 
-from services.robot_bridge.sdh2_link import parse_device
+from services.robot_bridge.sdh2.link import parse_device
 from services.robot_bridge.service import main
 
 

@@ -14,8 +14,8 @@ from common.method_registry import method_card, method_class, method_names
 from common.subspace import SubspaceMap
 from services.decoder.artifact import ArtifactError
 from services.decoder.methods.base import load_method
-from services.emg_source.scenarios import SCENARIOS, training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import SCENARIOS, training_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from tests.conftest import teleop, wait_for
 
 PLUGIN = "tests.services.decoder.methods.plugin_example:ConstantMethod"

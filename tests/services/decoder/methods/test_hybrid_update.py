@@ -11,8 +11,11 @@ from services.decoder.methods.base import fit_recording, update_recording
 from services.decoder.methods.hybrid import HybridMethod
 from services.decoder.service import attach
 from services.decoder.staleness import DEFAULT_RATIO
-from services.emg_source.scenarios import recalibration_protocol, training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import (
+    recalibration_protocol,
+    training_protocol,
+)
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from tests.memory import Rig
 
 TURN = 2

@@ -13,8 +13,8 @@ from services.decoder.methods.matrone import (
     MatroneMethod,
     variance_check,
 )
-from services.emg_source.scenarios import wrist_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import wrist_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 from teleop import variance_check as command
 
 

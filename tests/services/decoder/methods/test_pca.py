@@ -8,8 +8,8 @@ from services.decoder.artifact import ArtifactError
 from services.decoder.methods.base import fit_recording
 from services.decoder.methods.hybrid import HybridMethod
 from services.decoder.methods.pca import PcaMethod
-from services.emg_source.scenarios import training_protocol
-from services.emg_source.session_file import record_synthetic
+from services.emg_source.simulated_operator.scenarios import training_protocol
+from services.emg_source.simulated_operator.session_file import record_synthetic
 
 
 @pytest.mark.slow
