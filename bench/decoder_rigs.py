@@ -43,7 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from pipeline_latency import _popen, cpu_s, stop, teleop, train  # noqa: E402
 from zenoh_chain import myo_frame  # noqa: E402
 
-from teleop.processes import exit_on_sigterm, free_port, wait_for_port  # noqa: E402
+from teleop.launch.processes import exit_on_sigterm, free_port, wait_for_port  # noqa: E402
 
 BACKLOG_MS = 50.0  # a p99 past this: the decoder no longer keeps up
 WARM_UP_S = 1.0

@@ -27,7 +27,7 @@ import zenoh
 from common.codec import decode_any
 from common.keys import KeySpace
 from common.session import client_config
-from teleop.processes import exit_on_sigterm, free_port, terminate_with_parent
+from teleop.launch.processes import exit_on_sigterm, free_port, terminate_with_parent
 
 SPEC = Path(__file__).resolve().parents[1] / "deploy" / "launch" / "one_machine.toml"
 SERVICES = ("decoder", "mapper", "emg_source", "robot_bridge")

@@ -25,8 +25,8 @@ from common.calibration import human_map
 from common.hand_model import load_hand
 from common.recording_files import ReadOptions
 from services.decoder.learner_params import PAPER, LearnerParams
-from teleop.evaluate import build_parser, load_subject
-from teleop.evaluation import evaluate, ratios
+from teleop.evaluation.evaluate import build_parser, load_subject
+from teleop.evaluation.table_ii import evaluate, ratios
 
 DEFAULT = LearnerParams(features="auto")
 CANDIDATES: dict[str, tuple[LearnerParams, str | None]] = {

@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from teleop.processes import exit_on_sigterm, free_port, terminate_with_parent, wait_for_port
+from teleop.launch.processes import exit_on_sigterm, free_port, terminate_with_parent, wait_for_port
 
 CHAIN = str(Path(__file__).resolve().parent / "zenoh_chain.py")
 

@@ -18,7 +18,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from teleop.processes import free_port
+from teleop.launch.processes import free_port
 
 
 def one_run(args, mode: str) -> tuple[float, float]:

@@ -32,30 +32,30 @@ COMMANDS = {
     "experiment": "the paper's pick-and-place study (Table III) with simulated novices",
 }
 _MODULES = {
-    "router": "teleop.router",
-    "launch": "teleop.launch",
-    "ps": "teleop.ps",
-    "spy": "teleop.spy",
-    "view": "teleop.view",
+    "router": "teleop.launch.router",
+    "launch": "teleop.launch.launch",
+    "ps": "teleop.traffic.ps",
+    "spy": "teleop.traffic.spy",
+    "view": "teleop.view.view",
     "methods": "teleop.methods",
     "train": "services.decoder.train",
-    "demo": "teleop.demo",
-    "experiment": "teleop.experiment",
+    "demo": "teleop.demo.demo",
+    "experiment": "teleop.study.experiment",
     "hands": "teleop.hands",
-    "calibrate": "teleop.calibrate",
-    "record": "teleop.record",
-    "replay": "teleop.replay",
-    "collect": "teleop.collect",
-    "evaluate": "teleop.evaluate",
-    "variance-check": "teleop.variance_check",
+    "calibrate": "teleop.capture.calibrate",
+    "record": "teleop.traffic.record",
+    "replay": "teleop.traffic.replay",
+    "collect": "teleop.capture.collect",
+    "evaluate": "teleop.evaluation.evaluate",
+    "variance-check": "teleop.evaluation.variance_check",
 }
 # Commands whose modules import the learning code (scikit-learn, scipy: seconds): their parsers
 # live apart and run first, so --help and a wrong argument answer before those imports.
 _PARSERS = {
     "train": "services.decoder.train_args",
-    "evaluate": "teleop.evaluate_args",
-    "demo": "teleop.demo_args",
-    "variance-check": "teleop.variance_check_args",
+    "evaluate": "teleop.evaluation.evaluate_args",
+    "demo": "teleop.demo.demo_args",
+    "variance-check": "teleop.evaluation.variance_check_args",
 }
 
 USAGE = (

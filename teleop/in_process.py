@@ -23,7 +23,7 @@ from services.mapper.node import MapperNode
 from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
 from services.robot_bridge.sim.node import BridgeNode, BridgeSettings
 from services.robot_bridge.sim.simulation import SdhSimulation, SimConfig
-from teleop.demo_report import Capture
+from teleop.demo.report import Capture
 
 ORDER = ("emg_source", "decoder", "mapper", "robot_bridge")  # upstream first, each instant
 

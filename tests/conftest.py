@@ -15,7 +15,8 @@ import zenoh
 from common.hand_model import load_hand
 from common.session import client_config
 
-DATA = Path(__file__).resolve().parent / "data"
+ROOT = Path(__file__).resolve().parent.parent  # the checkout
+DATA = ROOT / "tests" / "data"
 LIBEMG = DATA / "libemg_myo"
 
 

@@ -37,7 +37,7 @@ if TYPE_CHECKING:  # the methods import scipy and scikit-learn: seconds that --h
 
 _SM = StateMachineConfig()
 ROBOT_STATES = ("newest", "at-frame")  # which robot state's stall flags a frame is decoded with
-# at-frame: 2 x 20 ms state period + 10 ms frame - 15 ms latency + 1 ms (teleop/experiment.py)
+# at-frame: 2 x 20 ms state period + 10 ms frame - 15 ms latency + 1 ms (teleop/study/experiment.py)
 DEFAULT_STATE_DELAY_S = 0.036
 # at-frame: the longest a frame waits for its robot state, s; as long as a lockstep bridge
 # waits for a command before it steps on (--stall-timeout): a bridge busy saving a picture, or

@@ -120,9 +120,9 @@ def test_bad_key_expressions_and_endpoints_fail_at_once_without_a_traceback():
 
 def test_tools_wait_5_s_for_a_router_and_services_30_s():
     from services.decoder.service import build_parser as decoder
-    from teleop.ps import build_parser as ps
-    from teleop.record import build_parser as record
-    from teleop.spy import build_parser as spy
+    from teleop.traffic.ps import build_parser as ps
+    from teleop.traffic.record import build_parser as record
+    from teleop.traffic.spy import build_parser as spy
 
     assert ps().parse_args([]).connect_timeout == 5.0
     assert spy().parse_args(["teleop/**"]).connect_timeout == 5.0

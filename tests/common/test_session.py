@@ -6,7 +6,7 @@ import json
 import pytest
 
 from common.session import DEFAULT_ROUTER, add_session_args, build_config
-from teleop import router as router_cli
+from teleop.launch import router as router_cli
 
 
 def parse(*argv: str, default_mode: str = "client") -> argparse.Namespace:

@@ -15,7 +15,7 @@ from services.decoder.methods.matrone import (
 )
 from services.emg_source.simulated_operator.scenarios import wrist_protocol
 from services.emg_source.simulated_operator.session_file import record_synthetic
-from teleop import variance_check as command
+from teleop.evaluation import variance_check as command
 
 
 def names_of(rec):

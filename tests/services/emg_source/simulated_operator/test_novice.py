@@ -1,7 +1,7 @@
 """The simulated novice: one policy for every method. It plans, reaches, works the robot hand
 by its method's card (each gesture held until it sees the step's condition), makes and notices
 errors and retries. Observations are made up here; the rig and the pipeline drive it in
-tests/teleop/test_study_outcomes.py."""
+tests/teleop/study/test_study_outcomes.py."""
 
 from dataclasses import replace
 

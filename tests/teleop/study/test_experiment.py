@@ -1,0 +1,101 @@
+"""`teleop experiment` end to end, short: one simulated novice picks and places the can with
+the dataglove (no model to train) and with Method 1 (trained on its own synthetic session),
+each through emg_source, decoder, mapper and robot_bridge over a real router, in lockstep
+simulated time; the table, the chart and the CSV are written. In process, with its operator
+constants perturbed: the reruns and whether the result holds are reported."""
+
+import csv
+import json
+import subprocess
+
+import pytest
+
+from services.decoder.service import DEFAULT_STATE_DELAY_S
+from teleop.study.experiment import stall_state_delay_s
+from tests.conftest import free_port, teleop
+
+
+@pytest.mark.slow
+def test_a_short_study_runs_end_to_end(tmp_path):
+    out = tmp_path / "study"
+    argv = teleop(
+        "experiment", "--operators", "1", "--methods", "glove,hybrid", "--objects", "can",
+        "--trial-timeout", "90", "--training-minutes", "1", "--out", str(out),
+        "--port", str(free_port()), "--frames",
+    )  # fmt: skip
+    run = subprocess.run(argv, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    rows = list(csv.DictReader((out / "trials.csv").open()))
+    assert sorted(r["method"] for r in rows) == ["glove", "hybrid"]
+    for r in rows:
+        assert r["object"] == "can" and r["operator"] == "0"
+        assert 0 < float(r["time_s"]) <= 90
+        if r["success"] == "True":
+            assert int(r["tries"]) >= 1
+    table = json.loads((out / "table.json").read_text())
+    assert [m["method"] for m in table["methods"]] == ["hybrid", "glove"]  # the paper's order
+    assert "in the paper" in table["ordering"]
+    text = (out / "table.md").read_text()
+    assert "37.6 +- 3.8" in text and "## Per object category" in text
+    assert "the paper" in text and "| reaction_s |" in (out / "operator_model.md").read_text()
+    assert "practice" in (out / "trials" / "o0_glove.jsonl").read_text()
+    assert (out / "times_per_object.png").stat().st_size > 1000
+    assert any((out / "frames").rglob("*.png"))
+    for service in ("emg_source", "decoder", "mapper", "robot_bridge"):
+        log = (out / "logs" / "o0_hybrid" / f"{service}.log").read_text()
+        assert "rejected': 0" in log and "errors': 0" in log, log[-2000:]
+    # Method 1 decoded each frame with the robot state of its own instant, none cut short
+    assert "state_waits_cut': 0" in (out / "logs" / "o0_hybrid" / "decoder.log").read_text()
+
+
+def test_lockstep_sessions_decode_with_the_decoders_default_state_delay():
+    """What `teleop experiment` passes as --state-delay, from the bridge's and the source's
+    settings, is what the decoder's help gives as its default for those settings."""
+    assert stall_state_delay_s() == pytest.approx(DEFAULT_STATE_DELAY_S)
+
+
+@pytest.mark.slow
+def test_an_in_process_study_reports_whether_it_holds_under_perturbation(tmp_path):
+    out = tmp_path / "study"
+    argv = teleop(
+        "experiment", "--in-process", "--operators", "1", "--methods", "glove",
+        "--objects", "can", "--trial-timeout", "40", "--practice", "0", "--out", str(out),
+        "--perturb", "0.3", "--perturb-runs", "2",
+    )  # fmt: skip
+    run = subprocess.run(argv, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    report = json.loads((out / "perturbation.json").read_text())
+    assert report["runs"] == 2 and report["ranking"] == ["glove"] and report["ranking_holds"]
+    assert "Perturbed operator constants" in (out / "table.md").read_text()
+    for k in ("1", "2"):
+        values = json.loads((out / "perturbed" / k / "operator_constants.json").read_text())
+        base = json.loads((out / "operator_constants.json").read_text())
+        ratios = [values[c] / base[c] for c in base if base[c]]
+        assert all(0.7 <= r <= 1.3 for r in ratios) and max(ratios) > 1.05
+        assert values["grasp_height_m"] == base["grasp_height_m"]  # the rig's, not perturbed
+    assert len(list(csv.DictReader((out / "trials.csv").open()))) == 1
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--methods", "hybrid,telepathy"], "--methods hybrid,telepathy"),
+        (["--methods", "pca,pca"], "distinct"),
+        (["--objects", "can,anvil"], "unknown objects ['anvil']"),
+        (["--operators", "0"], "must be positive"),
+        (["--gui"], "--gui needs a display"),
+        (["--perturb", "1.5"], "--perturb must be in [0, 1)"),
+        (["--objects", "can", "--practice", "3"], "--practice 3: choose 0 to 1"),
+        (["--in-process", "--frames"], "--gui and --frames need the services"),
+        (["--operator-constants", "/nonexistent.json"], "not a JSON file"),
+    ],
+)
+def test_bad_arguments_say_what_is_wrong(tmp_path, monkeypatch, capsys, args, message):
+    from teleop.study.experiment import main
+
+    for var in ("DISPLAY", "WAYLAND_DISPLAY"):
+        monkeypatch.delenv(var, raising=False)
+    with pytest.raises(SystemExit) as exc:
+        main(["--out", str(tmp_path), "--port", str(free_port()), *args])
+    said = capsys.readouterr().err + str(exc.value.code)
+    assert exc.value.code not in (0, None) and message in said, said
