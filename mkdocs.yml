@@ -12,7 +12,13 @@ markdown_extensions:
   - toc:
       permalink: true
   - admonition
-  - pymdownx.superfences
+  - pymdownx.superfences:
+      custom_fences:
+        - name: mermaid
+          class: mermaid
+          format: !!python/name:pymdownx.superfences.fence_code_format
+hooks:
+  - docs/hooks/services_and_keys.py
 validation:
   omitted_files: warn
   absolute_links: warn
@@ -32,4 +38,6 @@ nav:
       - Offline evaluation: evaluation.md
       - The study: study.md
       - Performance: performance.md
-  - Architecture: architecture.md
+  - Architecture:
+      - How it fits: architecture.md
+      - Where to add: extending.md

@@ -134,8 +134,8 @@ FRAMES_TO_SKIP = 100  # the first second of each run: routes and caches settling
 
 def watch(url: str, seconds: float) -> threading.Thread:
     """A Foxglove client subscribed to everything `teleop view` serves, for ``seconds`` s."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's tests/
-    from tests.teleop.foxglove_client import collect  # the suite's client (websockets)
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout: fakes/
+    from fakes.foxglove_client import collect  # websockets, as the app connects
 
     t = threading.Thread(target=collect, args=(url, seconds), daemon=True)
     t.start()

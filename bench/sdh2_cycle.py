@@ -13,10 +13,10 @@ import math
 import statistics
 import time
 
+from fakes.sdh2_firmware import FakeFirmware
+from fakes.sdh2_server import PtyServer, TcpServer
 from services.robot_bridge.sdh2.device import Sdh2Device
 from services.robot_bridge.sim.sdh_hand import SDH
-from tests.fakes.sdh2_firmware import FakeFirmware
-from tests.fakes.sdh2_server import PtyServer, TcpServer
 
 BAUD_BYTES_S = 115200 / 10  # 8N1: 10 bits a byte
 

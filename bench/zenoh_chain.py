@@ -78,7 +78,7 @@ def decoder_relay(
     from common.codec import decode_as, encode
     from common.messages import EmgFrame
     from services.decoder.methods.base import load_method
-    from services.decoder.service import psi_message
+    from services.decoder.node import psi_message
 
     fitted = load_method(Path(model), method, False)
     stream = fitted.stream()

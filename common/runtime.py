@@ -218,18 +218,28 @@ class ServiceRuntime:
     def from_args(
         cls, name: str, args: argparse.Namespace, info: dict[str, Any] | None = None
     ) -> ServiceRuntime:
-        """A runtime on the zenoh session that the service flags (add_service_args) describe.
-        BLAS and OpenMP run one thread: a service's arithmetic per message is small, and more
-        threads only contend for the cores the other services need."""
+        """A runtime on the zenoh session that the service flags (add_service_args) describe."""
+        from common.session import session_from_args
+
+        return cls.on_session(name, session_from_args(args), args, info)
+
+    @classmethod
+    def on_session(
+        cls, name: str, session: Any, args: argparse.Namespace, info: dict[str, Any] | None = None
+    ) -> ServiceRuntime:
+        """A runtime on an open zenoh ``session`` (a part that speaks zenoh itself, such as a
+        ROS 2 participant, shares it; the runtime closes it), with the service flags' key space,
+        instance and congestion. BLAS and OpenMP run one thread: a service's arithmetic per
+        message is small, and more threads only contend for the cores the other services
+        need."""
         from threadpoolctl import threadpool_limits
 
-        from common.session import session_from_args
         from common.zenoh_bus import ZenohBus
 
         threadpool_limits(1)
         return cls(
             name,
-            ZenohBus(session_from_args(args)),
+            ZenohBus(session),
             keyspace_from_args(args),
             instance=args.instance,
             info=info,

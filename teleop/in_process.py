@@ -10,19 +10,17 @@ from collections.abc import Callable
 
 from common.bus import MemoryBus, MemoryNetwork
 from common.clock import ManualClock
-from common.hand_model import HandModel, load_hand
+from common.hand_model import HandModel
 from common.keys import KeySpace
 from common.runtime import ServiceRuntime
 from services.decoder.methods.base import DecoderMethod
-from services.decoder.service import attach
+from services.decoder.node import attach
 from services.emg_source.simulated_operator.forward_model import AMPLIFIERS, Amplifier
 from services.emg_source.simulated_operator.operator import Segment, SyntheticOperator
-from services.emg_source.simulated_operator.synthetic_source import SourceSettings, SyntheticSource
-from services.mapper.core import HandMapper
-from services.mapper.node import MapperNode
-from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
-from services.robot_bridge.sim.node import BridgeNode, BridgeSettings
-from services.robot_bridge.sim.simulation import SdhSimulation, SimConfig
+from services.emg_source.simulated_operator.synthetic_source import SourceSettings
+from services.emg_source.simulated_operator.wiring import build_source
+from services.mapper.node import MapperSettings, build_mapper
+from services.robot_bridge.sim.node import SimRig, build_bridge
 from teleop.demo.report import Capture
 
 ORDER = ("emg_source", "decoder", "mapper", "robot_bridge")  # upstream first, each instant
@@ -60,12 +58,9 @@ class InProcessPipeline:
         self.keys = keys or KeySpace()
         self.runtimes = {name: self._runtime(name) for name in ORDER}
         rt = self.runtimes
-        self.sim = SdhSimulation(SimConfig())
-        BridgeNode(rt["robot_bridge"], self.sim, BridgeSettings()).start()
-        hand = load_hand(robot_hand)
-        MapperNode(
-            rt["mapper"], HandMapper(hand), hand.name, VelocityLimit(DEFAULT_MAX_VELOCITY_RAD_S)
-        )
+        self.sim, _ = SimRig().build()
+        build_bridge(rt["robot_bridge"], self.sim)
+        build_mapper(rt["mapper"], MapperSettings(robot_hand))
         attach(rt["decoder"], method, method.stepper(**(stepper_options or {})))
         settings = SourceSettings(
             rate_hz=amplifier.rate_hz,
@@ -76,8 +71,7 @@ class InProcessPipeline:
         op = SyntheticOperator(
             human, segments, operator, seed, settings.rate_hz, amplifier=amplifier
         )
-        self.source = SyntheticSource(rt["emg_source"], op, settings)
-        rt["emg_source"].every(settings.samples_per_frame / settings.rate_hz, self.source.tick)
+        self.source = build_source(rt["emg_source"], op, settings)
 
     def _runtime(self, name: str) -> ServiceRuntime:
         return ServiceRuntime(

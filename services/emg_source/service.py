@@ -29,8 +29,8 @@ from services.emg_source.simulated_operator.operator import SyntheticOperator
 from services.emg_source.simulated_operator.operator_constants import OperatorModel
 from services.emg_source.simulated_operator.scenarios import SCENARIOS
 from services.emg_source.simulated_operator.session_file import record_synthetic
-from services.emg_source.simulated_operator.study_source import StudySource
-from services.emg_source.simulated_operator.synthetic_source import SourceSettings, SyntheticSource
+from services.emg_source.simulated_operator.synthetic_source import SourceSettings
+from services.emg_source.simulated_operator.wiring import Study, build_source
 
 log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
@@ -266,16 +266,13 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
         operator=args.operator,
         seed=args.seed,
     )
-    if args.scenario == "pick_place":
-        src: SyntheticSource = StudySource(
-            rt, op, settings, args.technique, args.clock == "sim", args.lookahead,
-            args.model, args.experience,
-        )  # fmt: skip
-    else:
-        src = SyntheticSource(rt, op, settings)
+    study = (
+        Study(args.technique, args.model, args.experience)
+        if args.scenario == "pick_place"
+        else None
+    )
+    src = build_source(rt, op, settings, study, args.clock == "sim", args.lookahead)
     DecoderCheck(rt, amplifier.channels, args.rate_hz, amplifier.units)
-    period = 0.05 if args.clock == "sim" else args.samples_per_frame / args.rate_hz
-    rt.every(period, src.tick)
     rt.run()
     src.save()
     return 0

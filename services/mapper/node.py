@@ -1,16 +1,21 @@
-"""The mapper's node logic on a :class:`~common.runtime.ServiceRuntime` (zenoh or in-memory)."""
+"""The mapper's node logic on a :class:`~common.runtime.ServiceRuntime` (zenoh or in-memory),
+and :func:`build_mapper`, the one wiring of it from :class:`MapperSettings` that the service's
+main, the in-process pipeline and the study use."""
 
 from __future__ import annotations
 
+import math
 from collections import deque
+from dataclasses import dataclass
 
 import numpy as np
 
+from common.hand_model import HandModel, load_hand
 from common.inbound import KEEP_ALL
 from common.messages import HandCommand, RobotState, SubspacePoint, TrackerPose
 from common.runtime import Rejected, ServiceRuntime
 from services.mapper.core import HandMapper, PsiOutOfRange
-from services.mapper.velocity_limit import VelocityLimit
+from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
 
 MISMATCH_S = 1.0  # robot states naming other joints for this long, none right: refuse to run
 MISMATCH_STATES = 10  # ... and at least this many of them
@@ -141,3 +146,36 @@ class MapperNode:
             )
         )
         self.seq += 1
+
+
+@dataclass(frozen=True)
+class MapperSettings:
+    """What a mapper is built from: ``hand``, a bundled robot hand's name or a model file;
+    ``max_velocity_rad_s``, the fastest a joint target may move, rad/s; ``arm_pose``, which
+    wrist pose rides along with a psi (:data:`ARM_POSES`). ValueError when a value cannot be."""
+
+    hand: str = "schunk_sdh"
+    max_velocity_rad_s: float = DEFAULT_MAX_VELOCITY_RAD_S
+    arm_pose: str = "newest"
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.max_velocity_rad_s) and self.max_velocity_rad_s > 0):
+            raise ValueError(f"max velocity {self.max_velocity_rad_s} rad/s: give a positive rate")
+        if self.arm_pose not in ARM_POSES:
+            raise ValueError(f"arm pose {self.arm_pose!r}: choose one of {', '.join(ARM_POSES)}")
+
+    def hand_model(self) -> HandModel:
+        """The robot hand model (HandModelError when it does not load, ValueError when it is
+        not a robot's)."""
+        hand = load_hand(self.hand)
+        if hand.kind != "robot":
+            raise ValueError(f"{hand.name} is a {hand.kind} hand model, not a robot hand")
+        return hand
+
+
+def build_mapper(rt: ServiceRuntime, settings: MapperSettings | None = None) -> MapperNode:
+    """The mapper's node on ``rt``, subscribed to psi, wrist poses and robot states."""
+    settings = settings or MapperSettings()
+    hand = settings.hand_model()
+    limit = VelocityLimit(settings.max_velocity_rad_s)
+    return MapperNode(rt, HandMapper(hand), hand.name, limit, settings.arm_pose)

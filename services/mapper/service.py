@@ -6,11 +6,10 @@ import argparse
 import sys
 
 from common.arguments import ArgumentParser
-from common.hand_model import HandModelError, available_hands, load_hand
+from common.hand_model import HandModelError, available_hands
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
-from services.mapper.core import HandMapper
-from services.mapper.node import ARM_POSES, MapperNode
-from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
+from services.mapper.node import ARM_POSES, MapperSettings, build_mapper
+from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -55,15 +54,12 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     setup_logging(args.log_level, "mapper")
     try:
-        hand = load_hand(args.hand)
-        if hand.kind != "robot":
-            raise SystemExit(f"error: {hand.name} is a {hand.kind} hand model, not a robot hand")
-        mapper = HandMapper(hand)
-        limit = VelocityLimit(args.max_velocity)
+        settings = MapperSettings(args.hand, args.max_velocity, args.arm_pose)
+        hand = settings.hand_model()
     except (HandModelError, ValueError) as exc:
         raise SystemExit(f"error: {exc}") from exc
     rt = ServiceRuntime.from_args("mapper", args, {"hand": hand.name})
-    MapperNode(rt, mapper, hand.name, limit, args.arm_pose)
+    build_mapper(rt, settings)
     rt.run()
     return rt.exit_code
 

@@ -6,9 +6,11 @@ from __future__ import annotations
 import argparse
 import logging
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from common.hand_model import HandModelError, load_hand
 from common.runtime import ServiceRuntime
+from common.session import session_from_args
 from services.robot_bridge.device import DeviceRefused, HandDevice
 from services.robot_bridge.device_node import DeviceBridgeNode, DeviceSettings
 from services.robot_bridge.ros2.device import Ros2Device, Ros2Topics
@@ -18,6 +20,9 @@ from services.robot_bridge.ros2.participant import Ros2Participant
 from services.robot_bridge.sdh2.device import Sdh2Device
 from services.robot_bridge.sdh2.link import parse_device
 from services.robot_bridge.sim.simulation import urdf_path
+
+if TYPE_CHECKING:
+    import zenoh
 
 log = logging.getLogger("robot_bridge")
 
@@ -131,14 +136,14 @@ def joint_map_of(args: argparse.Namespace):
         raise SystemExit(f"error: {exc}") from exc
 
 
-def participant_of(args: argparse.Namespace, session) -> Ros2Participant:
+def participant_of(args: argparse.Namespace, session: zenoh.Session) -> Ros2Participant:
     return Ros2Participant(session, args.ros2_node, domain=args.ros2_domain, mode=args.ros2_keys)
 
 
-def attach_mirror(rt: ServiceRuntime, args: argparse.Namespace) -> None:
-    """``--ros2-mirror`` on a runtime whose bus is a zenoh session (any backend)."""
+def attach_mirror(rt: ServiceRuntime, session: zenoh.Session, args: argparse.Namespace) -> None:
+    """``--ros2-mirror`` on a runtime and the zenoh ``session`` under it (any backend)."""
     _, joint_map = joint_map_of(args)
-    node = participant_of(args, rt.bus.session)  # type: ignore[attr-defined]
+    node = participant_of(args, session)
     rt.at_close(node.close)
     Ros2Mirror(rt, node, joint_map)
 
@@ -148,10 +153,11 @@ def run_device(args: argparse.Namespace) -> int:
     _checked(args)
     hand, joint_map = joint_map_of(args)
     info = {"backend": args.backend, "hand": hand.name}
-    rt = ServiceRuntime.from_args("robot_bridge", args, info)
+    session = session_from_args(args)
+    rt = ServiceRuntime.on_session("robot_bridge", session, args, info)
     node = None
     if args.backend == "ros2" or args.ros2_mirror:
-        node = participant_of(args, rt.bus.session)  # type: ignore[attr-defined]
+        node = participant_of(args, session)
         rt.at_close(node.close)
     try:
         device: HandDevice

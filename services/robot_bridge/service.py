@@ -11,13 +11,10 @@ from pathlib import Path
 
 from common.arguments import ArgumentParser
 from common.runtime import ServiceRuntime, add_service_args, setup_logging
+from common.session import session_from_args
 from services.robot_bridge.device_service import add_device_args, attach_mirror, run_device
-from services.robot_bridge.sim.node import BridgeNode, BridgeSettings
-from services.robot_bridge.sim.objects import select
-from services.robot_bridge.sim.pick_place_scene import Layout, PickPlaceScene
-from services.robot_bridge.sim.pick_place_trials import PickPlaceTrials
+from services.robot_bridge.sim.node import SCENES, BridgeSettings, SimRig, build_bridge
 from services.robot_bridge.sim.sdh_hand import SDH
-from services.robot_bridge.sim.simulation import SdhSimulation, SimConfig
 from services.robot_bridge.sim.trial_scoring import TIMEOUT_S
 
 
@@ -72,7 +69,7 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--timestep", type=float, default=1 / 500, metavar="S", help="physics step")
     ap.add_argument(
         "--scene",
-        choices=["grasp", "pick_place"],
+        choices=SCENES,
         default="grasp",
         help="grasp: one cylinder under the hand; pick_place: the study's objects (Table III)",
     )
@@ -147,21 +144,15 @@ def main(argv: list[str] | None = None) -> int:
         )
     if args.frames is not None and args.scene != "pick_place":
         raise SystemExit("error: --frames needs --scene pick_place")
-    trials = None
-    if args.scene == "pick_place":
-        try:
-            objects = select(args.objects)
-        except ValueError as exc:
-            raise SystemExit(f"error: {exc}") from exc
-        sim: SdhSimulation | PickPlaceScene = PickPlaceScene(
-            Layout(timestep_s=args.timestep), gui=args.gui
-        )
-        try:
-            trials = PickPlaceTrials(sim, objects, args.trial_timeout, args.practice)
-        except ValueError as exc:
-            raise SystemExit(f"error: --practice: {exc}") from exc
-    else:
-        sim = SdhSimulation(SimConfig(timestep_s=args.timestep, gui=args.gui))
+    rig = SimRig(
+        args.scene, args.objects, args.trial_timeout, args.practice, args.timestep, args.gui
+    )
+    try:
+        sim, trials = rig.build()
+    except ValueError as exc:
+        raise SystemExit(
+            f"error: --{exc}" if str(exc).startswith("practice") else f"error: {exc}"
+        ) from exc
     settings = BridgeSettings(
         control_rate_hz=args.control_rate_hz,
         state_rate_hz=args.state_rate_hz,
@@ -175,10 +166,11 @@ def main(argv: list[str] | None = None) -> int:
         frame_trials=args.frame_trials,
     )
     info = {"sim": args.backend, "hand": SDH.name, "scene": args.scene}
-    rt = ServiceRuntime.from_args("robot_bridge", args, info)
+    session = session_from_args(args)
+    rt = ServiceRuntime.on_session("robot_bridge", session, args, info)
     if args.ros2_mirror:
-        attach_mirror(rt, args)
-    BridgeNode(rt, sim, settings, trials).start()
+        attach_mirror(rt, session, args)
+    build_bridge(rt, sim, trials, settings)
     try:
         rt.run()
     finally:

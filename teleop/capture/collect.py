@@ -25,8 +25,8 @@ from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode_any, encode, encoding_of
 from common.mcap_log import McapLog
 from common.messages import EmgFrame, GestureLabel, GloveFrame
-from common.protocol import recalibration_schedule, training_schedule
 from common.session import add_session_args, keyspace_from_args, session_from_args
+from common.training_protocol import recalibration_schedule, training_schedule
 
 SAY = {
     "spread": "SPREAD your fingers wide",

@@ -18,18 +18,14 @@ from common.keys import KeySpace
 from common.method_registry import method_card, method_class
 from common.runtime import ServiceRuntime
 from services.decoder.methods.base import DecoderMethod, load_method
-from services.decoder.service import attach
+from services.decoder.node import attach
 from services.emg_source.simulated_operator.operator import SyntheticOperator
 from services.emg_source.simulated_operator.operator_constants import OperatorModel
-from services.emg_source.simulated_operator.study_source import StudySource
 from services.emg_source.simulated_operator.synthetic_source import SourceSettings
-from services.mapper.core import HandMapper
-from services.mapper.node import MapperNode
-from services.mapper.velocity_limit import DEFAULT_MAX_VELOCITY_RAD_S, VelocityLimit
-from services.robot_bridge.sim.node import BridgeNode, BridgeSettings
-from services.robot_bridge.sim.objects import select
-from services.robot_bridge.sim.pick_place_scene import PickPlaceScene
-from services.robot_bridge.sim.pick_place_trials import PickPlaceTrials, TrialResult
+from services.emg_source.simulated_operator.wiring import Study, build_source
+from services.mapper.node import build_mapper
+from services.robot_bridge.sim.node import SimRig, build_bridge
+from services.robot_bridge.sim.pick_place_trials import TrialResult
 from teleop.in_process import ORDER, step_runtimes
 
 
@@ -71,23 +67,16 @@ def run_session(
         )
         for name in ORDER
     }
-    scene = PickPlaceScene()
-    objects = select(job.objects)
-    trials = PickPlaceTrials(scene, objects, job.trial_timeout_s, job.practice)
-    BridgeNode(rts["robot_bridge"], scene, BridgeSettings(), trials).start()
-    hand = load_hand("schunk_sdh")
-    MapperNode(
-        rts["mapper"], HandMapper(hand), hand.name, VelocityLimit(DEFAULT_MAX_VELOCITY_RAD_S)
-    )
+    scene, trials = SimRig("pick_place", job.objects, job.trial_timeout_s, job.practice).build()
+    assert trials is not None  # the pick-and-place rig has them
+    build_bridge(rts["robot_bridge"], scene, trials)
+    build_mapper(rts["mapper"])
     method = method or build_method(job)
     attach(rts["decoder"], method, method.stepper())
     settings = SourceSettings(operator=job.operator, seed=job.seed)
     op = SyntheticOperator(load_hand(job.human), None, job.operator, job.seed, settings.rate_hz)
     model = OperatorModel(dict(job.constants)) if job.constants else None
-    source = StudySource(
-        rts["emg_source"], op, settings, job.method, model=model, experience=job.experience
-    )
-    rts["emg_source"].every(settings.samples_per_frame / settings.rate_hz, source.tick)
+    build_source(rts["emg_source"], op, settings, Study(job.method, model, job.experience))
     limit_s = clock.now_s + len(trials.objects) * (job.trial_timeout_s + 30.0)
     reported = 0
     try:

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from common.messages import EmgFrame, Message, RobotState, Status, SubspacePoint
+from teleop.view.foxglove_scene import DEFAULT_WRIST_M, object_position_m
 from teleop.view.hand import PosedHand
-from teleop.view.scene import DEFAULT_WRIST_M, object_position_m
 from teleop.view.topics import MODES, sample_times_ns
 
 

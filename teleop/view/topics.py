@@ -55,8 +55,8 @@ from common.messages import (
     SubspacePoint,
     TaskEvent,
 )
+from teleop.view.foxglove_scene import DEFAULT_WRIST_M, hand_entities, object_entity, table_entity
 from teleop.view.hand import PosedHand
-from teleop.view.scene import DEFAULT_WRIST_M, hand_entities, object_entity, table_entity
 
 MODES = ("normal", "spread", "closing", "holding")
 TF_PERIOD_NS = 33_000_000  # /tf and the object at most ~30 Hz: plenty for a 3D panel

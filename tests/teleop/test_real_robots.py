@@ -16,11 +16,11 @@ import zenoh
 from common.codec import decode_any
 from common.messages import RobotState, Status
 from common.session import client_config
+from fakes.ros2_robot import STORE, FakeRos2Robot
+from fakes.sdh2_firmware import FakeFirmware
+from fakes.sdh2_server import TcpServer
 from services.robot_bridge.sim.sdh_hand import SDH
 from tests.conftest import free_port, teleop, wait_for
-from tests.fakes.ros2_robot import STORE, FakeRos2Robot
-from tests.fakes.sdh2_firmware import FakeFirmware
-from tests.fakes.sdh2_server import TcpServer
 
 pytestmark = [pytest.mark.realtime, pytest.mark.slow]
 AXES = SDH.firmware_axes["sdh2"]

@@ -17,7 +17,7 @@ from typing import Literal
 
 import numpy as np
 
-from common import scene
+from common import grasp_scene as scene
 from common.hand_model import HandModel
 from services.emg_source.simulated_operator.forward_model import (
     AMPLIFIERS,

@@ -1,7 +1,7 @@
 """Scripts for the synthetic operator, one per way a decoding method is trained or used.
 
 Each builder returns a list of operator segments (operator.py). The grasp
-scenarios reach the object of the default scene (common/scene.py), grasp it the way their
+scenarios reach the object of the default scene (common/grasp_scene.py), grasp it the way their
 method needs, lift it and hold it.
 """
 
@@ -10,8 +10,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import replace
 
-from common import scene
-from common.protocol import recalibration_schedule, training_schedule
+from common import grasp_scene as scene
+from common.training_protocol import recalibration_schedule, training_schedule
 from services.emg_source.simulated_operator.forward_model import GRASPS, WRIST_MOTIONS
 from services.emg_source.simulated_operator.operator import Segment
 
@@ -23,7 +23,8 @@ Wrist = tuple[float, float, float]
 def training_protocol(
     minutes: float = 2.0, interval_s: float = 30.0, hold_s: float = 3.0, repeats: int = 2
 ) -> list[Segment]:
-    """The paper's protocol (common/protocol.py) as segments: free motion between the holds."""
+    """The paper's protocol (common/training_protocol.py) as segments: free motion between the
+    holds."""
     segments: list[Segment] = []
     t = 0.0
     for start, end, gesture in training_schedule(minutes, interval_s, hold_s, repeats):

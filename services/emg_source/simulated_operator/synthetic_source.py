@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import scene
+from common import grasp_scene as scene
 from common.messages import CalibrationPrompt, EmgFrame, GestureLabel, GloveFrame, TrackerPose
 from common.recording import Recording
 from common.runtime import Rejected, ServiceRuntime

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pybullet_data
 
-from common import scene
+from common import grasp_scene as scene
 
 IIWA_URDF = "kuka_iiwa/model.urdf"
 ARM_JOINTS = 7

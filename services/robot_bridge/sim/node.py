@@ -18,10 +18,12 @@ from common.messages import HandCommand, RobotState, TaskEvent, TaskState
 from common.runtime import Rejected, ServiceRuntime
 from services.robot_bridge.sim.frames import FrameSaver
 from services.robot_bridge.sim.lockstep import CommandTimeline
-from services.robot_bridge.sim.pick_place_scene import PickPlaceScene
+from services.robot_bridge.sim.objects import select
+from services.robot_bridge.sim.pick_place_scene import Layout, PickPlaceScene
 from services.robot_bridge.sim.pick_place_trials import PickPlaceTrials
 from services.robot_bridge.sim.sdh_hand import SDH, closure, finger_spread
-from services.robot_bridge.sim.simulation import SdhSimulation
+from services.robot_bridge.sim.simulation import SdhSimulation, SimConfig
+from services.robot_bridge.sim.trial_scoring import TIMEOUT_S
 
 
 @dataclass(frozen=True)
@@ -248,3 +250,51 @@ class BridgeNode:
             self.rt.every(0.05, self.watchdog)
         else:
             self.rt.every(self.period_s, self.tick)
+
+
+SCENES = ("grasp", "pick_place")
+
+
+@dataclass(frozen=True)
+class SimRig:
+    """Which simulated rig: ``scene`` "grasp" (the SDH on a gantry over a table and one
+    cylinder) or "pick_place" (the SDH on a 7-DOF arm, the study's objects and trials:
+    ``objects`` all, a count or names separated by commas, ``trial_timeout_s`` per object,
+    ``practice`` trials first); ``timestep_s`` the physics step, s; ``gui`` pybullet's window."""
+
+    scene: str = "grasp"
+    objects: str = "all"
+    trial_timeout_s: float = TIMEOUT_S
+    practice: int = 0
+    timestep_s: float = 1.0 / 500.0
+    gui: bool = False
+
+    def build(self) -> tuple[SdhSimulation | PickPlaceScene, PickPlaceTrials | None]:
+        """The simulation and, on the pick-and-place rig, its trials (ValueError naming what
+        is wrong: an unknown scene or object, a practice count the objects cannot give)."""
+        if self.scene not in SCENES:
+            raise ValueError(f"scene {self.scene!r}: choose one of {', '.join(SCENES)}")
+        if self.scene == "grasp":
+            return SdhSimulation(SimConfig(timestep_s=self.timestep_s, gui=self.gui)), None
+        objects = select(self.objects)
+        scene = PickPlaceScene(Layout(timestep_s=self.timestep_s), gui=self.gui)
+        try:
+            trials = PickPlaceTrials(scene, objects, self.trial_timeout_s, self.practice)
+        except ValueError as exc:
+            scene.close()
+            raise ValueError(f"practice: {exc}") from exc
+        return scene, trials
+
+
+def build_bridge(
+    rt: ServiceRuntime,
+    sim: SdhSimulation | PickPlaceScene,
+    trials: PickPlaceTrials | None = None,
+    settings: BridgeSettings | None = None,
+) -> BridgeNode:
+    """The simulated bridge's node on ``rt`` (subscribed to commands, stepping ``sim`` and
+    publishing its state), started: the one wiring of the service's main, the in-process
+    pipeline and the study. ``sim`` and ``trials`` from :meth:`SimRig.build`."""
+    node = BridgeNode(rt, sim, settings or BridgeSettings(), trials)
+    node.start()
+    return node

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from common import scene
+from common import grasp_scene as scene
 from services.robot_bridge.sim.arm import ArmConfig, ArmWithHand, CartesianController
 from services.robot_bridge.sim.objects import ObjectSpec, build, tilt_rad
 from services.robot_bridge.sim.physics_client import bullet_client

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import scene
+from common import grasp_scene as scene
 from services.robot_bridge.sim.physics_client import bullet_client
 from services.robot_bridge.sim.sdh_hand import FINGERS, HAND_JOINTS, SdhHand
 

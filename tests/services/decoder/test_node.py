@@ -10,7 +10,7 @@ from common.messages import EmgFrame, GloveFrame, RobotState, SubspacePoint
 from common.subspace import SubspaceMap
 from services.decoder.methods.glove import GloveMethod
 from services.decoder.methods.matrone import MatroneMethod
-from services.decoder.service import EmgNode, GloveNode, attach
+from services.decoder.node import EmgNode, GloveNode, attach
 from services.emg_source.simulated_operator.scenarios import wrist_protocol
 from services.emg_source.simulated_operator.session_file import record_synthetic
 from tests.memory import KEYS, Rig

@@ -7,8 +7,8 @@ import subprocess
 
 import pytest
 
+from fakes.long_term_armband import write_day
 from tests.conftest import ROOT, teleop
-from tests.fakes.long_term_armband import write_day
 
 LONG_TERM = ROOT.parent / "shared" / "data" / "kanoga_longterm" / "data"
 CLASSES = ["--classes", "rest=1,spread=2,contraction=3"]

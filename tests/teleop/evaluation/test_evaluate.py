@@ -270,7 +270,7 @@ def test_subject_folders_of_train_and_test_recordings(human, tmp_path):
 
 
 def test_db1_layout_subjects_give_ratios_to_the_mean_predictor_and_the_paper_row(tmp_path):
-    from tests.fakes.db1_file import db1_like
+    from fakes.db1_file import db1_like
 
     for k in (1, 2):
         (tmp_path / f"S{k}").mkdir()

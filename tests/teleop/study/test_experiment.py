@@ -10,7 +10,7 @@ import subprocess
 
 import pytest
 
-from services.decoder.service import DEFAULT_STATE_DELAY_S
+from services.decoder.node import DEFAULT_STATE_DELAY_S
 from teleop.study.experiment import stall_state_delay_s
 from tests.conftest import free_port, teleop
 

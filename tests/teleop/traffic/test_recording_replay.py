@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from common.recording_files import ReadOptions, read_recording
+from fakes.db1_file import db1_like
 from teleop.traffic.recording_replay import masks, subset
 from tests.conftest import free_port, teleop
-from tests.fakes.db1_file import db1_like
 
 
 def test_subset_keeps_the_chosen_repetitions_as_one_stream(tmp_path):

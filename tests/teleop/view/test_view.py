@@ -13,9 +13,9 @@ import pytest
 from mcap.reader import make_reader
 
 from common.mcap_log import read_mcap
+from fakes.foxglove_client import collect
 from services.robot_bridge.sim.sdh_hand import SDH
 from tests.conftest import free_port, teleop, wait_for
-from tests.teleop.foxglove_client import collect
 
 # one at a time with test_pipeline's demo (see there)
 pytestmark = [pytest.mark.realtime, pytest.mark.slow, pytest.mark.xdist_group("full_demo")]

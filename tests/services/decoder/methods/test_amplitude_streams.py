@@ -7,11 +7,11 @@ import pytest
 
 from common.messages import EmgFrame
 from common.recording_files import ReadOptions, read_recording
+from fakes.db1_file import db1_like
 from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import emg_features
 from services.decoder.methods.base import fit_recording, nrmse
 from services.decoder.methods.pca import PcaMethod
-from tests.fakes.db1_file import db1_like
 
 SMALL = {"krr_max_samples": 800, "krr_cv_samples": 300}
 
@@ -50,7 +50,7 @@ def test_pca_on_an_amplitude_stream_keeps_its_kind_and_decodes_live_as_trained(d
 
 
 def test_the_decoder_refuses_raw_frames_for_an_amplitude_model(db1):
-    from services.decoder.service import stream_misfit
+    from services.decoder.node import stream_misfit
 
     method = fit_recording(PcaMethod(**SMALL), db1)
     frame = dict(seq=0, stamp_ns=0, rate_hz=100.0, channels=10, samples=[[0.1] * 10],

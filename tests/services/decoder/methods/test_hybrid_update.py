@@ -9,7 +9,7 @@ from common.subspace import SubspaceMap
 from services.decoder.artifact import ArtifactError
 from services.decoder.methods.base import fit_recording, update_recording
 from services.decoder.methods.hybrid import HybridMethod
-from services.decoder.service import attach
+from services.decoder.node import attach
 from services.decoder.staleness import DEFAULT_RATIO
 from services.emg_source.simulated_operator.scenarios import (
     recalibration_protocol,

@@ -10,6 +10,7 @@ import pytest
 import zenoh
 
 from common.session import client_config
+from fakes.ros2_robot import FakeRos2Robot
 from services.robot_bridge.device import DeviceRefused, LinkLost
 from services.robot_bridge.ros2 import wire
 from services.robot_bridge.ros2.device import Ros2Device, Ros2Topics
@@ -18,7 +19,6 @@ from services.robot_bridge.ros2.participant import Ros2Participant
 from services.robot_bridge.sim.sdh_hand import SDH
 from services.robot_bridge.sim.simulation import urdf_path
 from tests.conftest import wait_for
-from tests.fakes.ros2_robot import FakeRos2Robot
 
 THEIRS = [SDH.ros_joint_names[n] for n in SDH.joint_names]
 

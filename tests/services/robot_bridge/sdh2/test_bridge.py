@@ -10,12 +10,12 @@ import pytest
 
 from common.hand_model import load_hand
 from common.messages import HandCommand, RobotState
+from fakes.sdh2_firmware import FakeFirmware
+from fakes.sdh2_server import PtyServer, TcpServer
 from services.robot_bridge.device_node import DeviceBridgeNode, DeviceSettings
 from services.robot_bridge.sdh2.device import Sdh2Device
 from services.robot_bridge.sim.sdh_hand import SDH
 from tests.conftest import wait_for
-from tests.fakes.sdh2_firmware import FakeFirmware
-from tests.fakes.sdh2_server import PtyServer, TcpServer
 from tests.memory import KEYS, Rig
 
 AXES = SDH.firmware_axes["sdh2"]

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from common import scene
+from common import grasp_scene as scene
 from common.hand_model import load_hand
 from common.subspace import SubspaceMap
 from services.robot_bridge.sim.simulation import FINGERS, HAND_JOINTS, SdhSimulation

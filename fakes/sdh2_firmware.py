@@ -1,7 +1,7 @@
 """A fake Schunk SDH2 at the byte level of its protocol (the real hand cannot exist here): the
 firmware's ASCII and binary commands, pose-mode motion at the velocity limits, fingers blocked by
 a simulated object, and faults on demand. Pure: bytes in, bytes out; time from a clock.
-:mod:`tests.fakes.sdh2_server` serves it over a pty and over TCP."""
+:mod:`fakes.sdh2_server` serves it over a pty and over TCP."""
 
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from common.protocol import recalibration_schedule, training_schedule
+from common.training_protocol import recalibration_schedule, training_schedule
 from services.emg_source.simulated_operator.scenarios import recalibration_protocol
 
 

@@ -19,7 +19,7 @@ from foxglove.messages import (
     Vector3,
 )
 
-from common import scene
+from common import grasp_scene as scene
 from common.messages import TaskState
 from services.robot_bridge.sim.simulation import SimConfig
 from teleop.view.hand import PosedHand, Visual

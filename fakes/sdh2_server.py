@@ -1,4 +1,4 @@
-"""Serve a :class:`~tests.fakes.sdh2_firmware.FakeFirmware` as a real SDH2 is reached: over a
+"""Serve a :class:`~fakes.sdh2_firmware.FakeFirmware` as a real SDH2 is reached: over a
 pseudo-terminal (its RS232 port, opened with pyserial like a /dev/ttyUSB0) or over a TCP socket
 on 127.0.0.1 (its Ethernet port). ``unplug()`` / ``plug()`` cut and restore the link: the pty
 goes silent (a pulled RS232 cable shows as timeouts), the TCP connection is closed and new ones
@@ -13,7 +13,7 @@ import socket
 import threading
 import tty
 
-from tests.fakes.sdh2_firmware import FakeFirmware
+from fakes.sdh2_firmware import FakeFirmware
 
 
 class PtyServer:
