@@ -7,6 +7,7 @@ import argparse
 import re
 import sys
 import textwrap
+from pathlib import Path
 from typing import NoReturn
 
 
@@ -52,3 +53,15 @@ class ArgumentParser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         sys.stderr.write(f"{self.prog}: error: {message} (see {self.prog} --help)\n")
         sys.exit(2)
+
+
+def add_glove_args(ap: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """``--human`` (the glove's human hand model) and ``--calibration`` (an operator's
+    calibration file), as every command that projects a glove into T reads them."""
+    ap.add_argument("--human", default="human_cyberglove22", help="human hand model of the glove")
+    ap.add_argument(
+        "--calibration",
+        type=Path,
+        metavar="FILE",
+        help="operator calibration (teleop calibrate) that projects the glove into T",
+    )

@@ -1,3 +1,5 @@
+"""`python -m services.decoder`: the same as `teleop run decoder`."""
+
 import sys
 
 from services.decoder.service import main

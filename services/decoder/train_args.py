@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from common.arguments import ArgumentParser
+from common.arguments import ArgumentParser, add_glove_args
 from common.method_registry import method_names
 from common.recording_files import add_reading_args
 from services.decoder.feature_specs import FEATURE_SETS
@@ -46,13 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"{', '.join(m for m in method_names() if m != 'glove')} (see `teleop methods`), "
         "a plugin's name or module:Class",
     )
-    ap.add_argument("--human", default="human_cyberglove22", help="human hand model of the glove")
-    ap.add_argument(
-        "--calibration",
-        type=Path,
-        metavar="FILE",
-        help="operator calibration (teleop calibrate) used to project the glove into T",
-    )
+    add_glove_args(ap)
     g = ap.add_argument_group("method parameters (each method takes those it has)")
     g.add_argument(
         "--settings",

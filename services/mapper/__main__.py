@@ -1,3 +1,5 @@
+"""`python -m services.mapper`: the same as `teleop run mapper`."""
+
 import sys
 
 from services.mapper.service import main

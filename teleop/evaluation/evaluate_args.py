@@ -7,7 +7,7 @@ import argparse
 from dataclasses import fields
 from pathlib import Path
 
-from common.arguments import ArgumentParser
+from common.arguments import ArgumentParser, add_glove_args
 from common.recording_files import add_reading_args
 from services.decoder.feature_specs import FEATURE_SETS
 from services.decoder.learner_params import LearnerParams
@@ -81,13 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="also score KRR and the classifiers with the paper's stated filter (0.5 s, "
         "200 Hz cut-off at 5 kHz, i.e. 8 Hz on a 200 Hz stream)",
     )
-    ap.add_argument("--human", default="human_cyberglove22", help="human hand model of the glove")
-    ap.add_argument(
-        "--calibration",
-        type=Path,
-        metavar="FILE",
-        help="operator calibration (teleop calibrate) to project the glove into T",
-    )
+    add_glove_args(ap)
     ap.add_argument(
         "--recalibrate",
         type=float,
