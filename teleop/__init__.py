@@ -4,6 +4,6 @@ spy, record, replay, the ROS 2 recording profile, the zenoh-cli plugin), ``view/
 Foxglove view and its snapshot), ``capture/`` (prompting a person: a training session, a glove
 calibration), ``evaluation/`` (offline scores: Table II, sessions put on again, the variance
 check), ``study/`` (the pick-and-place study) and ``demo/``. Beside them: in_process.py, the
-four services' nodes in one process (the demo's and the study's), and the small `methods` and
-`hands` commands. Teleop imports ``common`` and the services; nothing imports teleop back; a
-command's module is named for its command."""
+four services' nodes in one process (the demo's and the study's), run_report.py, what a run did
+(summary and timeline), and the small `methods` and `hands` commands. Teleop imports ``common``
+and the services; nothing imports teleop back; a command's module is named for its command."""

@@ -21,7 +21,7 @@ from services.emg_source.simulated_operator.synthetic_source import SourceSettin
 from services.emg_source.simulated_operator.wiring import build_source
 from services.mapper.node import MapperSettings, build_mapper
 from services.robot_bridge.sim.node import SimRig, build_bridge
-from teleop.demo.report import Capture
+from teleop.run_report import Capture
 
 ORDER = ("emg_source", "decoder", "mapper", "robot_bridge")  # upstream first, each instant
 

@@ -1,2 +1,2 @@
 """`teleop demo`: the whole pipeline on this machine from a synthetic training session to a
-live grasp (demo.py, its parser in demo_args.py) and its summary and timeline (report.py)."""
+live grasp (demo.py, its parser in demo_args.py), reported by teleop/run_report.py."""

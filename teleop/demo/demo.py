@@ -21,11 +21,11 @@ from common.session import client_config, open_session
 from services.decoder.methods.base import load_method
 from services.emg_source.simulated_operator.scenarios import SCENARIOS
 from teleop.demo.demo_args import build_parser
-from teleop.demo.report import Capture, summarise, write_timeline
 from teleop.in_process import InProcessPipeline
 from teleop.launch.launch import local_supervisor
 from teleop.launch.processes import exit_on_sigterm, port_free, run_step, teleop_argv, wait_for_port
 from teleop.launch.spec import ServiceSpec, one_machine
+from teleop.run_report import Capture, summarise, write_timeline
 
 SERVICES = ("robot_bridge", "mapper", "decoder")
 

@@ -33,11 +33,11 @@ from common.recording_files import ReadOptions, read_recording
 from common.session import client_config, open_session
 from common.subspace import SubspaceMap
 from services.decoder.methods.base import fit_recording, load_method, nrmse
-from teleop.demo.report import Capture, operator_stream, robot_states
 from teleop.evaluation.evaluate import reps
 from teleop.launch.launch import local_supervisor
 from teleop.launch.processes import port_free, wait_for_port
 from teleop.launch.spec import ServiceSpec, one_machine
+from teleop.run_report import Capture, operator_stream, robot_states
 
 SERVICES = ("robot_bridge", "mapper", "decoder")
 PSI_AXES = ("alpha", "sigma", "epsilon")

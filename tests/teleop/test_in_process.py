@@ -13,8 +13,8 @@ from services.decoder.methods.base import fit_recording
 from services.emg_source.simulated_operator.forward_model import AMPLIFIERS, Amplifier
 from services.emg_source.simulated_operator.scenarios import SCENARIOS
 from services.emg_source.simulated_operator.session_file import record_synthetic
-from teleop.demo.report import Capture, summarise
 from teleop.in_process import InProcessPipeline
+from teleop.run_report import Capture, summarise
 from tests.conftest import teleop
 
 # smaller fits than the defaults: a quick test, and still a grasp

@@ -27,7 +27,6 @@ from services.decoder.donning import (
     to_model_frame,
     unrotate,
 )
-from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
 from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import (
@@ -41,6 +40,7 @@ from services.decoder.learning import (
     warm_up_samples,
 )
 from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
+from services.decoder.methods.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.packed_models import PackedForest, PackedKernelRidge
 from services.decoder.recalibration import (
     SessionAnchor,

@@ -26,11 +26,11 @@ from typing import Any
 import numpy as np
 
 from common.method_card import Instructions, MethodCard
-from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
 from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import emg_features, training_summary, warm_up_samples
 from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
+from services.decoder.methods.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 
 MOTIONS = ("flexion", "extension", "abduction", "adduction")
 ANTAGONIST = {"flexion": "extension", "extension": "flexion", "abduction": "adduction"}

@@ -21,7 +21,6 @@ from common.calibration import human_map
 from common.hand_model import load_hand
 from common.method_card import Instructions, MethodCard
 from common.subspace import PcaBasis, SubspaceMap
-from services.decoder.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.frame_models import FrameResult
 from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import (
@@ -33,6 +32,7 @@ from services.decoder.learning import (
     warm_up_samples,
 )
 from services.decoder.methods.base import Decoded, DecoderMethod, estimator_params
+from services.decoder.methods.envelope_stepper import MEDIAN_WINDOW_S, EnvelopeStepper
 from services.decoder.packed_models import PackedKernelRidge
 
 _L = LearnerParams()

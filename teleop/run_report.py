@@ -1,4 +1,6 @@
-"""What the demo captured on zenoh, turned into summary.json and a PNG timeline."""
+"""What a run of the pipeline did, from the payloads it published (over zenoh or on the
+in-process bus): summary.json and a PNG timeline; the demo, the in-process pipeline and the
+replay of a real recording report with it."""
 
 from __future__ import annotations
 

@@ -3,7 +3,7 @@
 
 from common.codec import encode, encoding_of
 from common.messages import EmgFrame, RobotState, TaskState
-from teleop.demo.report import Capture, summarise, write_timeline
+from teleop.run_report import Capture, summarise, write_timeline
 from tests.common.wire_examples import SDH_JOINTS
 
 
