@@ -1,1 +1,2 @@
-"""The pipeline's services; each one runs alone as `python -m services.<name>`."""
+"""The pipeline's services; each one runs alone as `python -m services.<name>` (`teleop run
+<name>`). A service imports ``common`` and its own folder, never another service."""
