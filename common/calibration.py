@@ -21,6 +21,8 @@ from common.subspace import SubspaceMap, calibration_ranges
 
 FORMAT = "teleop-calibration"
 VERSION = 1
+SETTLE_S = 3.0  # the protocol's time to get into each pose, s (`teleop calibrate --settle`)
+HOLD_S = 2.0  # ... and to hold it while the glove is averaged, s (`teleop calibrate --hold`)
 
 
 class CalibrationError(ValueError):

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from common.arguments import ArgumentParser
-from common.calibration import make_calibration, save_calibration
+from common.calibration import HOLD_S, SETTLE_S, make_calibration, save_calibration
 from common.codec import DecodeError, decode, encode, encoding_of
 from common.hand_model import CALIBRATION_POSES, HandModelError, load_hand
 from common.messages import CalibrationPrompt, GloveFrame
@@ -35,9 +35,11 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--hand", default="human_cyberglove22", help="human hand model of the glove")
     ap.add_argument("--operator", default="", help="operator name stored in the file")
     ap.add_argument(
-        "--settle", type=float, default=3.0, metavar="S", help="time to get into a pose"
+        "--settle", type=float, default=SETTLE_S, metavar="S", help="time to get into a pose"
     )
-    ap.add_argument("--hold", type=float, default=2.0, metavar="S", help="averaging time per pose")
+    ap.add_argument(
+        "--hold", type=float, default=HOLD_S, metavar="S", help="averaging time per pose"
+    )
     ap.add_argument("--max-noise-deg", type=float, default=4.0, help="largest joint std in a hold")
     ap.add_argument("--retries", type=int, default=2, help="redos allowed per pose")
     ap.add_argument(

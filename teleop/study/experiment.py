@@ -48,7 +48,7 @@ from teleop.launch.launch import local_supervisor
 from teleop.launch.processes import exit_on_sigterm, port_free, run_step, teleop_argv, wait_for_port
 from teleop.launch.spec import ServiceSpec, one_machine
 from teleop.launch.supervisor import Supervisor
-from teleop.study.plan import Session, plan
+from teleop.study.plan import STUDY_HUMAN, Session, plan
 from teleop.study.report import categories, comparisons, perturbation, render_perturbation
 from teleop.study.table import ordering, render, table, write_csv, write_json
 
@@ -137,14 +137,30 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def train_models(args, operators: list[int], methods: list[str]) -> dict[tuple[int, str], Path]:
-    """A model per operator and trained method, from a synthetic session of its own. One
-    after the other: the fits use both cores (two at once took two to five times longer each)."""
+    """What each session's decoder loads, per operator and method (kept in --out/models and
+    reused): a model trained on a synthetic session of the operator's own, or, for a method
+    that reads the glove, the operator's glove calibration, made as a participant makes it
+    (`teleop calibrate`'s protocol on the simulated operator). The fits one after the other:
+    they use both cores (two at once took two to five times longer each)."""
     folder = args.out / "models"
     tag = "_paper" if args.paper else ""
     models = {(op, m): folder / f"o{op}_{m}{tag}.npz" for op in operators for m in methods}
     models = {k: v for k, v in models.items() if method_card(k[1]).targets != "none"}
     for op in operators:
         _train_operator(args, op, methods, models)
+    from common.calibration import save_calibration  # pydantic models: not for --help
+    from common.hand_model import load_hand
+    from services.emg_source.simulated_operator.glove_calibration import calibrate_operator
+
+    gloves = [m for m in methods if method_card(m).input == "glove"]
+    for op in operators if gloves else []:
+        path = folder / f"o{op}_glove_calibration.json"
+        if path.exists():
+            print(f"  calibration {path} exists: reused", flush=True)
+        else:
+            hand = load_hand(STUDY_HUMAN)
+            save_calibration(calibrate_operator(hand, op, seed=1000 * args.seed + op), path)
+        models.update({(op, m): path for m in gloves})
     return models
 
 
@@ -278,7 +294,9 @@ def start_session(args, run: StudyRun, s: Session, endpoint: str) -> Supervisor:
     model = run.models.get((s.operator, s.method))
     decoder = ["--method", s.method, "--robot-state", "at-frame",
                "--state-delay", f"{stall_state_delay_s():.4f}"]  # fmt: skip
-    decoder += ["--model", str(model)] if model else []
+    if model:
+        glove = method_card(s.method).input == "glove"  # its model is the calibration
+        decoder += ["--calibration" if glove else "--model", str(model)]
     source = ["--scenario", "pick_place", "--technique", s.method, "--clock", "sim",
               "--operator", str(s.operator), "--seed", str(session_seed(args, s)),
               "--operator-constants", str(run.constants_file),

@@ -27,6 +27,7 @@ from services.mapper.node import build_mapper
 from services.robot_bridge.sim.node import SimRig, build_bridge
 from services.robot_bridge.sim.pick_place_trials import TrialResult
 from teleop.in_process import ORDER, step_runtimes
+from teleop.study.plan import STUDY_HUMAN
 
 
 @dataclass(frozen=True)
@@ -37,17 +38,22 @@ class SessionJob:
     method: str
     objects: str
     seed: int
-    model: Path | None = None  # the trained model (None: a method that learns nothing)
+    model: Path | None = None  # the trained model, or a glove method's operator calibration
     trial_timeout_s: float = 240.0
     practice: int = 0
     experience: int = 0  # trials of the study the operator did before this session
     constants: tuple[tuple[str, float], ...] | None = None  # operator model values
-    human: str = "human_cyberglove22"
+    human: str = STUDY_HUMAN
 
 
 def build_method(job: SessionJob) -> DecoderMethod:
+    """The session's decoder: its trained model loaded, or a method that learns nothing
+    configured (with the operator's calibration when it reads the glove)."""
     if method_card(job.method).targets == "none":
-        return method_class(job.method)().fit()
+        cls = method_class(job.method)
+        known = cls().get_params()
+        given = {"human": job.human, "calibration": job.model and str(job.model)}
+        return cls(**{k: v for k, v in given.items() if k in known}).fit()
     if job.model is None:
         raise ValueError(f"method {job.method} needs a trained model")
     return load_method(job.model, job.method)

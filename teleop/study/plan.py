@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+STUDY_HUMAN = "human_cyberglove22"  # the hand model of the simulated operators' glove
+
 
 @dataclass(frozen=True)
 class Session:

@@ -39,6 +39,9 @@ def test_a_short_study_runs_end_to_end(tmp_path):
     assert "37.6 +- 3.8" in text and "## Per object category" in text
     assert "the paper" in text and "| reaction_s |" in (out / "operator_model.md").read_text()
     assert "practice" in (out / "trials" / "o0_glove.jsonl").read_text()
+    # the glove session decoded with the operator's own calibration, made before the sessions
+    calibration = out / "models" / "o0_glove_calibration.json"
+    assert json.loads(calibration.read_text())["operator"] == "simulated operator 0"
     assert (out / "times_per_object.png").stat().st_size > 1000
     assert any((out / "frames").rglob("*.png"))
     for service in ("emg_source", "decoder", "mapper", "robot_bridge"):
@@ -74,6 +77,7 @@ def test_an_in_process_study_reports_whether_it_holds_under_perturbation(tmp_pat
         assert all(0.7 <= r <= 1.3 for r in ratios) and max(ratios) > 1.05
         assert values["grasp_height_m"] == base["grasp_height_m"]  # the rig's, not perturbed
     assert len(list(csv.DictReader((out / "trials.csv").open()))) == 1
+    assert (out / "models" / "o0_glove_calibration.json").exists()  # made once, reused
 
 
 @pytest.mark.parametrize(
