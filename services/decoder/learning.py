@@ -450,30 +450,34 @@ def _choice(
     return KrrChoice(kept_a, kept_g, means[(kept_a, kept_g)], means, warning)
 
 
+def krr_estimator(alpha: float, gamma: float, params: LearnerParams, n_samples: int):
+    """The unfitted regressor of ``params.krr_solver`` with these settings, for ``n_samples``
+    training samples: scaled RBF kernel ridge ("subsample" on its subsample, "exact" on every
+    sample) or a Nystroem map with ridge ("nystroem", at most ``nystroem_components``)."""
+    if params.krr_solver not in KRR_SOLVERS:
+        raise ValueError(f"krr_solver {params.krr_solver!r} is not one of {KRR_SOLVERS}")
+    if params.krr_solver in ("subsample", "exact"):
+        return kernel_ridge(alpha, gamma, params.krr_center)
+    return make_pipeline(
+        StandardScaler(),
+        Nystroem(
+            gamma=gamma,
+            n_components=min(params.nystroem_components, n_samples),
+            random_state=params.seed,
+        ),
+        Ridge(alpha=alpha),
+    )
+
+
 def refit_regressor(
     choice: KrrChoice, x: np.ndarray, y: np.ndarray, params: LearnerParams, progress: Progress
 ) -> PackedKernelRidge:
     """The regressor to keep, on the ``krr_max_samples`` subsample x, y ("subsample") or on
     all normal samples ("exact", "nystroem")."""
-    if params.krr_solver not in KRR_SOLVERS:
-        raise ValueError(f"krr_solver {params.krr_solver!r} is not one of {KRR_SOLVERS}")
-    alpha, gamma = choice.alpha, choice.gamma
-    if params.krr_solver in ("subsample", "exact"):
-        if params.krr_solver == "exact":
-            progress(f"refitting exact kernel ridge on all {len(x)} normal samples")
-        model = kernel_ridge(alpha, gamma, params.krr_center).fit(x, y)
-        return PackedKernelRidge.from_sklearn(model)
-    progress(f"refitting nystroem kernel ridge on all {len(x)} normal samples")
-    pipe = make_pipeline(
-        StandardScaler(),
-        Nystroem(
-            gamma=gamma,
-            n_components=min(params.nystroem_components, len(x)),
-            random_state=params.seed,
-        ),
-        Ridge(alpha=alpha),
-    )
-    return PackedKernelRidge.from_sklearn(pipe.fit(x, y))
+    model = krr_estimator(choice.alpha, choice.gamma, params, len(x))
+    if params.krr_solver != "subsample":
+        progress(f"refitting {params.krr_solver} kernel ridge on all {len(x)} normal samples")
+    return PackedKernelRidge.from_sklearn(model.fit(x, y))
 
 
 def fit_kernel_ridge(

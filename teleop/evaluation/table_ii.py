@@ -43,7 +43,7 @@ from services.decoder.learning import (
     cv_blocks,
     emg_features,
     grow_forest,
-    kernel_ridge,
+    krr_estimator,
     random_forest,
     regression_mask,
     resolved_spec,
@@ -188,7 +188,8 @@ def regressors(
         for pair in dict.fromkeys((c.alpha, c.gamma) for c in choices.values()):
             names = [t for t, c in choices.items() if (c.alpha, c.gamma) == pair]
             y = np.hstack([ys[t] for t in names])
-            model = kernel_ridge(*pair, params.krr_center).fit(x[idx], y[idx])
+            rows = idx if params.krr_solver == "subsample" else slice(None)  # else all samples
+            model = krr_estimator(*pair, params, len(x)).fit(x[rows], y[rows])
             model.choices_ = choices
             start = 0
             for t in names:

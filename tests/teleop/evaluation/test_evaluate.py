@@ -300,3 +300,27 @@ def test_db1_layout_subjects_give_ratios_to_the_mean_predictor_and_the_paper_row
             rows = sub["regression"]["method2"]
             for c in ("basis1", "basis2"):  # far better than the mean on this simple forearm
                 assert rows["KRR"][c] < 0.7 * rows["mean predictor"][c], (name, c, rows)
+
+
+def test_the_kernel_ridge_rows_fit_with_the_solver_asked_for():
+    """`teleop evaluate --set krr_solver=...` fits Table II's KRR as `teleop train` would: on
+    its subsample (the default), or a Nystroem map with ridge on every training sample."""
+    from sklearn.kernel_approximation import Nystroem
+
+    from services.decoder.learner_params import LearnerParams
+    from teleop.evaluation.table_ii import regressors
+
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(600, 4))
+    ys = {"t": np.column_stack([np.sin(x[:, 0]), x[:, 1] ** 2])}
+    fitted = {}
+    for solver in ("subsample", "nystroem"):
+        params = LearnerParams(
+            krr_solver=solver, krr_max_samples=200, krr_cv_samples=100, nystroem_components=50
+        )
+        krr = regressors(params, lambda _: None, np.arange(len(x)), 100.0)["KRR"]
+        fitted[solver] = krr(x, ys)["t"][0]
+    nystroem = fitted["nystroem"].steps[1][1]
+    assert isinstance(nystroem, Nystroem) and nystroem.n_components == 50
+    assert not any(isinstance(s, Nystroem) for _, s in fitted["subsample"].regressor_.steps)
+    assert len(fitted["subsample"].regressor_[-1].dual_coef_) == 200  # its subsample only
