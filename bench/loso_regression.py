@@ -33,7 +33,8 @@ CANDIDATES: dict[str, tuple[LearnerParams, str | None]] = {
     "default": (DEFAULT, None),
     "paper": (replace(PAPER, features="envelope"), None),
     "no history": (replace(DEFAULT, context_time_constants_s=()), None),
-    "history to 1 s": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0)), None),
+    "coarser history": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0)), None),
+    "history to 3 s": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0, 3.0)), None),
     "floor 0.1 %": (replace(DEFAULT, log_floor_fraction=0.001), None),
     "contiguous folds": (replace(DEFAULT, cv_block_s=0.0), None),
     "glove from recording": (DEFAULT, "recording"),
@@ -46,10 +47,14 @@ COLUMNS = (
 )
 
 
-def krr_ratios(path: Path, params: LearnerParams, glove: str | None) -> np.ndarray:
-    """KRR's ratio to the mean predictor (4,) on one subject's file."""
+def krr_ratios(
+    path: Path, params: LearnerParams, glove: str | None, order: str = "shuffled"
+) -> np.ndarray:
+    """KRR's ratio to the mean predictor (4,) on one subject's file, its test sets' movements
+    in ``order`` (`teleop evaluate --test-order`)."""
     args = build_parser().parse_args(
         ["--train", str(path), "--train-reps", "1,3,4,6,8,9,10", "--test-reps", "2,5,7"]
+        + ["--test-order", order]
     )
     options = replace(ReadOptions.from_args(args), glove_calibration=glove)
     subject = load_subject(path.stem, [path], [], args, options)
@@ -63,6 +68,13 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folder", type=Path, help="a folder of NinaPro DB1 S<k>_A1_E1.mat files")
     ap.add_argument("--only", nargs="*", default=None, help="candidates to compare")
+    ap.add_argument(
+        "--test-order",
+        choices=("shuffled", "recorded"),
+        default="shuffled",
+        help="the test sets' movements shuffled (the default, as teleop evaluate) or in the "
+        "file's order, where a memory of seconds recalls the previous repetition",
+    )
     args = ap.parse_args()
     files = sorted(args.folder.glob("S*_A1_E1.mat"))
     if len(files) < 3:
@@ -73,7 +85,7 @@ def main() -> int:
         for name in names:
             t = time.perf_counter()
             params, glove = CANDIDATES[name]
-            scores[name] = {f.stem: krr_ratios(f, params, glove) for f in files}
+            scores[name] = {f.stem: krr_ratios(f, params, glove, args.test_order) for f in files}
             per = np.array(list(scores[name].values()))
             print(f"{name:22s} median {np.median(per, axis=0).round(3)} (sigma, epsilon, "
                   f"basis1, basis2) worst {per.max(axis=0).round(3)}  "

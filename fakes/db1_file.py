@@ -13,8 +13,11 @@ import scipy.io
 RATE_HZ = 100.0
 
 
-def db1_like(path: Path, movements: int = 4, repetitions: int = 6, seed: int = 0) -> Path:
-    """Write the file: per movement, ``repetitions`` of 2 s movement and 1.5 s rest."""
+def db1_like(
+    path: Path, movements: int = 4, repetitions: int = 6, seed: int = 0, emg_noise: float = 0.2
+) -> Path:
+    """Write the file: per movement, ``repetitions`` of 2 s movement and 1.5 s rest, each
+    electrode's amplitude times (1 + ``emg_noise`` N(0, 1))**2."""
     rng = np.random.default_rng(seed)
     move, rest = int(2.0 * RATE_HZ), int(1.5 * RATE_HZ)
     mixing = rng.uniform(0.0, 1.0, (movements, 10)) ** 3  # activation -> electrode amplitude
@@ -33,7 +36,7 @@ def db1_like(path: Path, movements: int = 4, repetitions: int = 6, seed: int = 0
     # the glove lags the muscles by ~100 ms; the electrodes' RMS is never below their noise
     lagged = np.vstack([np.zeros((10, movements)), activation[:-10]])
     glove = 60.0 + 120.0 * lagged @ fingers + rng.normal(0.0, 1.0, (n, 22))
-    emg = 0.02 + activation @ mixing * (1.0 + 0.2 * rng.standard_normal((n, 10))) ** 2
+    emg = 0.02 + activation @ mixing * (1.0 + emg_noise * rng.standard_normal((n, 10))) ** 2
     scipy.io.savemat(
         path,
         {

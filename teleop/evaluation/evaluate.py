@@ -31,6 +31,7 @@ from teleop.evaluation.table_ii import (
     render,
     training_floor,
 )
+from teleop.evaluation.movement_order import shuffled_movements
 
 RECORDING_SUFFIXES = (".mcap", ".csv", ".mat")
 
@@ -126,7 +127,10 @@ def load_subject(
             masks = split_by_repetition(rec, path, reps(args.train_reps))
             train.append((rec, np.any(list(masks.values()), axis=0)))
             for r, mask in split_by_repetition(rec, path, reps(args.test_reps)).items():
-                tests.append((rec, mask))
+                if args.test_order == "shuffled":
+                    tests.append((shuffled_movements(rec, mask, seed=r), None))
+                else:
+                    tests.append((rec, mask))
                 labels.append(f"{path.name} repetition {r}")
         else:
             train.append((rec, None))

@@ -51,6 +51,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--test-reps", default="", help="repetitions to test on, each a test set")
     ap.add_argument(
+        "--test-order",
+        choices=("shuffled", "recorded"),
+        default="shuffled",
+        help="with --test-reps: a test set's movements in a shuffled order (the default: no "
+        "feature's memory then recalls the same movement's previous repetition, which a "
+        "protocol of repetitions in a row offers and a live operator does not) or in the "
+        "file's order",
+    )
+    ap.add_argument(
         "--features",
         default=None,
         help="features of the classifiers: auto (the default: tdpsd on raw EMG, the "

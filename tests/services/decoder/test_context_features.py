@@ -65,4 +65,7 @@ def test_auto_features_follow_the_signal_and_unknown_ones_are_named():
         resolved_spec("auto", "rms")
     with pytest.raises(ValueError, match="feature 'bogus'"):
         resolved_spec("bogus")
-    assert extractor(100.0, 10, LearnerParams(), "context", "amplitude", 0.01).width == 50
+    averages = len(LearnerParams().context_time_constants_s)
+    assert extractor(100.0, 10, LearnerParams(), "context", "amplitude", 0.01).width == 10 * (
+        1 + averages
+    )

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from sklearn.ensemble import RandomForestClassifier
 
+from services.decoder.learner_params import LearnerParams
 from services.emg_source.simulated_operator.scenarios import pose_training, training_protocol
 from services.emg_source.simulated_operator.session_file import record_synthetic
 from tests.conftest import teleop
@@ -324,3 +325,28 @@ def test_the_kernel_ridge_rows_fit_with_the_solver_asked_for():
     assert isinstance(nystroem, Nystroem) and nystroem.n_components == 50
     assert not any(isinstance(s, Nystroem) for _, s in fitted["subsample"].regressor_.steps)
     assert len(fitted["subsample"].regressor_[-1].dual_coef_) == 200  # its subsample only
+
+
+def test_shuffled_test_order_takes_away_the_recall_of_the_previous_repetition(tmp_path):
+    """Noisy electrodes and each movement's repetitions in a row: a 10 s memory averages the
+    same movement's earlier repetitions in the file's order and looks far better than it is;
+    in the shuffled order (the default) it does not, and the default memory scores alike."""
+    from fakes.db1_file import db1_like
+    from teleop.evaluation.evaluate import build_parser
+    from teleop.evaluation.evaluate import run as evaluate_run
+
+    path = db1_like(tmp_path / "S1_A1_E1.mat", seed=1, emg_noise=2.0)
+
+    def ratio(order: str, memory_s: str) -> float:
+        args = build_parser().parse_args(
+            ["--train", str(path), "--train-reps", "1,3,4,6", "--test-reps", "2,5"]
+            + ["--test-order", order, "--set", f"context_time_constants_s={memory_s}"]
+            + ["--set", "krr_max_samples=1000", "--set", "krr_cv_samples=400"]
+        )
+        rows = evaluate_run(args)["regression"]["method2"]
+        return rows["KRR"]["basis1"] / rows["mean predictor"]["basis1"]
+
+    long_memory = [0.1, 3, 10]
+    assert ratio("shuffled", f"{long_memory}") > 2 * ratio("recorded", f"{long_memory}")
+    default = list(LearnerParams().context_time_constants_s)
+    assert ratio("shuffled", f"{default}") < 1.5 * ratio("recorded", f"{default}")

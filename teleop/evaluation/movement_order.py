@@ -1,0 +1,49 @@
+"""A test repetition's movements in a shuffled order, so that no feature's memory recalls the
+same movement's previous repetition.
+
+A NinaPro-style protocol does each movement's repetitions one after the other: in the file's
+order the last seconds before a test repetition are the same movement's previous (training)
+repetition, and a feature that remembers a few seconds learns to recall it, which no live
+operator repeats for it. Shuffling the test set's stretches (each one movement's repetition and
+the rest after it) keeps every sample and its target and takes that memory away.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from common.recording import Recording
+
+
+def shuffled_movements(rec: Recording, keep: np.ndarray, seed: int) -> Recording:
+    """The ``keep`` samples (N,) bool of ``rec`` as a recording of their own, their continuous
+    stretches in an order drawn with ``seed``: stamps (s) evenly at the recording's rate, the
+    glove sampled at the EMG, a stretch that began a file (a segment) still beginning one."""
+    runs = rec.segments(keep)
+    if not runs:
+        raise ValueError("the test set has no samples")
+    joins = {0, *rec.meta.get("segment_starts", [])}
+    order = np.random.default_rng(seed).permutation(len(runs))
+    idx = np.concatenate([np.arange(*runs[i]) for i in order])
+    lengths = np.array([runs[i][1] - runs[i][0] for i in order])
+    starts = np.r_[0, np.cumsum(lengths)[:-1]]
+    stamps = rec.emg_stamp_ns[0] + np.round(np.arange(len(idx)) * 1e9 / rec.rate_hz)
+    stamps = stamps.astype(np.int64)
+    meta = dict(rec.meta)
+    meta["segment_starts"] = [
+        int(s) for s, i in zip(starts, order, strict=True) if s > 0 and runs[i][0] in joins
+    ]
+    if "repetitions" in meta:
+        meta["repetitions"] = np.asarray(meta["repetitions"])[idx]
+    glove = rec.glove_at_emg()[idx] if rec.has_glove else rec.glove_rad[:0]
+    return replace(
+        rec,
+        emg=rec.emg[idx],
+        emg_stamp_ns=stamps,
+        labels=rec.labels[idx],
+        glove_rad=glove,
+        glove_stamp_ns=stamps if rec.has_glove else rec.glove_stamp_ns[:0],
+        meta=meta,
+    )
