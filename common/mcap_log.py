@@ -14,15 +14,20 @@ from __future__ import annotations
 
 import json
 import struct
-from collections.abc import Iterator
+import sys
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from mcap.records import Channel
+from mcap.records import Message as McapMessage
+from mcap.summary import Summary
 
 from common.codec import BASE_ENCODING, DecodeError, decode_any, encode, encoding_of, schema_for
-from common.mcap_file import DERIVED, ZENOH_ENCODING, McapFile
+from common.mcap_file import DERIVED, ZENOH_ENCODING, McapFile, McapWriteError
+from common.mcap_recovery import recover
 from common.mcap_ros2 import ZENOH_KEY, raw_payload
 from common.messages import Message
 
@@ -104,6 +109,11 @@ class McapLog:
         self._add(cid, log_time_ns, data, log_time_ns)
 
     @property
+    def failed(self) -> McapWriteError | None:
+        """Why writing stopped (a full disk ...), or None while it works."""
+        return self._file.failed
+
+    @property
     def count(self) -> int:
         """Messages written so far."""
         return self._file.count
@@ -124,39 +134,85 @@ class Logged:
     message: Message | None
 
 
+def warn(text: str) -> None:
+    """A notice for the person running the command, on stderr."""
+    print(f"warning: {text}", file=sys.stderr, flush=True)
+
+
 def read_mcap(
     path: str | Path,
     topics: list[str] | None = None,
     payloads: bool = True,
     log_time_order: bool = True,
+    notice: Callable[[str], None] = warn,
 ) -> Iterator[Logged]:
     """Messages of a file in log-time order (or in the file's order, each channel still in
     its own order, when ``log_time_order`` is False: faster); our JSON messages come back
     validated, with their msgpack payload for republishing unless ``payloads`` is False (then
-    b"")."""
+    b""). An unfinished file (no summary: its recorder killed, its disk full) is read up to its
+    last complete record, and ``notice`` is told what came back and what was lost."""
     path = Path(path)
     if not path.is_file():
         raise McapLogError(f"MCAP file {path} does not exist")
     with path.open("rb") as fh:
         try:
             reader = make_reader(fh)
-            for _, channel, m in reader.iter_messages(topics=topics, log_time_order=log_time_order):
-                if DERIVED in channel.metadata:
-                    continue
-                if channel.message_encoding == "cdr" and ZENOH_KEY in channel.metadata:
-                    yield _from_ros2(channel.metadata, m.log_time, m.data, payloads)
-                    continue
-                encoding = channel.metadata.get(ZENOH_ENCODING, channel.message_encoding)
-                if channel.message_encoding == JSON and encoding.startswith(BASE_ENCODING):
-                    cls = schema_for(encoding)
-                    msg = cls.model_validate_json(m.data)
-                    # older versions come back upgraded, with the current encoding
-                    payload = encode(msg) if payloads else b""
-                    yield Logged(channel.topic, m.log_time, encoding_of(cls), payload, msg)
-                else:
-                    yield Logged(channel.topic, m.log_time, encoding, bytes(m.data), None)
+            summary = _summary(reader)
+            if summary is None:
+                records = _recovered(path, topics, log_time_order, notice)
+            else:
+                records = (
+                    (channel, m)
+                    for _, channel, m in reader.iter_messages(
+                        topics=topics, log_time_order=log_time_order
+                    )
+                )
+            for channel, m in records:
+                if DERIVED not in channel.metadata:
+                    yield _logged(channel, m, payloads)
         except (McapError, ValueError, DecodeError, EOFError, struct.error) as exc:
             raise McapLogError(f"{path} is not a readable MCAP file: {exc}") from exc
+
+
+def _summary(reader) -> Summary | None:
+    """The file's summary, or None when it has none (an unfinished file)."""
+    try:
+        return reader.get_summary()
+    except (McapError, ValueError, EOFError, struct.error):
+        return None
+
+
+def _recovered(
+    path: Path, topics: list[str] | None, log_time_order: bool, notice: Callable[[str], None]
+) -> Iterator[tuple[Channel, McapMessage]]:
+    """(channel, message) of an unfinished file's readable part, with the notice."""
+    found = recover(path)
+    if not found.channels and not found.messages:
+        raise McapLogError(
+            f"{path} is not a readable MCAP file: nothing in it could be read "
+            f"({found.stopped_by or 'no records'}{': ' + found.error if found.error else ''})"
+        )
+    notice(f"{path}: {found.note}")
+    messages = found.messages
+    if log_time_order:
+        messages = sorted(messages, key=lambda m: m.log_time)
+    for m in messages:
+        channel = found.channels.get(m.channel_id)
+        if channel is not None and (topics is None or channel.topic in topics):
+            yield channel, m
+
+
+def _logged(channel: Channel, m: McapMessage, payloads: bool) -> Logged:
+    if channel.message_encoding == "cdr" and ZENOH_KEY in channel.metadata:
+        return _from_ros2(channel.metadata, m.log_time, m.data, payloads)
+    encoding = channel.metadata.get(ZENOH_ENCODING, channel.message_encoding)
+    if channel.message_encoding == JSON and encoding.startswith(BASE_ENCODING):
+        cls = schema_for(encoding)
+        msg = cls.model_validate_json(m.data)
+        # older versions come back upgraded, with the current encoding
+        payload = encode(msg) if payloads else b""
+        return Logged(channel.topic, m.log_time, encoding_of(cls), payload, msg)
+    return Logged(channel.topic, m.log_time, encoding, bytes(m.data), None)
 
 
 def _from_ros2(metadata: dict[str, str], log_time_ns: int, cdr: bytes, payloads: bool) -> Logged:
@@ -171,11 +227,17 @@ def _from_ros2(metadata: dict[str, str], log_time_ns: int, cdr: bytes, payloads:
 
 
 def read_metadata(path: str | Path) -> dict[str, str]:
+    """The project's metadata record of a file (of its readable part when unfinished)."""
     with Path(path).open("rb") as fh:
         try:
-            for record in make_reader(fh).iter_metadata():
-                if record.name == "teleop":
-                    return dict(record.metadata)
+            reader = make_reader(fh)
+            if _summary(reader) is None:
+                records = recover(path).metadata
+            else:
+                records = list(reader.iter_metadata())
         except (McapError, ValueError, EOFError, struct.error) as exc:
             raise McapLogError(f"{path} is not a readable MCAP file: {exc}") from exc
+    for record in records:
+        if record.name == "teleop":
+            return dict(record.metadata)
     return {}

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from common.keys import KeySpace
-from common.mcap_log import McapLog, McapLogError, read_mcap, read_metadata
+from common.mcap_log import McapLogError, read_mcap, read_metadata
 from common.messages import (
     EmgFrame,
     EmgSignal,
@@ -26,6 +26,7 @@ from common.messages import (
     GloveFrame,
     SampleType,
 )
+from common.recording_writer import RecordingWriter
 
 DEFAULT_LABELS = ("normal", "spread", "contraction")
 
@@ -103,64 +104,16 @@ class Recording:
     ) -> Path:
         """Write the session as MCAP, EMG in frames of ``samples_per_frame`` (default: 100
         frames/s, two samples at a Myo's 200 Hz)."""
-        keys = keys or KeySpace()
-        samples_per_frame = samples_per_frame or max(1, round(self.rate_hz / 100.0))
-        meta = dict(self.meta)
-        meta.update(
-            rate_hz=self.rate_hz,
-            label_names=list(self.label_names),
-            glove_layout=self.glove_layout,
-        )
-        log = McapLog(path, {"recording": json.dumps(meta)})
+        writer = RecordingWriter(
+            path, self.rate_hz, self.label_names, self.glove_layout, self.meta,
+            samples_per_frame, keys, self.sample_type, self.units, self.signal,
+        )  # fmt: skip
         try:
-            k = samples_per_frame
-            glove_i = 0
-            events = self.label_events()
-            event_i = 0
-            for seq, i in enumerate(range(0, len(self.emg), k)):
-                stamp = int(self.emg_stamp_ns[i])
-                while event_i < len(events) and events[event_i][0] <= stamp:
-                    t, label, phase = events[event_i]
-                    log.write_message(
-                        keys.gesture,
-                        GestureLabel(
-                            seq=event_i, stamp_ns=t, label=label, phase=phase, published_ns=t
-                        ),
-                        t,
-                    )
-                    event_i += 1
-                last = int(self.emg_stamp_ns[min(i + k, len(self.emg)) - 1])
-                while glove_i < len(self.glove_rad) and self.glove_stamp_ns[glove_i] <= last:
-                    t = int(self.glove_stamp_ns[glove_i])
-                    log.write_message(
-                        keys.glove,
-                        GloveFrame(
-                            seq=glove_i,
-                            stamp_ns=t,
-                            layout=self.glove_layout or "unknown",
-                            angles_rad=self.glove_rad[glove_i].tolist(),
-                            published_ns=t,
-                        ),
-                        t,
-                    )
-                    glove_i += 1
-                log.write_message(
-                    keys.emg,
-                    EmgFrame(
-                        seq=seq,
-                        stamp_ns=stamp,
-                        rate_hz=self.rate_hz,
-                        channels=self.emg.shape[1],
-                        samples=self.emg[i : i + k].tolist(),
-                        sample_type=self.sample_type,
-                        units=self.units,
-                        signal=self.signal,
-                        published_ns=last,
-                    ),
-                    last,
-                )
+            writer.add(
+                self.emg, self.emg_stamp_ns, self.labels, self.glove_rad, self.glove_stamp_ns
+            )
         finally:
-            log.close()
+            writer.close()
         return Path(path)
 
 

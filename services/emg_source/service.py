@@ -274,8 +274,7 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
     src = build_source(rt, op, settings, study, args.clock == "sim", args.lookahead)
     DecoderCheck(rt, amplifier.channels, args.rate_hz, amplifier.units)
     rt.run()
-    src.save()
-    return 0
+    return 0 if src.save() else 1
 
 
 def run_replay(args: argparse.Namespace, hand) -> int:

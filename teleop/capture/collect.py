@@ -23,6 +23,7 @@ import zenoh
 
 from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode_any, encode, encoding_of
+from common.mcap_file import McapWriteError
 from common.mcap_log import McapLog
 from common.messages import EmgFrame, GestureLabel, GloveFrame
 from common.session import add_session_args, keyspace_from_args, session_from_args
@@ -231,9 +232,12 @@ class Collector:
     def close(self) -> None:
         for sub in self.subs:
             sub.undeclare()
-        self.drain()
-        self.log.close()
-        self.session.close()
+        try:
+            if self.log.failed is None:
+                self.drain()
+            self.log.close()
+        finally:
+            self.session.close()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -248,9 +252,13 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
     collector = Collector(args)
     try:
-        code = collector.run(stop)
-    finally:
-        collector.close()
+        try:
+            code = collector.run(stop)
+        finally:
+            collector.close()
+    except McapWriteError as exc:
+        print(f"\nerror: {exc.strerror}", file=sys.stderr, flush=True)
+        return 1
     if stop:
         print(f"interrupted; what was recorded is in {args.out}", file=sys.stderr)
         return 130

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode_any
+from common.mcap_file import McapWriteError
 from common.mcap_log import McapLog
 from common.mcap_ros2 import Ros2McapLog
 from common.session import (
@@ -115,7 +116,9 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def record(args: argparse.Namespace, stop: list) -> Counter:
+def record(args: argparse.Namespace, stop: list) -> tuple[Counter, McapWriteError | None]:
+    """Record until ``stop`` or --duration; the counts per key, and the write failure that
+    ended it early (a full disk ...) or None."""
     session = session_from_args(args)
     samples: queue.SimpleQueue = queue.SimpleQueue()
 
@@ -133,6 +136,7 @@ def record(args: argparse.Namespace, stop: list) -> Counter:
 
     deadline = time.monotonic() + args.duration if args.duration > 0 else float("inf")
     print(f"recording {', '.join(args.keyexprs)} to {args.out} (Ctrl-C to stop)", flush=True)
+    failed: McapWriteError | None = None
     try:
         while not stop and time.monotonic() < deadline:
             try:
@@ -140,14 +144,17 @@ def record(args: argparse.Namespace, stop: list) -> Counter:
             except queue.Empty:
                 continue
             write(*item)
-    finally:
         for sub in subs:
             sub.undeclare()
         while not samples.empty():
             write(*samples.get())
         recording.close()
+    except McapWriteError as exc:
+        failed = exc
+        recording.close()  # what can still be closed: the file keeps what is on disk
+    finally:
         session.close()
-    return counts
+    return counts, failed
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -157,12 +164,15 @@ def main(argv: list[str] | None = None) -> int:
     stop: list = []
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
-    counts = record(args, stop)
+    counts, failed = record(args, stop)
     total = sum(counts.values())
     print(
         f"wrote {total} messages to {args.out}: "
         + ", ".join(f"{k} {n}" for k, n in sorted(counts.items()))
     )
+    if failed is not None:
+        print(f"error: {failed.strerror}", file=sys.stderr, flush=True)
+        return 1
     return 0
 
 

@@ -112,5 +112,4 @@ class StudySource(SyntheticSource):
             log.info("t=%.2f s trial %s: %s", t_s, self.policy.trial, what)
         self.logged = len(self.policy.log)
         self.rt.info["phase"] = self.policy.phase
-        if self.settings.save:
-            self.saved.append(self.buffer)
+        self._keep(self.buffer)

@@ -11,8 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from common import grasp_scene as scene
+from common.mcap_file import McapWriteError
 from common.messages import CalibrationPrompt, EmgFrame, GestureLabel, GloveFrame, TrackerPose
-from common.recording import Recording
+from common.recording_writer import RecordingWriter
 from common.runtime import Rejected, ServiceRuntime
 from services.emg_source.simulated_operator.operator import (
     GESTURES,
@@ -35,7 +36,7 @@ class SourceSettings:
     glove_rate_hz: float = 50.0
     tracker_rate_hz: float = 50.0
     prompted: bool = False  # follow calibration prompts and gesture labels
-    save: Path | None = None  # also keep what was generated and save it here (.mcap)
+    save: Path | None = None  # also write what was generated here (.mcap), as it goes
     operator: int = 0  # recorded in a saved file's metadata
     seed: int = 0
 
@@ -67,7 +68,10 @@ class SyntheticSource:
         self.seq = {"emg": 0, "glove": 0, "tracker": 0}
         self.buffer: Chunk | None = None
         self.offset = 0
-        self.saved: list[Chunk] = []
+        self.saving: RecordingWriter | None = None
+        self.save_failed: McapWriteError | None = None
+        self._unsaved: Chunk | None = None  # generated, written once its stamps are known
+        self._saved_samples = 0
         if settings.prompted:
             rt.subscribe(rt.keys.calibration, CalibrationPrompt, self.on_prompt)
             rt.subscribe(rt.keys.gesture, GestureLabel, self.on_gesture)
@@ -96,8 +100,16 @@ class SyntheticSource:
         n -= n % self.k
         self.buffer = self.op.generate(n) if n > 0 else None
         self.offset = 0
-        if self.buffer is not None and self.settings.save:
-            self.saved.append(self.buffer)
+        self._keep(self.buffer)
+
+    def _keep(self, chunk: Chunk | None) -> None:
+        """Save a newly generated chunk (with ``settings.save``): the one before it is
+        written now, this one once its first frame has gone out (its stamps known)."""
+        if chunk is None or not self.settings.save or self.save_failed is not None:
+            return
+        if self._unsaved is not None:
+            self._write(self._unsaved)
+        self._unsaved = chunk
 
     def tick(self) -> None:
         """Publish every frame due by now: a source that fell behind (a busy machine) catches
@@ -167,27 +179,46 @@ class SyntheticSource:
         self.seq[what] += 1
         return self.seq[what] - 1
 
-    def save(self) -> None:
-        """Write what was generated to ``settings.save`` (nothing when not asked or empty)."""
-        path = self.settings.save
-        if not path or not self.saved:
-            return
-        emg = np.concatenate([c.emg for c in self.saved])
-        stamps = self.t0_ns + np.rint(np.arange(len(emg)) * 1e9 / self.rate_hz).astype(np.int64)
-        every = max(self.glove_every, 1)
-        Recording(
-            emg=emg,
-            emg_stamp_ns=stamps,
-            labels=np.concatenate([c.labels for c in self.saved]),
-            glove_rad=np.concatenate([c.glove_rad for c in self.saved])[::every],
-            glove_stamp_ns=stamps[::every],
-            rate_hz=self.rate_hz,
-            label_names=LABEL_NAMES,
-            glove_layout=self.op.pose.model.name,
-            meta={
-                "source": "synthetic",
-                "operator": self.settings.operator,
-                "seed": self.settings.seed,
-            },
-        ).save(path)
-        log.info("saved %d samples to %s", len(emg), path)
+    def _write(self, chunk: Chunk) -> None:
+        """A generated chunk into ``settings.save`` (stamps on the source clock from the first
+        frame's); a failed write (a full disk) is logged and ends the saving, not the source."""
+        n = len(chunk.emg)
+        index = self._saved_samples + np.arange(n)
+        stamps = self.t0_ns + np.rint(index * 1e9 / self.rate_hz).astype(np.int64)
+        glove = index % max(self.glove_every, 1) == 0
+        try:
+            if self.saving is None:
+                self.saving = RecordingWriter(
+                    self.settings.save,
+                    self.rate_hz,
+                    LABEL_NAMES,
+                    self.op.pose.model.name,
+                    {
+                        "source": "synthetic",
+                        "operator": self.settings.operator,
+                        "seed": self.settings.seed,
+                    },
+                    sample_type=self.op.amplifier.sample_type,
+                    units=self.op.amplifier.units,
+                )
+            self.saving.add(chunk.emg, stamps, chunk.labels, chunk.glove_rad[glove], stamps[glove])
+        except McapWriteError as exc:
+            self.save_failed = exc
+            log.error("%s; the source goes on", exc.strerror)
+        self._saved_samples += n
+
+    def save(self) -> bool:
+        """Finish ``settings.save``: the last generated chunk and the file's index. False when
+        writing failed (said in the log; the file keeps what reached the disk)."""
+        if self._unsaved is not None and self.t0_ns is not None and self.save_failed is None:
+            self._write(self._unsaved)
+        self._unsaved = None
+        if self.saving is not None:
+            try:
+                self.saving.close()
+            except McapWriteError as exc:
+                self.save_failed = exc
+                log.error("%s", exc.strerror)
+            else:
+                log.info("saved %d samples to %s", self._saved_samples, self.settings.save)
+        return self.save_failed is None

@@ -102,9 +102,17 @@ def test_replay_reads_the_traffic_back_unchanged(tmp_path):
     assert (other.key, other.encoding, other.payload) == ("other/raw", "text/plain", b"hello")
 
 
-def test_a_damaged_ros2_file_says_so(tmp_path):
+def test_a_cut_ros2_file_reads_up_to_its_last_chunk_and_says_so(tmp_path):
     path = tmp_path / "r.mcap"
     write(path)
+    whole = list(read_mcap(path))
     path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    notes = []
+    part = list(read_mcap(path, notice=notes.append))
+    assert len(notes) == 1 and "recovered" in notes[0] and "cut short" in notes[0], notes
+    assert 0 < len(part) <= len(whole) and [m.payload for m in part] == [
+        m.payload for m in whole[: len(part)]
+    ]
+    path.write_bytes(b"not an mcap file at all")
     with pytest.raises(McapLogError, match="not a readable MCAP file"):
         list(read_mcap(path))
