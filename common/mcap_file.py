@@ -35,6 +35,7 @@ class McapFile:
         self.writer.start(profile=profile, library="emg-subspace-teleop")
         if metadata:
             self.writer.add_metadata("teleop", {k: str(v) for k, v in metadata.items()})
+        self._fh.flush()  # a file killed before its first chunk still says what it was
         self._seq: dict[int, int] = {}
         self._chunk_start_ns: int | None = None
         self.count = 0

@@ -187,7 +187,7 @@ def _recovered(
 ) -> Iterator[tuple[Channel, McapMessage]]:
     """(channel, message) of an unfinished file's readable part, with the notice."""
     found = recover(path)
-    if not found.channels and not found.messages:
+    if not found.profile and not found.messages:
         raise McapLogError(
             f"{path} is not a readable MCAP file: nothing in it could be read "
             f"({found.stopped_by or 'no records'}{': ' + found.error if found.error else ''})"

@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.output.exists() and not args.force:
         raise SystemExit(f"error: {args.output} exists (--force overwrites it)")
     found = recover(args.input)
-    if not found.channels and not found.messages:
+    if not found.profile and not found.messages:
         raise SystemExit(
             f"error: {args.input}: nothing could be read ({found.stopped_by or 'no records'}"
             f"{': ' + found.error if found.error else ''})"
