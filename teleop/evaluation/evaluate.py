@@ -21,6 +21,7 @@ from services.decoder.learning import resolved_spec
 from services.decoder.progress import Steps
 from services.decoder.train import assignments
 from teleop.evaluation.evaluate_args import build_parser
+from teleop.evaluation.movement_order import shuffled_movements
 from teleop.evaluation.table_ii import (
     Prepared,
     evaluate,
@@ -31,7 +32,6 @@ from teleop.evaluation.table_ii import (
     render,
     training_floor,
 )
-from teleop.evaluation.movement_order import shuffled_movements
 
 RECORDING_SUFFIXES = (".mcap", ".csv", ".mat")
 
