@@ -1,6 +1,7 @@
 """A headless client of the Foxglove WebSocket protocol (``foxglove.sdk.v1``), as Foxglove itself
-speaks it: read the server's advertised channels, subscribe to all of them and decode each
-message by its channel's schema (JSON, or protobuf from the advertised FileDescriptorSet).
+speaks it with a saved layout: subscribe to every channel the moment it is advertised (once: a
+refused subscription is not retried), and decode each message by its channel's schema (JSON,
+or protobuf from the advertised FileDescriptorSet).
 ``other_ops`` keeps the server's other JSON messages (serverInfo, status)."""
 
 from __future__ import annotations
@@ -8,7 +9,6 @@ from __future__ import annotations
 import asyncio
 import base64
 import json
-import re
 import struct
 import time
 from collections import defaultdict
@@ -67,12 +67,7 @@ async def _collect(url: str, seconds: float, until) -> Received:
                 if op["op"] == "serverInfo":
                     got.server_name = op["name"]
                 if op["op"] != "advertise":
-                    got.other_ops.append(op)
-                    # a subscription sent right after its channel's advertisement can come back
-                    # "Unknown channel ID" from a busy server: ask again
-                    unknown = re.fullmatch(r"Unknown channel ID: (\d+)", op.get("message", ""))
-                    if unknown and int(unknown[1]) in decoders:
-                        await _subscribe(ws, [int(unknown[1])])
+                    got.other_ops.append(op)  # as Foxglove, it never asks twice
                     continue
                 new = []
                 for ch in op["channels"]:

@@ -13,10 +13,9 @@ import signal
 import sys
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import foxglove
-from foxglove import Channel, Context, Schema
+from foxglove import Context
 
 from common.arguments import ArgumentParser
 from common.codec import DecodeError, decode_any
@@ -26,9 +25,7 @@ from common.session import (
     keyspace_from_args,
     session_from_args,
 )
-
-if TYPE_CHECKING:
-    from teleop.view.topics import ViewMessage
+from teleop.view.foxglove_sink import FoxgloveSink
 
 log = logging.getLogger("teleop.view.view")
 QUEUE_SAMPLES = 10_000  # samples waiting for the view; beyond it the oldest are dropped
@@ -68,26 +65,6 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_session_args(ap, connect_timeout_s=TOOL_CONNECT_TIMEOUT_S)
     return ap
-
-
-class FoxgloveSink:
-    """Logs :class:`ViewMessage` s on Foxglove channels of one context, a channel per topic."""
-
-    def __init__(self, context: Context) -> None:
-        self.context = context
-        self.channels: dict[str, Channel] = {}
-        self.counts: dict[str, int] = {}
-
-    def log(self, m: ViewMessage) -> None:
-        channel = self.channels.get(m.topic)
-        if channel is None:
-            schema = Schema(name=m.schema_name, encoding=m.schema_encoding, data=m.schema_data)
-            channel = Channel(
-                m.topic, schema=schema, message_encoding=m.message_encoding, context=self.context
-            )
-            self.channels[m.topic] = channel
-        channel.log(m.data, log_time=m.log_time_ns)
-        self.counts[m.topic] = self.counts.get(m.topic, 0) + 1
 
 
 class LiveView:

@@ -1,0 +1,83 @@
+"""A channel reaches a client that subscribes the moment it is advertised, even when the
+Foxglove SDK refuses that first subscription ("Unknown channel ID"): a real server on
+loopback, a client speaking the WebSocket protocol, the refusal made certain by a client that
+ignores each topic's first advertisement."""
+
+import asyncio
+import json
+import struct
+import threading
+import time
+
+import foxglove
+import websockets
+from foxglove import Context
+
+from teleop.view.foxglove_sink import RECHECK_S, FoxgloveSink
+from teleop.view.topics import ViewMessage
+
+TOPICS = ("/rig0/emg", "/rig0/psi", "/rig0/glove")
+STEP_NS = 10_000_000  # log time between messages
+
+
+def message(topic: str, i: int) -> ViewMessage:
+    data = json.dumps({"i": i}).encode()
+    return ViewMessage(topic, "x", "jsonschema", b"{}", "json", data, 10**18 + i * STEP_NS)
+
+
+def run(refuse_first: bool) -> tuple[dict[str, int], FoxgloveSink]:
+    """Messages per topic a client got while 3 s of log time were logged, and the sink."""
+    context = Context()
+    server = foxglove.start_server(name="t", host="127.0.0.1", port=0, context=context)
+    sink = FoxgloveSink(context)
+    connected, done = threading.Event(), threading.Event()
+    got: dict[str, int] = {}
+
+    async def client() -> None:
+        topics, seen = {}, set()
+        url = f"ws://127.0.0.1:{server.port}"
+        async with websockets.connect(url, subprotocols=["foxglove.sdk.v1"]) as ws:
+            while not done.is_set():
+                try:
+                    frame = await asyncio.wait_for(ws.recv(), 0.1)
+                except asyncio.TimeoutError:
+                    continue
+                if isinstance(frame, bytes):
+                    topic = topics[struct.unpack_from("<I", frame, 1)[0]]
+                    got[topic] = got.get(topic, 0) + 1
+                    continue
+                op = json.loads(frame)
+                connected.set()
+                for ch in op.get("channels", []) if op["op"] == "advertise" else []:
+                    topics[ch["id"]] = ch["topic"]
+                    if refuse_first and ch["topic"] not in seen:
+                        seen.add(ch["topic"])  # as if answered "Unknown channel ID"
+                        continue
+                    subs = [{"id": ch["id"], "channelId": ch["id"]}]
+                    await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+
+    thread = threading.Thread(target=lambda: asyncio.run(client()))
+    thread.start()
+    try:
+        assert connected.wait(30), "the client never connected"
+        for i in range(int(3 * RECHECK_S * 1e9 / STEP_NS)):
+            for topic in TOPICS:
+                sink.log(message(topic, i))
+            time.sleep(0.002)
+        time.sleep(0.5)  # the last messages on their way
+    finally:
+        done.set()
+        thread.join(30)
+        server.stop()
+    return got, sink
+
+
+def test_a_channel_whose_first_subscription_was_refused_is_advertised_again():
+    got, sink = run(refuse_first=True)
+    assert sink.readvertised == set(TOPICS)
+    assert set(got) == set(TOPICS) and min(got.values()) > 100, got
+
+
+def test_a_channel_with_a_subscriber_is_left_alone():
+    got, sink = run(refuse_first=False)
+    assert sink.readvertised == set() and set(got) == set(TOPICS), got
