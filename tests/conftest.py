@@ -55,7 +55,7 @@ def router() -> Iterator[str]:
     """Endpoint of a freshly started `teleop router` on 127.0.0.1."""
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
-    proc = subprocess.Popen(teleop("router", "--listen", endpoint), stdout=subprocess.PIPE)
+    proc = subprocess.Popen(teleop("router", "--listen", endpoint), stdout=subprocess.DEVNULL)
     deadline = time.monotonic() + 15
     while True:
         with socket.socket() as s:

@@ -16,6 +16,8 @@ from common.session import add_session_args, build_config, zenoh_error
 from common.stop_signals import stop_on_signals
 
 DEFAULT_LISTEN = "tcp/127.0.0.1:7447"
+LOG_FILTER = "zenoh=warn"  # its warnings: a TLS client refused ("invalid peer certificate" ...)
+ACL_LOG_FILTER = "zenoh=warn,zenoh::net::routing::interceptor::access_control=trace"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -30,6 +32,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_session_args(ap, default_mode="router")
     ap.add_argument("--no-admin-space", action="store_true", help="turn the admin space off")
+    ap.add_argument(
+        "--log",
+        default=LOG_FILTER,
+        metavar="FILTER",
+        help="what zenoh logs, in RUST_LOG's syntax (the RUST_LOG variable overrides it): by "
+        "default its warnings, refused TLS clients among them; "
+        f"'{ACL_LOG_FILTER}' adds every decision of the access rules (each message: for "
+        "debugging a rule), a refusal as '... CertCommonName(gpu-box)+... is unauthorized to "
+        "Put (ingress) on teleop/rig0/command'",
+    )
     return ap
 
 
@@ -40,6 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if not args.listen and args.config is None:
         args.listen = [DEFAULT_LISTEN]
+    if not sys.stdout.isatty():
+        os.environ.setdefault("NO_COLOR", "1")  # plain lines in a log file
+    zenoh.init_log_from_env_or(args.log)
     config = build_config(args)
     config.insert_json5("adminspace/enabled", json.dumps(not args.no_admin_space))
     config.insert_json5(

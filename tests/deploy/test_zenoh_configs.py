@@ -4,6 +4,7 @@ TLS and user/password ones really secure a router and its clients (on loopback).
 import json
 import socket
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -32,20 +33,24 @@ def copy_config(name: str, tmp: Path, replace: dict[str, str]) -> Path:
     return out
 
 
-def start_router(config: Path, endpoint: str) -> subprocess.Popen:
+def start_router(config: Path, endpoint: str, *args: str) -> subprocess.Popen:
+    """`teleop router` with ``config`` on ``endpoint`` (and ``args``); its output lines gather
+    in ``proc.lines`` (read as they come, so its log never fills the pipe)."""
     proc = subprocess.Popen(
-        teleop("router", "--config", str(config), "--listen", endpoint),
+        teleop("router", "--config", str(config), "--listen", endpoint, *args),
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
     )
+    proc.lines = []
+    threading.Thread(target=lambda: proc.lines.extend(proc.stdout), daemon=True).start()
     port = int(endpoint.rsplit(":", 1)[1])
     deadline = time.monotonic() + 15
     while True:
         with socket.socket() as s:
             if s.connect_ex(("127.0.0.1", port)) == 0:
                 return proc
-        assert proc.poll() is None and time.monotonic() < deadline, proc.stdout.read()
+        assert proc.poll() is None and time.monotonic() < deadline, proc.lines
         time.sleep(0.1)
 
 
