@@ -187,11 +187,8 @@ def _recovered(
 ) -> Iterator[tuple[Channel, McapMessage]]:
     """(channel, message) of an unfinished file's readable part, with the notice."""
     found = recover(path)
-    if not found.profile and not found.messages:
-        raise McapLogError(
-            f"{path} is not a readable MCAP file: nothing in it could be read "
-            f"({found.stopped_by or 'no records'}{': ' + found.error if found.error else ''})"
-        )
+    if found.unreadable:
+        raise McapLogError(f"{path} is not a readable MCAP file: {found.unreadable}")
     notice(f"{path}: {found.note}")
     messages = found.messages
     if log_time_order:

@@ -53,6 +53,14 @@ class Recovered:
         return (max(times) - min(times)) / 1e9
 
     @property
+    def unreadable(self) -> str | None:
+        """Why nothing in the file could be read (not even its header), or None."""
+        if self.profile or self.messages:
+            return None
+        why = f": {self.error}" if self.error else ""
+        return f"nothing could be read ({self.stopped_by or 'no records'}{why})"
+
+    @property
     def note(self) -> str:
         """What came back and what was lost, for a person."""
         got = f"recovered {self.duration_s:.1f} s of data ({len(self.messages):,} messages)"

@@ -68,11 +68,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.output.exists() and not args.force:
         raise SystemExit(f"error: {args.output} exists (--force overwrites it)")
     found = recover(args.input)
-    if not found.profile and not found.messages:
-        raise SystemExit(
-            f"error: {args.input}: nothing could be read ({found.stopped_by or 'no records'}"
-            f"{': ' + found.error if found.error else ''})"
-        )
+    if found.unreadable:
+        raise SystemExit(f"error: {args.input}: {found.unreadable}")
     print(f"{args.input}: {found.note}")
     try:
         written = write_copy(found, args.output)

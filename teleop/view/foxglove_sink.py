@@ -34,12 +34,12 @@ class FoxgloveSink:
         channel = self.channels.get(m.topic)
         if channel is None:
             channel = self._make(m)
+            self._made_ns[m.topic] = m.log_time_ns
         elif m.topic in self._made_ns and m.log_time_ns - self._made_ns[m.topic] >= RECHECK_S * 1e9:
-            del self._made_ns[m.topic]
+            del self._made_ns[m.topic]  # rechecked once only
             if not channel.has_sinks():
                 channel.close()
                 channel = self._make(m)
-                del self._made_ns[m.topic]  # once only
                 self.readvertised.add(m.topic)
         channel.log(m.data, log_time=m.log_time_ns)
         self.counts[m.topic] = self.counts.get(m.topic, 0) + 1
@@ -50,5 +50,4 @@ class FoxgloveSink:
             m.topic, schema=schema, message_encoding=m.message_encoding, context=self.context
         )
         self.channels[m.topic] = channel
-        self._made_ns[m.topic] = m.log_time_ns
         return channel
