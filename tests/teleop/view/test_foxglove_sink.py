@@ -1,10 +1,12 @@
 """A channel reaches a client that subscribes the moment it is advertised, even when the
 Foxglove SDK refuses that first subscription ("Unknown channel ID"): a real server on
 loopback, a client speaking the WebSocket protocol, the refusal made certain by a client that
-ignores each topic's first advertisement."""
+ignores each topic's first advertisement. The SDK's own refusals (the race, likelier on a busy
+machine) are read from its status messages, so each test knows which channels were refused."""
 
 import asyncio
 import json
+import re
 import struct
 import threading
 import time
@@ -25,13 +27,15 @@ def message(topic: str, i: int) -> ViewMessage:
     return ViewMessage(topic, "x", "jsonschema", b"{}", "json", data, 10**18 + i * STEP_NS)
 
 
-def run(refuse_first: bool) -> tuple[dict[str, int], FoxgloveSink]:
-    """Messages per topic a client got while 3 s of log time were logged, and the sink."""
+def run(refuse_first: bool) -> tuple[dict[str, int], set[str], FoxgloveSink]:
+    """Messages per topic a client got while 3 s of log time were logged, the topics whose
+    subscription the client skipped or the server refused, and the sink."""
     context = Context()
     server = foxglove.start_server(name="t", host="127.0.0.1", port=0, context=context)
     sink = FoxgloveSink(context)
     connected, done = threading.Event(), threading.Event()
     got: dict[str, int] = {}
+    refused: set[str] = set()
 
     async def client() -> None:
         topics, seen = {}, set()
@@ -48,10 +52,14 @@ def run(refuse_first: bool) -> tuple[dict[str, int], FoxgloveSink]:
                     continue
                 op = json.loads(frame)
                 connected.set()
+                unknown = re.fullmatch(r"Unknown channel ID: (\d+)", op.get("message", ""))
+                if op["op"] == "status" and unknown:
+                    refused.add(topics[int(unknown[1])])
                 for ch in op.get("channels", []) if op["op"] == "advertise" else []:
                     topics[ch["id"]] = ch["topic"]
                     if refuse_first and ch["topic"] not in seen:
                         seen.add(ch["topic"])  # as if answered "Unknown channel ID"
+                        refused.add(ch["topic"])
                         continue
                     subs = [{"id": ch["id"], "channelId": ch["id"]}]
                     await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
@@ -69,15 +77,16 @@ def run(refuse_first: bool) -> tuple[dict[str, int], FoxgloveSink]:
         done.set()
         thread.join(30)
         server.stop()
-    return got, sink
+    return got, refused, sink
 
 
 def test_a_channel_whose_first_subscription_was_refused_is_advertised_again():
-    got, sink = run(refuse_first=True)
-    assert sink.readvertised == set(TOPICS)
+    got, refused, sink = run(refuse_first=True)
+    assert refused == set(TOPICS) and sink.readvertised == refused
     assert set(got) == set(TOPICS) and min(got.values()) > 100, got
 
 
-def test_a_channel_with_a_subscriber_is_left_alone():
-    got, sink = run(refuse_first=False)
-    assert sink.readvertised == set() and set(got) == set(TOPICS), got
+def test_only_a_channel_without_a_subscriber_is_advertised_again():
+    got, refused, sink = run(refuse_first=False)
+    assert sink.readvertised == refused, (refused, got)
+    assert set(got) == set(TOPICS) and min(got.values()) > 100, got
