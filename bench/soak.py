@@ -5,12 +5,14 @@ Run:  .venv/bin/python bench/soak.py [--minutes 60] [--window-minutes 5] [--reco
 One router (loopback, multicast off), robot_bridge, mapper, decoder (Method 1, trained first on
 a 2-minute synthetic session as `teleop demo` does, or --model), emg_source (the synthetic
 operator moving freely), and with --recorder `teleop record` writing everything, with --view
-`teleop view` and a Foxglove client subscribed to all it serves. This process subscribes to the
+`teleop view` and a Foxglove client (its own process, counting what it gets) subscribed to all
+it serves. This process subscribes to the
 EMG (a frame lost: a gap in its sequence numbers) and to the commands (latency from the EMG
 frame's publication to the command's arrival here). Per window it prints the frames, the frames
 lost, latency p50 / p99, and each service's resident memory (MB, mean over the window) and CPU
 (% of a core); at the end each service's memory growth from the first window to the last, the
-total lost and the largest window p99 over the first window's. --json OUT writes the windows.
+total lost, the largest window p99 over the first window's and, with --view, the messages the
+client got per channel. --json OUT writes the windows.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ import numpy as np
 import zenoh
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout, run as a script
-from bench.pipeline_latency import _popen, cpu_s, stop, teleop, train, watch  # noqa: E402
+from bench.pipeline_latency import _popen, cpu_s, stop, teleop, train  # noqa: E402
 from common.codec import decode_any  # noqa: E402
 from common.session import client_config  # noqa: E402
 from teleop.launch.processes import exit_on_sigterm, free_port, wait_for_port  # noqa: E402
@@ -110,7 +112,10 @@ def window_line(i: int, row: dict) -> str:
     )
 
 
-def soak(args: argparse.Namespace, endpoint: str, folder: Path, model: Path) -> list[dict]:
+def soak(
+    args: argparse.Namespace, endpoint: str, folder: Path, model: Path
+) -> tuple[list[dict], dict[str, int]]:
+    """The windows, and the messages the Foxglove client got per channel (with --view)."""
     procs: dict[str, subprocess.Popen] = {}
     router = _popen(teleop("router", "--listen", endpoint), stdout=subprocess.DEVNULL)
     procs["router"] = router
@@ -130,7 +135,10 @@ def soak(args: argparse.Namespace, endpoint: str, folder: Path, model: Path) -> 
     try:
         if args.view:
             wait_for_port("127.0.0.1", args.view_port, 30)
-            watch(f"ws://127.0.0.1:{args.view_port}", args.minutes * 60 + 2 * START_S)
+            url, seconds = f"ws://127.0.0.1:{args.view_port}", args.minutes * 60 + 4 * START_S
+            argv = [sys.executable, "-m", "fakes.foxglove_client", url, "--seconds", str(seconds)]
+            checkout = Path(__file__).resolve().parents[1]  # fakes/ is not installed
+            procs["foxglove_client"] = _popen(argv, stdout=subprocess.PIPE, text=True, cwd=checkout)
         time.sleep(START_S)
         traffic.take()
         window_s = args.window_minutes * 60
@@ -167,7 +175,8 @@ def soak(args: argparse.Namespace, endpoint: str, folder: Path, model: Path) -> 
             s.undeclare()
         session.close()
         stop(list(reversed(procs.values())))
-    return windows
+    client = procs.get("foxglove_client")
+    return windows, json.loads(client.stdout.read() or "{}") if client else {}
 
 
 def summary(windows: list[dict]) -> dict:
@@ -207,8 +216,8 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as d:
         folder = Path(d)
         model = args.model or train(folder)
-        windows = soak(args, f"tcp/127.0.0.1:{free_port()}", folder, model)
-    result = summary(windows)
+        windows, viewed = soak(args, f"tcp/127.0.0.1:{free_port()}", folder, model)
+    result = {**summary(windows), "view_messages": viewed}
     growth = ", ".join(f"{n} {v:+.1f}" for n, v in result["memory_growth_mb"].items())
     cpu = ", ".join(f"{n} {v:.0f} %" for n, v in result["cpu_pct"].items())
     print(
@@ -216,6 +225,9 @@ def main() -> int:
         f"lost\nmemory growth, first window to last (MB): {growth}\nCPU, mean (% of a core): "
         f"{cpu}\nlargest window p99 / first window's: {result['p99_drift']:.2f}x"
     )
+    if args.view:
+        got = ", ".join(f"{t} {n:,}" for t, n in sorted(viewed.items())) or "nothing"
+        print(f"the Foxglove client got: {got}")
     if args.json:
         args.json.write_text(json.dumps({"windows": windows, "summary": result}, indent=2))
     return 0

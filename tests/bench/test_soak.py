@@ -27,8 +27,11 @@ def test_five_minutes_of_the_pipeline_measured_per_window(tmp_path):
     for w in windows:  # the synthetic Myo: 100 frames/s, a command per frame
         assert w["frames"] > 0.8 * 100 * 60 and w["commands"] > 0.8 * w["frames"], w
         assert set(w["services"]) == {
-            "router", "robot_bridge", "mapper", "decoder", "emg_source", "record", "view"
+            "router", "robot_bridge", "mapper", "decoder", "emg_source", "record", "view",
+            "foxglove_client",
         }  # fmt: skip
     assert summary["lost_frames"] <= 0.01 * summary["frames"], summary
     assert all(abs(g) < 50 for g in summary["memory_growth_mb"].values()), summary
     assert "lost" in done.stdout and "memory growth" in done.stdout
+    emg = summary["view_messages"].get("/rig0/emg", 0)  # the view served the EMG throughout
+    assert emg > 0.5 * summary["frames"], summary["view_messages"]
