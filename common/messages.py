@@ -257,11 +257,12 @@ class TaskState(Message):
 
 
 class RobotState(Message):
-    """Measured hand joint state with per-finger stall flags."""
+    """Measured joint state (the hand's, and an arm's after them) with per-finger stall flags,
+    and the hand's wrist pose in the scene where an arm reports it."""
 
     SCHEMA: ClassVar[str] = "RobotState"
     KEEP: ClassVar[str] = "latest"
-    VERSION: ClassVar[int] = 2  # 2: the task's finger gaps, hand opening and finger spread
+    VERSION: ClassVar[int] = 3  # 2: the task's finger gaps, opening, spread; 3: the wrist pose
     MIN_VERSION: ClassVar[int] = 1
     seq: Seq
     stamp_ns: StampNs = Field(
@@ -274,6 +275,8 @@ class RobotState(Message):
     finger_names: list[Name] = Field(max_length=MAX_FINGERS)
     stalled: list[bool] = Field(max_length=MAX_FINGERS)
     task: TaskState | None = None
+    wrist_position_m: list[float] | None = Field(default=None, min_length=3, max_length=3)
+    wrist_orientation_xyzw: list[float] | None = Field(default=None, min_length=4, max_length=4)
     commands_applied: int = Field(ge=0, le=INT64_MAX)
     last_command_seq: Seq | None = None
     last_command_source_stamp_ns: StampNs | None = None
@@ -287,6 +290,7 @@ class RobotState(Message):
         if len(self.finger_names) != len(self.stalled):
             raise ValueError("finger_names and stalled differ in length")
         _finite(self.positions_rad + self.velocities_rad_s + self.efforts_nm, "joint state")
+        _finite((self.wrist_position_m or []) + (self.wrist_orientation_xyzw or []), "wrist pose")
         return self
 
 

@@ -60,6 +60,7 @@ class FakeFirmware:
         self.last_s = clock()
         self.lock = threading.Lock()
         self.log: list[str] = []  # every command received, ASCII as text, binary as P, POS...
+        self.stops_s: list[float] = []  # when each "stop" came (time.monotonic s)
         self.corrupt_next = 0  # flip a byte in the next n replies
         self.mute_next = 0  # drop the next n replies
         self.garbage_before_next = b""  # sent before the next reply
@@ -201,6 +202,7 @@ class FakeFirmware:
             )
             return f"M={duration:.2f}"
         if name == "stop":
+            self.stops_s.append(time.monotonic())
             self.goal = list(self.position)
             self.target = list(self.position)
             return "STOP"

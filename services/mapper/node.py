@@ -27,8 +27,8 @@ PSI_WAITING = 100  # at-frame: psi waiting for their pose (1 s at 100 Hz) before
 class MapperNode:
     """psi in (or a posture of the hand's joints, from a method that maps to them directly), a
     command for the hand model's joints out; the latest wrist pose rides along.
-    Checks the robot's joints in every state message against the hand model's: a state naming
-    other joints is refused (counted; ``info.problem`` says why), and when only such states
+    Checks the robot's joints in every state message against the hand model's: a state that
+    lacks some of them is refused (one may name more: an arm's, after the hand's) (counted; ``info.problem`` says why), and when only such states
     come for ``MISMATCH_S`` the mapper stops (exit 1), since the bridge drives another hand.
     With a ``limit``, no joint target moves faster than it allows. ``arm_pose``: ``newest``
     sends the latest wrist pose received (live use: the least lag, and the tracker's clock
@@ -67,7 +67,7 @@ class MapperNode:
         if self.rt.stopped:
             return
         ours, theirs = list(self.mapper.joint_names), list(msg.joint_names)
-        if set(ours) == set(theirs):
+        if set(ours) <= set(theirs):
             self.mismatch_since_s, self.mismatches = None, 0
             if not self.robot_checked:
                 self.robot_checked = True

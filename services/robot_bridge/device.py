@@ -1,8 +1,9 @@
 """What the bridge needs of a real robot (an SDH2 on its serial/TCP port, a ROS 2 robot over
-zenoh): connect, take joint targets, hold where it is, report its joint state. Implementations
-raise :class:`LinkLost` when the robot cannot be reached (the bridge reconnects),
-:class:`DeviceFault` for one failed exchange (counted; the bridge carries on) and
-:class:`DeviceRefused` when it must not drive this robot at all (the service stops)."""
+zenoh, an arm under a hand): connect, take joint targets, hold where it is, report its joint
+state. Implementations raise :class:`LinkLost` when the robot cannot be reached (the bridge
+reconnects), :class:`DeviceStopped` when it stopped itself (an e-stop, not enabled: the bridge
+holds and retries), :class:`DeviceFault` for one failed exchange (counted; the bridge carries
+on) and :class:`DeviceRefused` when it must not drive this robot at all (the service stops)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,11 @@ import numpy as np
 
 class LinkLost(Exception):
     """The robot cannot be reached: the link could not be opened or broke."""
+
+
+class DeviceStopped(LinkLost):
+    """The robot stopped itself or will not move (e-stop, fault, not enabled): the message says
+    why; the bridge holds everything and tries again until the robot is ready."""
 
 
 class DeviceFault(Exception):
@@ -32,12 +38,15 @@ class DeviceRefused(Exception):
 @dataclass(frozen=True)
 class DeviceState:
     """Measured joints in the device's ``joint_names`` order: positions (rad), velocities
-    (rad/s), efforts (N m; zeros where the robot does not measure them), per-finger stalls."""
+    (rad/s), efforts (N m; zeros where the robot does not measure them), per-finger stalls,
+    and the hand's wrist pose in the scene (m, xyzw) where an arm reports it."""
 
     positions_rad: np.ndarray
     velocities_rad_s: np.ndarray
     efforts_nm: np.ndarray
     stalled: dict[str, bool] = field(default_factory=dict)
+    wrist_position_m: list[float] | None = None
+    wrist_orientation_xyzw: list[float] | None = None
 
 
 class HandDevice(Protocol):
@@ -67,4 +76,30 @@ class HandDevice(Protocol):
 
     def close(self, power_off: bool) -> None:
         """Hold, switch the motors off if ``power_off``, close the link; never raises."""
+        ...
+
+
+class ArmDevice(Protocol):
+    """An arm that carries the hand: it follows the wrist pose of each command."""
+
+    joint_names: tuple[str, ...]
+    errors: Counter
+    info: dict[str, Any]
+
+    def connect(self) -> None:
+        """Open the link and check the arm may move; LinkLost, DeviceStopped or DeviceRefused."""
+        ...
+
+    def command(self, position_m: list[float], orientation_xyzw: list[float]) -> None:
+        """Move the hand's wrist towards the pose (scene frame, m and xyzw)."""
+        ...
+
+    def hold(self) -> None: ...
+
+    def read_state(self) -> DeviceState:
+        """The arm's joints and the wrist pose (no stalls)."""
+        ...
+
+    def close(self) -> None:
+        """Hold and close the link; never raises."""
         ...

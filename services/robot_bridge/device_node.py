@@ -6,7 +6,10 @@ stops the robot when commands stop; reconnecting when the link drops. Works on a
 Faults by kind are counted as ``device_errors_<kind>`` (crc, garbage, timeout, firmware,
 status) in the status's counters. What its ``info.robot`` says: ``connecting``, ``moving``,
 ``holding: no commands`` (no command for ``command_timeout_s``; motion resumes with the next
-command), ``holding: link lost, reconnecting``, ``idle: waiting for commands``, ``refused``."""
+command), ``holding: link lost, reconnecting``, ``holding: <why the robot stopped>`` (an e-stop,
+not enabled; retried until it is ready), ``idle: waiting for commands``, ``refused``;
+``info.last_fault`` the last lost link or stop, naming the device of a rig (``arm: ...``). With
+an arm the state also carries the wrist pose."""
 
 from __future__ import annotations
 
@@ -20,6 +23,7 @@ from services.robot_bridge.device import (
     DeviceFault,
     DeviceRefused,
     DeviceState,
+    DeviceStopped,
     HandDevice,
     LinkLost,
 )
@@ -56,7 +60,9 @@ class DeviceBridgeNode:
         self.ticks = 0
         self.hop = rt.recorder("mapper_to_bridge")
         self.end_to_end = rt.recorder("source_to_applied")
-        rt.counters.update(applied=0, deadman_stops=0, link_losses=0, protocol_errors=0)
+        rt.counters.update(
+            applied=0, deadman_stops=0, link_losses=0, robot_stops=0, protocol_errors=0
+        )
         self._say("connecting")
         rt.subscribe(rt.keys.command, HandCommand, self.on_command, self.check_command)
 
@@ -102,7 +108,7 @@ class DeviceBridgeNode:
             if self.faults_in_row >= self.settings.faults_to_reconnect:
                 self._lost(f"{self.faults_in_row} failed exchanges in a row ({exc})")
         except LinkLost as exc:
-            self._lost(str(exc))
+            self._lost(str(exc), stopped=isinstance(exc, DeviceStopped))
 
     def _connect(self, now: float) -> None:
         try:
@@ -114,7 +120,11 @@ class DeviceBridgeNode:
         except (LinkLost, DeviceFault) as exc:
             self.rt.counters["connect_failures"] += 1
             self.next_connect_s = now + self.settings.reconnect_period_s
-            what = "connecting" if self.last is None else "holding: link lost, reconnecting"
+            self.rt.info["last_fault"] = str(exc)
+            if isinstance(exc, DeviceStopped):
+                what = f"holding: {exc}"
+            else:
+                what = "connecting" if self.last is None else "holding: link lost, reconnecting"
             self._say(what)
             log.warning("cannot reach the robot (%s); retrying in %.1f s", exc,
                         self.settings.reconnect_period_s)  # fmt: skip
@@ -123,17 +133,19 @@ class DeviceBridgeNode:
         self.rt.info.update(self.device.info)
         self._say("idle: waiting for commands")
 
-    def _lost(self, why: str) -> None:
-        """The link broke: the robot holds by itself (no new targets reach it); try to stop it,
-        then reconnect. Commands received meanwhile are dropped unless fresh on reconnect."""
-        log.error("robot link lost: %s", why)
-        self.rt.counters["link_losses"] += 1
+    def _lost(self, why: str, stopped: bool = False) -> None:
+        """The link broke or the robot stopped itself (``stopped``): the robot holds by itself
+        (no new targets reach it); try to stop it, then reconnect. Commands received meanwhile
+        are dropped unless fresh on reconnect."""
+        log.error("robot %s: %s", "stopped" if stopped else "link lost", why)
+        self.rt.counters["robot_stops" if stopped else "link_losses"] += 1
+        self.rt.info["last_fault"] = why
         with contextlib.suppress(LinkLost, DeviceFault):
             self.device.hold()
         self.device.close(power_off=False)
         self.connected = False
         self.next_connect_s = self.rt.clock.monotonic() + self.settings.reconnect_period_s
-        self._say("holding: link lost, reconnecting")
+        self._say(f"holding: {why}" if stopped else "holding: link lost, reconnecting")
 
     def _drive(self, now: float) -> None:
         cmd, self.pending = self.pending, None
@@ -170,6 +182,8 @@ class DeviceBridgeNode:
                 efforts_nm=state.efforts_nm.tolist(),
                 finger_names=list(self.device.fingers),
                 stalled=[state.stalled.get(f, False) for f in self.device.fingers],
+                wrist_position_m=state.wrist_position_m,
+                wrist_orientation_xyzw=state.wrist_orientation_xyzw,
                 commands_applied=self.rt.counters["applied"],
                 last_command_seq=self.last.seq if self.last else None,
                 last_command_source_stamp_ns=self.last.source_stamp_ns if self.last else None,

@@ -1,10 +1,12 @@
-"""The robot bridge's command line for real robots (``--backend sdh2`` and ``--backend ros2``)
-and for the ROS 2 mirror; the pybullet backend is :mod:`services.robot_bridge.service`."""
+"""The robot bridge's command line for real robots (``--backend sdh2`` and ``--backend ros2``,
+with ``--arm sawyer`` the hand on a Sawyer as one rig) and for the ROS 2 mirror; the pybullet
+backend is :mod:`services.robot_bridge.service`."""
 
 from __future__ import annotations
 
 import argparse
 import logging
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -13,10 +15,15 @@ from common.runtime import ServiceRuntime
 from common.session import session_from_args
 from services.robot_bridge.device import DeviceRefused, HandDevice
 from services.robot_bridge.device_node import DeviceBridgeNode, DeviceSettings
+from services.robot_bridge.rig_device import RigDevice
+from services.robot_bridge.ros1.link import Ros1Link
 from services.robot_bridge.ros2.device import Ros2Device, Ros2Topics
 from services.robot_bridge.ros2.joint_names import JointMapError, load_joint_map
 from services.robot_bridge.ros2.mirror import Ros2Mirror
 from services.robot_bridge.ros2.participant import Ros2Participant
+from services.robot_bridge.sawyer.device import InteraTopics, SawyerArm
+from services.robot_bridge.sawyer.follower import Workspace, WristFollower
+from services.robot_bridge.sawyer.kinematics import SawyerKinematics
 from services.robot_bridge.sdh2.device import Sdh2Device
 from services.robot_bridge.sdh2.link import parse_device
 from services.robot_bridge.sim.simulation import urdf_path
@@ -25,6 +32,7 @@ if TYPE_CHECKING:
     import zenoh
 
 log = logging.getLogger("robot_bridge")
+DEFAULT_ARM_BASE = (-0.6, 0.0, 0.4, 0.0)  # the Sawyer's base at the table's edge (m, rad)
 
 
 def add_device_args(ap: argparse.ArgumentParser) -> None:
@@ -59,6 +67,53 @@ def add_device_args(ap: argparse.ArgumentParser) -> None:
         default=1.0,
         metavar="S",
         help="retry a lost or unreachable robot this often",
+    )
+    a = ap.add_argument_group(
+        "an arm under the hand (--arm sawyer, with --backend sdh2 or ros2): one rig, one state"
+    )
+    a.add_argument(
+        "--arm",
+        choices=["none", "sawyer"],
+        default="none",
+        help="sawyer: a Rethink Sawyer over Intera's ROS 1 topics through zenoh-bridge-ros1 "
+        "(run on the robot's network, default bridging modes); its wrist follows each "
+        "command's arm pose, and a fault of either device holds both",
+    )
+    a.add_argument(
+        "--arm-base",
+        default=",".join(f"{v:g}" for v in DEFAULT_ARM_BASE),
+        metavar="X,Y,Z,YAW",
+        help="where the arm's base stands in the scene's frame (m, m, m, rad about z); the "
+        "scene's table top is at z 0.40 m, the object at x 0, y 0",
+    )
+    a.add_argument(
+        "--workspace",
+        default=",".join(f"{v:g}" for v in (*Workspace().low_m, *Workspace().high_m)),
+        metavar="XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
+        help="box (m, scene frame) the wrist never leaves: poses outside are clipped into it "
+        "and counted (status info.arm_poses_clipped)",
+    )
+    a.add_argument(
+        "--arm-speed",
+        type=float,
+        default=0.3,
+        metavar="FRACTION",
+        help="joint speed limit as a fraction of the Sawyer's URDF velocity limits",
+    )
+    a.add_argument(
+        "--intera-command-timeout",
+        type=float,
+        default=0.2,
+        metavar="S",
+        help="Intera's own deadman (joint_command_timeout): the robot stops by itself when "
+        "commands stop for this long",
+    )
+    a.add_argument("--sawyer-limb", default="right", help="Intera's limb name")
+    a.add_argument(
+        "--ros1-bridge-namespace",
+        default="*",
+        metavar="NS",
+        help="zenoh-bridge-ros1's BRIDGE_NAMESPACE ('*', its default, matches any)",
     )
     r = ap.add_argument_group("ROS 2 (--backend ros2, --ros2-mirror)")
     r.add_argument(
@@ -118,6 +173,17 @@ def _checked(args: argparse.Namespace) -> None:
             raise SystemExit(f"error: {exc}") from exc
     elif args.device:
         raise SystemExit(f"error: --device is for --backend sdh2, not {args.backend}")
+    if args.arm != "none":
+        args.arm_base_pose = _floats(args.arm_base, "--arm-base", (4,))
+        box = _floats(args.workspace, "--workspace", (6,))
+        try:
+            args.workspace_box = Workspace(tuple(box[:3]), tuple(box[3:]))
+        except ValueError as exc:
+            raise SystemExit(f"error: --workspace: {exc}") from exc
+        if not 0 < args.arm_speed <= 1:
+            raise SystemExit("error: --arm-speed is a fraction of the joint limits, in (0, 1]")
+        if args.intera_command_timeout <= 0:
+            raise SystemExit("error: --intera-command-timeout must be positive")
     for flag in ("command_timeout", "max_velocity", "reply_timeout", "reconnect_period"):
         if getattr(args, flag) <= 0:
             raise SystemExit(f"error: --{flag.replace('_', '-')} must be positive")
@@ -126,6 +192,29 @@ def _checked(args: argparse.Namespace) -> None:
     for flag in ("control_rate_hz", "state_rate_hz"):
         if getattr(args, flag) is not None and getattr(args, flag) <= 0:
             raise SystemExit(f"error: --{flag.replace('_', '-')} must be positive")
+
+
+def _floats(text: str, flag: str, counts: tuple[int, ...]) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) not in counts or not all(math.isfinite(v) for v in values):
+        raise SystemExit(f"error: {flag} takes {counts[0]} numbers separated by commas, "
+                         f"not {text!r}")  # fmt: skip
+    return values
+
+
+def sawyer_of(args: argparse.Namespace, session: zenoh.Session, rt: ServiceRuntime) -> SawyerArm:
+    """The Sawyer of ``--arm sawyer``, its links closed with ``rt``."""
+    x, y, z, yaw = args.arm_base_pose
+    kinematics = SawyerKinematics((x, y, z), yaw)
+    rt.at_close(kinematics.close)
+    link = Ros1Link(session, args.ros1_bridge_namespace)
+    rt.at_close(link.close)
+    follower = WristFollower(kinematics, args.workspace_box, speed_scale=args.arm_speed)
+    topics = InteraTopics(limb=args.sawyer_limb, command_timeout_s=args.intera_command_timeout)
+    return SawyerArm(link, follower, topics)
 
 
 def joint_map_of(args: argparse.Namespace):
@@ -184,6 +273,8 @@ def run_device(args: argparse.Namespace) -> int:
     except DeviceRefused as exc:
         rt.close()
         raise SystemExit(f"error: {exc}") from exc
+    if args.arm == "sawyer":
+        device = RigDevice(device, sawyer_of(args, session, rt))
     settings = DeviceSettings(
         control_rate_hz=args.control_rate_hz or 25.0,
         state_rate_hz=args.state_rate_hz or 25.0,

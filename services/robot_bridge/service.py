@@ -129,6 +129,9 @@ def main(argv: list[str] | None = None) -> int:
         return run_device(args)
     if args.device:
         raise SystemExit("error: --device is for --backend sdh2")
+    if args.arm != "none":
+        raise SystemExit("error: --arm is for a real hand (--backend sdh2 or ros2); the "
+                         "simulation's arm comes with --scene pick_place")  # fmt: skip
     args.control_rate_hz = args.control_rate_hz or 100.0
     args.state_rate_hz = args.state_rate_hz or 50.0
     if args.control_rate_hz <= 0 or args.state_rate_hz <= 0 or args.timestep <= 0:

@@ -27,7 +27,7 @@ AXES = SDH.firmware_axes["sdh2"]
 DISTAL = ("f1_dist", "thumb_dist", "f2_dist")
 
 
-def spec(port: int, bridge_args: list[str]) -> str:
+def spec(port: int, bridge_args: list[str], scenario: str = "close") -> str:
     quoted = ", ".join(f'"{a}"' for a in bridge_args)
     return f"""
 rig = "rig0"
@@ -48,18 +48,18 @@ args = ["--method", "glove"]
 [[hosts.local.services]]
 service = "emg_source"
 restart = "never"
-args = ["--source", "synthetic", "--scenario", "close", "--after", "robot_bridge,mapper,decoder"]
+args = ["--scenario", "{scenario}", "--after", "robot_bridge,mapper,decoder"]
 """
 
 
 class Pipeline:
     """`teleop launch` of the spec, and a session watching the rig."""
 
-    def __init__(self, tmp_path: Path, bridge_args: list[str]) -> None:
+    def __init__(self, tmp_path: Path, bridge_args: list[str], scenario: str = "close") -> None:
         self.port = free_port()
         self.endpoint = f"tcp/127.0.0.1:{self.port}"
         path = tmp_path / "spec.toml"
-        path.write_text(spec(self.port, bridge_args))
+        path.write_text(spec(self.port, bridge_args, scenario))
         self.proc = subprocess.Popen(
             teleop("launch", str(path)), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
         )

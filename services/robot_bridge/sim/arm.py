@@ -64,7 +64,7 @@ class ArmConfig:
     rest_pose_rad: tuple[float, ...] = (0.0, 0.5, 0.0, -1.4, 0.0, 1.25, 0.0)
 
 
-def _slerp_towards(q0: np.ndarray, q1: np.ndarray, max_angle: float) -> np.ndarray:
+def slerp_towards(q0: np.ndarray, q1: np.ndarray, max_angle: float) -> np.ndarray:
     """Rotate unit quaternion q0 (xyzw) towards q1 by at most ``max_angle`` rad."""
     dot = float(np.dot(q0, q1))
     if dot < 0:
@@ -172,7 +172,7 @@ class CartesianController:
         if dist > c.max_speed_m_s * dt_s:
             step *= c.max_speed_m_s * dt_s / dist
         self.setpoint_pos = self.setpoint_pos + step
-        self.setpoint_orn = _slerp_towards(
+        self.setpoint_orn = slerp_towards(
             self.setpoint_orn, self.target_orn, c.max_turn_rad_s * dt_s
         )
         last = self._driven

@@ -1,0 +1,5 @@
+Header               header
+geometry_msgs/Pose   pose
+geometry_msgs/Twist  twist
+geometry_msgs/Wrench wrench
+bool                 valid
