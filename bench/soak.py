@@ -10,9 +10,10 @@ it serves. This process subscribes to the
 EMG (a frame lost: a gap in its sequence numbers) and to the commands (latency from the EMG
 frame's publication to the command's arrival here). Per window it prints the frames, the frames
 lost, latency p50 / p99, and each service's resident memory (MB, mean over the window) and CPU
-(% of a core); at the end each service's memory growth from the first window to the last, the
-total lost, the largest window p99 over the first window's and, with --view, the messages the
-client got per channel. --json OUT writes the windows.
+(% of a core), and the CPU the rest of the machine used meanwhile (% of a core: other jobs
+that may slow a window); at the end each service's memory growth from the first window to the
+last, the total lost, the largest window p99 over the first window's and, with --view, the
+messages the client got per channel. --json OUT writes the windows.
 """
 
 from __future__ import annotations
@@ -39,6 +40,14 @@ from teleop.launch.processes import exit_on_sigterm, free_port, wait_for_port  #
 SAMPLE_S = 5.0  # memory and CPU sampled this often
 PENDING_S = 10.0  # an EMG frame without a command after this long is forgotten
 START_S = 6.0  # start-up before the first window
+
+
+def machine_cpu_s() -> float:
+    """CPU time (s) every process of the machine has used so far, all cores (Linux /proc/stat:
+    user, nice, system, irq, softirq)."""
+    fields = Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]
+    busy = sum(int(fields[i]) for i in (0, 1, 2, 5, 6))
+    return busy / os.sysconf("SC_CLK_TCK")
 
 
 def rss_mb(pid: int) -> float:
@@ -108,7 +117,8 @@ def window_line(i: int, row: dict) -> str:
     )
     return (
         f"window {i + 1}: {row['frames']} frames, {row['lost']} lost, latency p50 "
-        f"{row['p50_ms']:.2f} ms p99 {row['p99_ms']:.2f} ms | {mem}"
+        f"{row['p50_ms']:.2f} ms p99 {row['p99_ms']:.2f} ms, the rest of the machine "
+        f"{row['other_cpu_pct']:.0f} % | {mem}"
     )
 
 
@@ -144,6 +154,7 @@ def soak(
         window_s = args.window_minutes * 60
         for i in range(max(1, round(args.minutes / args.window_minutes))):
             cpu0 = {n: cpu_s(p.pid) for n, p in procs.items()}
+            machine0, own0 = machine_cpu_s(), time.process_time()
             t0, rss = time.monotonic(), {n: [] for n in procs}
             while (left := t0 + window_s - time.monotonic()) > 0:
                 time.sleep(min(SAMPLE_S, left))
@@ -152,6 +163,9 @@ def soak(
                         raise SystemExit(f"error: {n} exited ({p.returncode}); see {folder}")
                     rss[n].append(rss_mb(p.pid))
             elapsed = time.monotonic() - t0
+            ours = sum(cpu_s(p.pid) - cpu0[n] for n, p in procs.items())
+            ours += time.process_time() - own0
+            other = max(0.0, machine_cpu_s() - machine0 - ours)
             frames, lost, latency = traffic.take()
             p50, p99 = np.percentile(latency, [50, 99]) if latency else (np.nan, np.nan)
             row = {
@@ -160,6 +174,7 @@ def soak(
                 "commands": len(latency),
                 "p50_ms": float(p50),
                 "p99_ms": float(p99),
+                "other_cpu_pct": 100 * other / elapsed,
                 "services": {
                     n: {
                         "rss_mb": float(np.mean(rss[n])),

@@ -84,14 +84,15 @@ def add_device_args(ap: argparse.ArgumentParser) -> None:
         default=",".join(f"{v:g}" for v in DEFAULT_ARM_BASE),
         metavar="X,Y,Z,YAW",
         help="where the arm's base stands in the scene's frame (m, m, m, rad about z); the "
-        "scene's table top is at z 0.40 m, the object at x 0, y 0",
+        "scene's table top is at z 0.40 m, the object at x 0, y 0; write it with '=' when it "
+        "starts with a minus: --arm-base=-0.6,0,0.4,0",
     )
     a.add_argument(
         "--workspace",
         default=",".join(f"{v:g}" for v in (*Workspace().low_m, *Workspace().high_m)),
         metavar="XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
         help="box (m, scene frame) the wrist never leaves: poses outside are clipped into it "
-        "and counted (status info.arm_poses_clipped)",
+        "and counted (status info.arm_poses_clipped); --workspace=-0.45,... with '='",
     )
     a.add_argument(
         "--arm-speed",
