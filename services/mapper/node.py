@@ -28,8 +28,9 @@ class MapperNode:
     """psi in (or a posture of the hand's joints, from a method that maps to them directly), a
     command for the hand model's joints out; the latest wrist pose rides along.
     Checks the robot's joints in every state message against the hand model's: a state that
-    lacks some of them is refused (one may name more: an arm's, after the hand's) (counted; ``info.problem`` says why), and when only such states
-    come for ``MISMATCH_S`` the mapper stops (exit 1), since the bridge drives another hand.
+    lacks some of them is refused (one may name more: an arm's, after the hand's; counted,
+    ``info.problem`` says why), and when only such states come for ``MISMATCH_S`` the mapper
+    stops (exit 1), since the bridge drives another hand.
     With a ``limit``, no joint target moves faster than it allows. ``arm_pose``: ``newest``
     sends the latest wrist pose received (live use: the least lag, and the tracker's clock
     need not agree with the armband's); ``at-frame`` the newest one stamped at or before the

@@ -23,7 +23,7 @@ from services.robot_bridge.ros2.mirror import Ros2Mirror
 from services.robot_bridge.ros2.participant import Ros2Participant
 from services.robot_bridge.sawyer.device import InteraTopics, SawyerArm
 from services.robot_bridge.sawyer.follower import Workspace, WristFollower
-from services.robot_bridge.sawyer.kinematics import SawyerKinematics
+from services.robot_bridge.sawyer.kinematics import SAWYER_ARM, SawyerKinematics
 from services.robot_bridge.sdh2.device import Sdh2Device
 from services.robot_bridge.sdh2.link import parse_device
 from services.robot_bridge.sim.simulation import urdf_path
@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     import zenoh
 
 log = logging.getLogger("robot_bridge")
-DEFAULT_ARM_BASE = (-0.6, 0.0, 0.4, 0.0)  # the Sawyer's base at the table's edge (m, rad)
+DEFAULT_ARM_BASE = (*SAWYER_ARM.base_m, 0.0)  # the Sawyer's base at the table's edge (m, rad)
 
 
 def add_device_args(ap: argparse.ArgumentParser) -> None:
@@ -77,7 +77,8 @@ def add_device_args(ap: argparse.ArgumentParser) -> None:
         default="none",
         help="sawyer: a Rethink Sawyer over Intera's ROS 1 topics through zenoh-bridge-ros1 "
         "(run on the robot's network, default bridging modes); its wrist follows each "
-        "command's arm pose, and a fault of either device holds both",
+        "command's arm pose, and a fault of either device holds both. With --backend pybullet "
+        "--scene pick_place: the simulated rig's arm (default: the KUKA iiwa)",
     )
     a.add_argument(
         "--arm-base",

@@ -129,9 +129,9 @@ def main(argv: list[str] | None = None) -> int:
         return run_device(args)
     if args.device:
         raise SystemExit("error: --device is for --backend sdh2")
-    if args.arm != "none":
-        raise SystemExit("error: --arm is for a real hand (--backend sdh2 or ros2); the "
-                         "simulation's arm comes with --scene pick_place")  # fmt: skip
+    if args.arm != "none" and args.scene != "pick_place":
+        raise SystemExit("error: --arm is for a real hand (--backend sdh2 or ros2) or the "
+                         "simulated rig of --scene pick_place")  # fmt: skip
     args.control_rate_hz = args.control_rate_hz or 100.0
     args.state_rate_hz = args.state_rate_hz or 50.0
     if args.control_rate_hz <= 0 or args.state_rate_hz <= 0 or args.timestep <= 0:
@@ -148,8 +148,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.frames is not None and args.scene != "pick_place":
         raise SystemExit("error: --frames needs --scene pick_place")
     rig = SimRig(
-        args.scene, args.objects, args.trial_timeout, args.practice, args.timestep, args.gui
-    )
+        args.scene, args.objects, args.trial_timeout, args.practice, args.timestep, args.gui,
+        "iiwa" if args.arm == "none" else args.arm,
+    )  # fmt: skip
     try:
         sim, trials = rig.build()
     except ValueError as exc:

@@ -97,7 +97,14 @@ def test_an_estop_and_a_cut_arm_link_hold_the_hand_too(tmp_path):
             "arm: no /robot/joint_states"), 10, "the cut said")  # fmt: skip
         rig.sawyer.restore()
         wait_for(lambda: rig.robot() == "moving", 30, "moving again after the link came back")
+        rig.server.unplug()  # the hand's link: the arm holds too
+        wait_for(lambda: str(rig.pipeline.bridge_info().get("last_fault", "")).startswith("hand: "),
+                 10, "the hand's lost link said")  # fmt: skip
+        wait_for(lambda: not rig.sawyer.moving(), 10, "the arm held for the hand's lost link")
+        rig.server.plug()
+        wait_for(lambda: rig.robot() == "moving" and rig.sawyer.moving(), 30,
+                 "moving again after the hand's link came back")  # fmt: skip
         counters = rig.pipeline.status["robot_bridge"].counters
-        assert counters["robot_stops"] >= 1 and counters["link_losses"] >= 1
+        assert counters["robot_stops"] >= 1 and counters["link_losses"] >= 2
     finally:
         rig.close()

@@ -4,7 +4,10 @@ private pybullet client (DIRECT, no physics stepped). Pure: no zenoh.
 
 Frames: the scene's world (z up, m); the arm's ``base`` link at ``base_position_m`` turned
 ``base_yaw_rad`` about z; Intera's endpoint, the ``right_hand`` frame on the flange; the SDH's
-wrist frame ``ADAPTER_M`` along the endpoint's z, turned as on the simulated arm.
+wrist frame ``ADAPTER_M`` along the endpoint's z, turned as on the simulated arm. A pose here
+is what a command's arm pose is: the wrist's position and the palm's orientation (the wrist
+frame is the palm frame turned by ``PALM_DOWN_XYZW``, as in the simulated scene), so
+``PALM_DOWN_XYZW`` holds the palm facing the table.
 """
 
 from __future__ import annotations
@@ -13,13 +16,20 @@ from pathlib import Path
 
 import numpy as np
 
-from services.robot_bridge.sim.arm import ADAPTER_M, FLANGE_TO_WRIST_RPY, quat_angle
+from common import grasp_scene as scene
+from services.robot_bridge.sim.arm import ADAPTER_M, FLANGE_TO_WRIST_RPY, ArmModel, quat_angle
 
 SAWYER_URDF = Path(__file__).with_name("model") / "sawyer.urdf"
 JOINTS = tuple(f"right_j{i}" for i in range(7))
 ENDPOINT_LINK = "right_hand"
 NEUTRAL_RAD = (0.0, -1.18, 0.0, 2.18, 0.0, 0.57, 3.3161)  # sawyer_description's named pose
 IK_ROUNDS = 8  # pybullet IK solves from the current joints: repeat from each answer
+# the wrist palm down 0.35 m above the object from the default base, every joint at least
+# 1.49 rad inside its limits (the widest margin of IK answers from 300 random seeds)
+TABLE_REST_RAD = (0.206, -0.835, -0.769, 1.554, 0.557, 1.082, 1.044)
+SAWYER_ARM = ArmModel(
+    "sawyer", SAWYER_URDF, ENDPOINT_LINK, JOINTS, TABLE_REST_RAD, (-0.6, 0.0, scene.TABLE_TOP_Z_M)
+)
 
 
 Pose = tuple[np.ndarray, np.ndarray]  # position (m), orientation (xyzw)
@@ -56,10 +66,10 @@ class SawyerKinematics:
         self.lower_rad = np.array([i[8] for i in info])
         self.upper_rad = np.array([i[9] for i in info])
         self.max_velocity_rad_s = np.array([i[11] for i in info])
-        self.wrist_offset: Pose = (
-            np.array([0.0, 0.0, ADAPTER_M]),
-            np.asarray(self.p.getQuaternionFromEuler(FLANGE_TO_WRIST_RPY)),
-        )
+        flange_to_wrist = self.p.getQuaternionFromEuler(FLANGE_TO_WRIST_RPY)
+        palm_in_wrist = self.p.invertTransform([0, 0, 0], scene.PALM_DOWN_XYZW)
+        pos, orn = self.p.multiplyTransforms([0, 0, ADAPTER_M], flange_to_wrist, *palm_in_wrist)
+        self.wrist_offset: Pose = (np.array(pos), np.array(orn))  # the endpoint to the pose
         self.offset_inverse = self.p.invertTransform(*self.wrist_offset)
         self.set(np.array(NEUTRAL_RAD))
 
@@ -72,7 +82,8 @@ class SawyerKinematics:
         return np.array(s[4]), np.array(s[5])
 
     def wrist_pose(self, q_rad: np.ndarray) -> Pose:
-        """The SDH's wrist in the scene for joints ``q_rad`` (7, rad)."""
+        """The SDH's wrist (position, palm orientation) in the scene for joints ``q_rad``
+        (7, rad)."""
         self.set(q_rad)
         return self._wrist_of(*self._endpoint_world())
 

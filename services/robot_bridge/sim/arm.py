@@ -1,6 +1,6 @@
-"""The SDH on a 7-DOF arm (the KUKA LBR iiwa that pybullet_data ships) and a Cartesian
-controller that makes the hand's wrist follow a pose, as the paper's arm followed the
-operator's wrist tracker.
+"""The SDH on a 7-DOF arm (the KUKA LBR iiwa that pybullet_data ships, or Rethink's Sawyer
+from its published URDF: :class:`ArmModel`) and a Cartesian controller that makes the hand's
+wrist follow a pose, as the paper's arm followed the operator's wrist tracker.
 
 The controller moves a setpoint towards the target at no more than ``max_speed_m_s`` and
 ``max_turn_rad_s``, solves the arm's inverse kinematics for the setpoint (pybullet, with the
@@ -20,20 +20,41 @@ import pybullet_data
 from common import grasp_scene as scene
 
 IIWA_URDF = "kuka_iiwa/model.urdf"
-ARM_JOINTS = 7
 ADAPTER_M = 0.02  # flange to wrist along the flange's z
 # the flange's z axis points along the fingers: the hand's wrist frame is the flange turned
 # half a turn about y (the wrist frame's z points back up the arm, as on the gantry)
 FLANGE_TO_WRIST_RPY = (0.0, np.pi, 0.0)
 
 
-def arm_with_hand_urdf(gantry_urdf: Path) -> str:
-    """One URDF: the iiwa with the SDH of the gantry model fixed to its flange (the gantry's
-    links and joints removed; the iiwa's meshes referred to by absolute paths)."""
-    data = Path(pybullet_data.getDataPath())
-    arm = ET.parse(data / IIWA_URDF).getroot()
+@dataclass(frozen=True)
+class ArmModel:
+    """An arm's URDF, the link the hand is mounted on, its seven joints, a rest posture for
+    work over the table (rad) and where its base stands by default (scene frame, m)."""
+
+    name: str
+    urdf: Path
+    flange_link: str
+    joints: tuple[str, ...]
+    rest_pose_rad: tuple[float, ...]
+    base_m: tuple[float, float, float]
+
+
+IIWA = ArmModel(
+    "iiwa",
+    Path(pybullet_data.getDataPath()) / IIWA_URDF,
+    "lbr_iiwa_link_7",
+    tuple(f"lbr_iiwa_joint_{i}" for i in range(1, 8)),
+    (0.0, 0.5, 0.0, -1.4, 0.0, 1.25, 0.0),
+    (-0.45, 0.0, scene.TABLE_TOP_Z_M),
+)
+
+
+def arm_with_hand_urdf(gantry_urdf: Path, model: ArmModel = IIWA) -> str:
+    """One URDF: the arm with the SDH of the gantry model fixed to its flange (the gantry's
+    links and joints removed; the arm's meshes referred to by absolute paths)."""
+    arm = ET.parse(model.urdf).getroot()
     for mesh in arm.iter("mesh"):
-        mesh.set("filename", str((data / IIWA_URDF).parent / mesh.get("filename", "")))
+        mesh.set("filename", str(model.urdf.parent / mesh.get("filename", "")))
     hand = ET.parse(gantry_urdf).getroot()
     for el in hand:
         gantry = (
@@ -42,7 +63,7 @@ def arm_with_hand_urdf(gantry_urdf: Path) -> str:
         if not gantry and el.tag in ("link", "joint", "material"):
             arm.append(el)
     mount = ET.SubElement(arm, "joint", name="flange_to_wrist", type="fixed")
-    ET.SubElement(mount, "parent", link="lbr_iiwa_link_7")
+    ET.SubElement(mount, "parent", link=model.flange_link)
     ET.SubElement(mount, "child", link="wrist")
     ET.SubElement(
         mount,
@@ -50,18 +71,20 @@ def arm_with_hand_urdf(gantry_urdf: Path) -> str:
         xyz=f"0 0 {ADAPTER_M}",
         rpy=" ".join(f"{a:.6f}" for a in FLANGE_TO_WRIST_RPY),
     )
-    arm.set("name", "iiwa_schunk_sdh")
+    arm.set("name", f"{model.name}_schunk_sdh")
     return ET.tostring(arm, encoding="unicode")
 
 
 @dataclass(frozen=True)
 class ArmConfig:
-    base_m: tuple[float, float, float] = (-0.45, 0.0, scene.TABLE_TOP_Z_M)
+    """``base_m``: None for the model's own place."""
+
+    model: ArmModel = IIWA
+    base_m: tuple[float, float, float] | None = None
     max_speed_m_s: float = 0.3
     max_turn_rad_s: float = 1.5
     joint_velocity_rad_s: float = 1.7
     joint_torque_nm: float = 300.0
-    rest_pose_rad: tuple[float, ...] = (0.0, 0.5, 0.0, -1.4, 0.0, 1.25, 0.0)
 
 
 def slerp_towards(q0: np.ndarray, q1: np.ndarray, max_angle: float) -> np.ndarray:
@@ -90,29 +113,44 @@ class ArmWithHand:
     def __init__(self, p, gantry_urdf: Path, config: ArmConfig | None = None) -> None:
         self.p, self.config = p, config or ArmConfig()
         c = self.config
+        model = c.model
         with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as f:
-            f.write(arm_with_hand_urdf(gantry_urdf))
+            f.write(arm_with_hand_urdf(gantry_urdf, model))
         flags = p.URDF_USE_INERTIA_FROM_FILE | p.URDF_USE_IMPLICIT_CYLINDER
         try:
-            self.body = p.loadURDF(f.name, c.base_m, useFixedBase=True, flags=flags)
+            base = c.base_m or model.base_m
+            self.body = p.loadURDF(f.name, base, useFixedBase=True, flags=flags)
         finally:
             Path(f.name).unlink()
         self.joint_index = {
             p.getJointInfo(self.body, j)[1].decode(): j for j in range(p.getNumJoints(self.body))
         }
         self.wrist_link = self.joint_index["flange_to_wrist"]
-        self.arm_joints = list(range(ARM_JOINTS))
+        self.arm_joints = [self.joint_index[n] for n in model.joints]
         self.movable = [
             j
             for j in range(p.getNumJoints(self.body))
             if p.getJointInfo(self.body, j)[2] != p.JOINT_FIXED
         ]
+        self.arm_columns = [self.movable.index(j) for j in self.arm_joints]  # in IK answers
         info = [p.getJointInfo(self.body, j) for j in self.movable]
         self.lower = np.array([i[8] for i in info])
         self.upper = np.array([i[9] for i in info])
-        for j, q in enumerate(c.rest_pose_rad):
+        self.rest = np.array(model.rest_pose_rad)
+        for j, q in zip(self.arm_joints, self.rest, strict=True):
             p.resetJointState(self.body, j, q)
-        self.drive(np.array(c.rest_pose_rad))
+        self._hold_others({j.get("name") for j in ET.parse(gantry_urdf).getroot().iter("joint")})
+        self.drive(self.rest)
+
+    def _hold_others(self, hand_joints: set[str]) -> None:
+        """Movable joints that are neither the arm's seven nor the hand's (the Sawyer's head)
+        held at zero."""
+        for name, j in self.joint_index.items():
+            if j in self.movable and j not in self.arm_joints and name not in hand_joints:
+                force = self.config.joint_torque_nm
+                self.p.setJointMotorControl2(
+                    self.body, j, self.p.POSITION_CONTROL, targetPosition=0.0, force=force
+                )
 
     def wrist_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Where the hand's wrist is: position (m), orientation (xyzw)."""
@@ -122,7 +160,7 @@ class ArmWithHand:
     def solve(self, wrist_pos: np.ndarray, wrist_orn: np.ndarray) -> np.ndarray:
         """Arm joint angles (rad) that put the wrist at the pose, near the rest posture."""
         rest = np.array([s[0] for s in self.p.getJointStates(self.body, self.movable)])
-        rest[:ARM_JOINTS] = self.config.rest_pose_rad
+        rest[self.arm_columns] = self.rest
         q = self.p.calculateInverseKinematics(
             self.body,
             self.wrist_link,
@@ -135,16 +173,17 @@ class ArmWithHand:
             maxNumIterations=20,
             residualThreshold=1e-4,
         )
-        return np.clip(np.array(q[:ARM_JOINTS]), self.lower[:ARM_JOINTS], self.upper[:ARM_JOINTS])
+        cols = self.arm_columns
+        return np.clip(np.array(q)[cols], self.lower[cols], self.upper[cols])
 
     def drive(self, q_rad: np.ndarray) -> None:
         c = self.config
-        for j in self.arm_joints:
+        for j, q in zip(self.arm_joints, q_rad, strict=True):
             self.p.setJointMotorControl2(
                 self.body,
                 j,
                 self.p.POSITION_CONTROL,
-                targetPosition=float(q_rad[j]),
+                targetPosition=float(q),
                 force=c.joint_torque_nm,
                 maxVelocity=c.joint_velocity_rad_s,
             )

@@ -16,6 +16,8 @@ from pathlib import Path
 from common.inbound import KEEP_ALL
 from common.messages import HandCommand, RobotState, TaskEvent, TaskState
 from common.runtime import Rejected, ServiceRuntime
+from services.robot_bridge.sawyer.kinematics import SAWYER_ARM
+from services.robot_bridge.sim.arm import IIWA, ArmConfig
 from services.robot_bridge.sim.frames import FrameSaver
 from services.robot_bridge.sim.lockstep import CommandTimeline
 from services.robot_bridge.sim.objects import select
@@ -254,13 +256,16 @@ class BridgeNode:
 
 SCENES = ("grasp", "pick_place")
 
+ARMS = {"iiwa": IIWA, "sawyer": SAWYER_ARM}  # the pick-and-place rig's arm
+
 
 @dataclass(frozen=True)
 class SimRig:
     """Which simulated rig: ``scene`` "grasp" (the SDH on a gantry over a table and one
     cylinder) or "pick_place" (the SDH on a 7-DOF arm, the study's objects and trials:
     ``objects`` all, a count or names separated by commas, ``trial_timeout_s`` per object,
-    ``practice`` trials first); ``timestep_s`` the physics step, s; ``gui`` pybullet's window."""
+    ``practice`` trials first, ``arm`` "iiwa" or "sawyer"); ``timestep_s`` the physics step, s;
+    ``gui`` pybullet's window."""
 
     scene: str = "grasp"
     objects: str = "all"
@@ -268,6 +273,7 @@ class SimRig:
     practice: int = 0
     timestep_s: float = 1.0 / 500.0
     gui: bool = False
+    arm: str = "iiwa"
 
     def build(self) -> tuple[SdhSimulation | PickPlaceScene, PickPlaceTrials | None]:
         """The simulation and, on the pick-and-place rig, its trials (ValueError naming what
@@ -276,8 +282,11 @@ class SimRig:
             raise ValueError(f"scene {self.scene!r}: choose one of {', '.join(SCENES)}")
         if self.scene == "grasp":
             return SdhSimulation(SimConfig(timestep_s=self.timestep_s, gui=self.gui)), None
+        if self.arm not in ARMS:
+            raise ValueError(f"arm {self.arm!r}: choose one of {', '.join(ARMS)}")
         objects = select(self.objects)
-        scene = PickPlaceScene(Layout(timestep_s=self.timestep_s), gui=self.gui)
+        arm = ArmConfig(model=ARMS[self.arm])
+        scene = PickPlaceScene(Layout(timestep_s=self.timestep_s), arm, gui=self.gui)
         try:
             trials = PickPlaceTrials(scene, objects, self.trial_timeout_s, self.practice)
         except ValueError as exc:

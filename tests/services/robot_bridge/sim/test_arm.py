@@ -1,10 +1,12 @@
-"""The SDH on the 7-DOF arm: the Cartesian controller's tracking error and speed limit."""
+"""The SDH on the 7-DOF arm (the iiwa, and the Sawyer from its URDF): the Cartesian controller's
+tracking error and speed limit."""
 
 import numpy as np
 import pybullet
 import pytest
 from pybullet_utils.bullet_client import BulletClient
 
+from services.robot_bridge.sawyer.kinematics import SAWYER_ARM
 from services.robot_bridge.sim.arm import ArmConfig, ArmWithHand, CartesianController
 from services.robot_bridge.sim.simulation import HAND_JOINTS, urdf_path
 
@@ -66,3 +68,25 @@ def test_follows_a_moving_wrist_within_a_centimetre(rig):
         run(p, ctl, 1.0, circle, t0=second)
         errors.append(ctl.tracking_error()[0])
     assert max(errors) < 0.01, errors
+
+
+@pytest.fixture
+def sawyer_rig():
+    p = BulletClient(connection_mode=pybullet.DIRECT)
+    p.setGravity(0, 0, -9.81)
+    p.setPhysicsEngineParameter(fixedTimeStep=DT / STEPS, numSolverIterations=50)
+    arm = ArmWithHand(p, urdf_path(), ArmConfig(model=SAWYER_ARM))
+    yield p, arm, CartesianController(arm)
+    p.disconnect()
+
+
+def test_the_sawyer_rig_holds_the_palm_down_and_reaches(sawyer_rig):
+    p, arm, ctl = sawyer_rig
+    assert set(HAND_JOINTS) - {"f2_knuckle"} <= set(arm.joint_index)
+    _, orn = arm.wrist_pose()
+    assert abs(orn @ np.array([0, 0, 0, 1.0])) > 0.99  # its rest posture: palm down
+    ctl.set_target([0.05, 0.15, 0.62], [0, 0, 0, 1])
+    speeds = run(p, ctl, 3.0)
+    dist, angle = ctl.tracking_error()
+    assert dist < 0.005 and angle < 0.02
+    assert speeds.max() < 0.3 * 1.1
