@@ -60,8 +60,10 @@ class RigDevice:
             other.hold()
 
     def connect(self) -> None:
-        self._each("hand", self.hand.connect)
+        """The arm first: its check has no side effects (an e-stopped arm leaves the hand's
+        link alone while the bridge retries)."""
         self._each("arm", self.arm.connect)
+        self._each("hand", self.hand.connect)
 
     def command(
         self,

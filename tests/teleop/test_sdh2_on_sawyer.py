@@ -101,9 +101,10 @@ def test_an_estop_and_a_cut_arm_link_hold_the_hand_too(tmp_path):
         wait_for(lambda: str(rig.pipeline.bridge_info().get("last_fault", "")).startswith("hand: "),
                  10, "the hand's lost link said")  # fmt: skip
         wait_for(lambda: not rig.sawyer.moving(), 10, "the arm held for the hand's lost link")
+        sent = len(rig.sawyer.commands)
         rig.server.plug()
-        wait_for(lambda: rig.robot() == "moving" and rig.sawyer.moving(), 30,
-                 "moving again after the hand's link came back")  # fmt: skip
+        wait_for(lambda: rig.robot() == "moving" and len(rig.sawyer.commands) > sent + 10, 30,
+                 lambda: f"moving again after the hand's link; robot {rig.robot()!r}")  # fmt: skip
         counters = rig.pipeline.status["robot_bridge"].counters
         assert counters["robot_stops"] >= 1 and counters["link_losses"] >= 2
     finally:

@@ -13,6 +13,7 @@ from typing import Any
 
 import zenoh
 
+from services.robot_bridge.decoded_samples import decoded_samples
 from services.robot_bridge.ros1.wire import DEFAULT_BRIDGE_NAMESPACE, data_key, decode, encode
 
 log = logging.getLogger("robot_bridge.ros1")
@@ -43,18 +44,10 @@ class Ros1Link:
 
     def subscribe(self, topic: str, msgtype: str, callback: Callable[[Any], None]) -> None:
         """``callback(msg)`` in zenoh's thread for every message that decodes; the others are
-        counted in ``errors[topic]`` and logged (the first ten)."""
-
-        def on_sample(sample: zenoh.Sample) -> None:
-            try:
-                msg = decode(sample.payload.to_bytes(), msgtype)
-            except ValueError as exc:
-                self.errors[topic] += 1
-                if self.errors[topic] <= 10:
-                    log.warning("rejected a message on %s: %s", topic, exc)
-                return
-            callback(msg)
-
+        counted in ``errors[topic]`` and logged."""
+        on_sample = decoded_samples(
+            topic, lambda data: decode(data, msgtype), self.errors, log, callback
+        )
         key = data_key(topic, msgtype, self.namespace)
         self._declared.append(self.session.declare_subscriber(key, on_sample))
 

@@ -15,6 +15,7 @@ from typing import Any
 
 import zenoh
 
+from services.robot_bridge.decoded_samples import decoded_samples
 from services.robot_bridge.ros2.wire import (
     GID_BYTES,
     Mode,
@@ -85,16 +86,13 @@ class Ros2Participant:
         """``callback(msg)`` in zenoh's thread for every message that decodes; the others are
         counted in ``errors[topic]`` and logged."""
 
-        def on_sample(sample: zenoh.Sample) -> None:
-            try:
-                msg = decode(sample.payload.to_bytes(), msgtype)
-            except ValueError as exc:
-                self.errors[topic] += 1
-                if self.errors[topic] <= 10:
-                    log.warning("rejected a message on %s: %s", topic, exc)
-                return
+        def counted(msg: Any) -> None:
             self.received[topic] += 1
             callback(msg)
+
+        on_sample = decoded_samples(
+            topic, lambda data: decode(data, msgtype), self.errors, log, counted
+        )
 
         key = data_key(topic, msgtype, domain=self.domain, mode=self.mode)
         self._declared.append(self.session.declare_subscriber(key, on_sample))
