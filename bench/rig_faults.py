@@ -3,7 +3,7 @@
 Sawyer's imitation, commands from this process at 25 Hz. Per fault, repeated: the time from the
 fault to the hand's stop at the SDH2 and to the arm's hold (the Sawyer no longer moving).
 
-Run:  .venv/bin/python bench/rig_faults.py [--repeats 10]
+Run:  .venv/bin/python bench/rig_faults.py [--repeats 10] [--command-timeout 0.2]
 Faults: the Sawyer's e-stop (it stops itself; the bridge must stop the hand), its link cut (no
 joint states reach the bridge, no commands the robot: Intera's own timeout stops the arm), and
 the deadman (commands stop: timed from the last command, so it includes the bridge's 0.2 s
@@ -121,9 +121,12 @@ def main() -> int:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--repeats", type=int, default=10, help="of each fault")
+    ap.add_argument(
+        "--command-timeout", type=float, default=0.2, metavar="S", help="the bridge's deadman"
+    )
     args = ap.parse_args()
-    if args.repeats < 1:
-        raise SystemExit("error: --repeats must be at least 1")
+    if args.repeats < 1 or args.command_timeout <= 0:
+        raise SystemExit("error: --repeats must be at least 1, --command-timeout positive")
     exit_on_sigterm()
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
@@ -137,7 +140,8 @@ def main() -> int:
         session = zenoh.open(client_config([endpoint]))
         sawyer = FakeSawyer(session)
         bridge = ["run", "robot_bridge", "--connect", endpoint, "--backend", "sdh2", "--device",
-                  server.url, "--arm", "sawyer", "--reconnect-period", "0.2"]  # fmt: skip
+                  server.url, "--arm", "sawyer", "--reconnect-period", "0.2",
+                  "--command-timeout", str(args.command_timeout)]  # fmt: skip
         procs.append(_popen(teleop(*bridge), stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL))  # fmt: skip
         commands = Commands(session)
