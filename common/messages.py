@@ -221,7 +221,9 @@ class TaskState(Message):
     pick-and-place rig also what an operator watching the robot sees (world frame, m)."""
 
     SCHEMA: ClassVar[str] = "TaskState"
-    object_height_m: float = Field(description="object centre height above the table top, m")
+    object_height_m: float = Field(
+        allow_inf_nan=False, description="object centre height above the table top, m"
+    )
     fingers_in_contact: int = Field(ge=0, le=MAX_FINGERS)
     lifted: bool = Field(description="object off the table and touching the hand")
     trial: int | None = Field(
@@ -315,7 +317,9 @@ class TaskEvent(Message):
     trial: int = Field(ge=0, le=INT64_MAX, description="index of the object in the run")
     object: Name
     kind: Literal["trial_start", "picked", "placed", "dropped", "knocked_over", "timeout"]
-    t_s: float = Field(description="time since the trial started (simulation clock), s")
+    t_s: float = Field(
+        ge=0.0, allow_inf_nan=False, description="time since the trial started (simulation time), s"
+    )
     tries: int = Field(ge=0, le=INT64_MAX, description="tries so far in this trial")
     done: bool
     success: bool | None = None
@@ -339,8 +343,8 @@ class LatencyFigures(Message):
     """Percentiles of a latency, ms, over the last ``count`` values."""
 
     SCHEMA: ClassVar[str] = "LatencyFigures"
-    p50_ms: float
-    p99_ms: float
+    p50_ms: float = Field(allow_inf_nan=False)  # may be < 0 across hosts with skewed clocks
+    p99_ms: float = Field(allow_inf_nan=False)
     count: int = Field(ge=0, le=INT64_MAX)
 
 
@@ -354,7 +358,7 @@ class Status(Message):
     instance: Name
     host: Name
     pid: int = Field(ge=0, le=INT64_MAX)
-    uptime_s: float
+    uptime_s: float = Field(ge=0.0, allow_inf_nan=False)
     counters: dict[Name, int] = Field(max_length=MAX_ENTRIES)
     rates_hz: dict[Name, float] = Field(max_length=MAX_ENTRIES)
     latency: dict[Name, LatencyFigures] = Field(max_length=MAX_ENTRIES)

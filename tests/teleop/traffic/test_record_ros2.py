@@ -104,7 +104,7 @@ def test_replay_reads_the_traffic_back_unchanged(tmp_path):
 
 def test_a_cut_ros2_file_reads_up_to_its_last_chunk_and_says_so(tmp_path):
     path = tmp_path / "r.mcap"
-    write(path)
+    write(path, n=400)  # 4 s of log time: 4 chunks (CHUNK_S), so half the file holds one
     whole = list(read_mcap(path))
     path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
     notes = []
