@@ -72,6 +72,7 @@ class SawyerKinematics:
         self.wrist_offset: Pose = (np.array(pos), np.array(orn))  # the endpoint to the pose
         self.offset_inverse = self.p.invertTransform(*self.wrist_offset)
         self.set(np.array(NEUTRAL_RAD))
+        self.movable_limits = self._limits_of_movable()  # the IK's, once: the head never moves
 
     def set(self, q_rad: np.ndarray) -> None:
         for j, q in zip(self.joint_index, q_rad, strict=True):
@@ -110,7 +111,7 @@ class SawyerKinematics:
         ``seed_rad``, and how far the wrist stays from it (m, rad)."""
         target = self.p.multiplyTransforms(position_m, orientation_xyzw, *self.offset_inverse)
         q = np.clip(np.asarray(seed_rad, float), self.lower_rad, self.upper_rad)
-        lower, upper = self._limits_of_movable(q)
+        lower, upper = self.movable_limits
         for _ in range(IK_ROUNDS):
             self.set(q)
             solution = self.p.calculateInverseKinematics(
@@ -130,7 +131,7 @@ class SawyerKinematics:
         pos, orn = self.wrist_pose(q)
         return q, float(np.linalg.norm(pos - position_m)), quat_angle(orn, orientation_xyzw)
 
-    def _limits_of_movable(self, q: np.ndarray) -> tuple[list[float], list[float]]:
+    def _limits_of_movable(self) -> tuple[list[float], list[float]]:
         """Every movable joint's limits; the head's pinned where it is (it is not ours)."""
         lower, upper = [], []
         for j in self.movable:
