@@ -29,16 +29,24 @@ from teleop.evaluation.evaluate import build_parser, load_subject
 from teleop.evaluation.table_ii import evaluate, ratios
 
 DEFAULT = LearnerParams(features="auto")
-CANDIDATES: dict[str, tuple[LearnerParams, str | None]] = {
-    "default": (DEFAULT, None),
-    "paper": (replace(PAPER, features="envelope"), None),
-    "no history": (replace(DEFAULT, context_time_constants_s=()), None),
-    "coarser history": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0)), None),
-    "history to 3 s": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0, 3.0)), None),
-    "floor 0.1 %": (replace(DEFAULT, log_floor_fraction=0.001), None),
-    "contiguous folds": (replace(DEFAULT, cv_block_s=0.0), None),
-    "glove from recording": (DEFAULT, "recording"),
-}
+RECORDED = "recorded"  # a candidate trained in the file's order (the others: shuffled)
+CANDIDATES: dict[str, tuple[LearnerParams, str | None, str]] = {
+    "default": (DEFAULT, None, "shuffled"),
+    "paper": (replace(PAPER, features="envelope"), None, "shuffled"),
+    "no history": (replace(DEFAULT, context_time_constants_s=(), context_hold_s=()), None,
+                   "shuffled"),
+    "no peak hold": (replace(DEFAULT, context_hold_s=()), None, "shuffled"),
+    "hold 1.5 s": (replace(DEFAULT, context_hold_s=(1.5,)), None, "shuffled"),
+    "hold 6 s": (replace(DEFAULT, context_hold_s=(6.0,)), None, "shuffled"),
+    "coarser history": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0)), None,
+                        "shuffled"),
+    "history to 3 s": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0, 3.0)), None,
+                       "shuffled"),
+    "floor 0.1 %": (replace(DEFAULT, log_floor_fraction=0.001), None, "shuffled"),
+    "contiguous folds": (replace(DEFAULT, cv_block_s=0.0), None, "shuffled"),
+    "glove from recording": (DEFAULT, "recording", "shuffled"),
+    "trained in file order": (DEFAULT, None, RECORDED),
+}  # fmt: skip
 COLUMNS = (
     ("method1", "sigma"),
     ("method1", "epsilon"),
@@ -48,13 +56,14 @@ COLUMNS = (
 
 
 def krr_ratios(
-    path: Path, params: LearnerParams, glove: str | None, order: str = "shuffled"
+    path: Path, params: LearnerParams, glove: str | None, train_order: str, order: str
 ) -> np.ndarray:
-    """KRR's ratio to the mean predictor (4,) on one subject's file, its test sets' movements
-    in ``order`` (`teleop evaluate --test-order`)."""
+    """KRR's ratio to the mean predictor (4,) on one subject's file, its training and test
+    sets' movements in ``train_order`` and ``order`` (`teleop evaluate --train-order`,
+    `--test-order`)."""
     args = build_parser().parse_args(
         ["--train", str(path), "--train-reps", "1,3,4,6,8,9,10", "--test-reps", "2,5,7"]
-        + ["--test-order", order]
+        + ["--test-order", order, "--train-order", train_order]
     )
     options = replace(ReadOptions.from_args(args), glove_calibration=glove)
     subject = load_subject(path.stem, [path], [], args, options)
@@ -84,8 +93,10 @@ def main() -> int:
     with threadpool_limits(limits=1):
         for name in names:
             t = time.perf_counter()
-            params, glove = CANDIDATES[name]
-            scores[name] = {f.stem: krr_ratios(f, params, glove, args.test_order) for f in files}
+            params, glove, train_order = CANDIDATES[name]
+            scores[name] = {
+                f.stem: krr_ratios(f, params, glove, train_order, args.test_order) for f in files
+            }
             per = np.array(list(scores[name].values()))
             print(f"{name:22s} median {np.median(per, axis=0).round(3)} (sigma, epsilon, "
                   f"basis1, basis2) worst {per.max(axis=0).round(3)}  "

@@ -13,10 +13,17 @@ Three causal stages per channel:
 3. **History.** Exponential moving averages of z with time constants ``time_constants_s``:
    how the activation evolved over the last seconds, which a single sample cannot tell (a
    finger flexed a second ago and now held looks like rest in its amplitude).
+4. **Peak hold.** Per ``hold_s``: the highest z of the past, falling by one (the amplitude by
+   a factor e) every ``hold_s`` seconds, ``h[t] = max(z[t], h[t-1] - 1 / (hold_s fs))``: which
+   muscles the last contraction used, kept through the relaxation after it, when the averages
+   have already fallen to rest. A relaxed hand's posture depends on the movement it comes
+   from (on DB1 the movement before a rest explains 73-95 % of how the rests' postures
+   differ), which the quiet EMG of the rest cannot tell.
 
-Columns are feature-major blocks of ``channels``: z, then each average (the layout armband
-rotations and block scaling expect). On NinaPro DB1 (4 subjects, Method 1 KRR, ratio to the
-mean predictor) the stages took the median from 0.69x to about 0.5x (docs/real_recordings.md).
+Columns are feature-major blocks of ``channels``: z, then each average, then each hold (the
+layout armband rotations and block scaling expect). On NinaPro DB1 (4 subjects, Method 1 KRR,
+ratio to the mean predictor) the stages took the median from 0.69x to about 0.53x
+(docs/real_recordings.md).
 """
 
 from __future__ import annotations
@@ -67,12 +74,16 @@ class ContextFeatures:
         amplitude_window_s: float,
         filter_window_s: float,
         filter_cutoff_hz: float,
+        hold_s: tuple[float, ...] = (),
     ) -> None:
-        """``floor`` in the amplitude's units (> 0); time constants s; windows s; cut-off Hz."""
+        """``floor`` in the amplitude's units (> 0); time constants and holds s; windows s;
+        cut-off Hz."""
         if not floor > 0:
             raise ValueError(f"the log floor must be positive, not {floor}")
         if any(not t > 0 for t in time_constants_s):
             raise ValueError(f"time constants must be positive seconds, not {time_constants_s}")
+        if any(not t > 0 for t in hold_s):
+            raise ValueError(f"peak holds must be positive seconds, not {hold_s}")
         self.channels, self.floor = channels, float(floor)
         self.amplitude = amplitude_stage(
             fs_hz, channels, signal_kind, amplitude_window_s, filter_window_s, filter_cutoff_hz
@@ -83,12 +94,14 @@ class ContextFeatures:
         self.delay_s = (self.warm_up_samples - 1) / 2 / fs_hz
         # e[t] = e[t-1] + k (z[t] - e[t-1]): the exact discretisation of a time constant
         self.gain = 1.0 - np.exp(-1.0 / (np.asarray(time_constants_s, float) * fs_hz))
-        self.width = (1 + len(self.gain)) * channels
+        self.fall = 1.0 / (np.asarray(hold_s, float) * fs_hz)  # (H,) per sample
+        self.width = (1 + len(self.gain) + len(self.fall)) * channels
         self.reset()
 
     def reset(self) -> None:
         self.amplitude.reset()
         self.state: np.ndarray | None = None  # (T, C) the averages, set by the first sample
+        self.held: np.ndarray | None = None  # (H, C) the holds, set by the first sample
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         x = np.asarray(x, float)
@@ -99,8 +112,8 @@ class ContextFeatures:
         z = np.log(np.maximum(self.amplitude(x), 0.0) + self.floor)
         if self.state is None:
             self.state = np.repeat(z[:1], len(self.gain), axis=0)
-        averages = self._averages(z)
-        return np.hstack([z, *averages])
+            self.held = np.repeat(z[:1], len(self.fall), axis=0)
+        return np.hstack([z, *self._averages(z), *self._holds(z)])
 
     def newest(self, x: np.ndarray) -> np.ndarray:
         """The features (1, F) of the newest sample of x (n, C), the state moved past x."""
@@ -122,6 +135,19 @@ class ContextFeatures:
             averages.append(y)
             self.state[j] = y[-1]
         return averages
+
+    def _holds(self, z: np.ndarray) -> list[np.ndarray]:
+        """h[t] = max over s <= t of z[s] - fall (t - s), the hold before z included: a
+        running maximum of z[s] + fall s, exact for a chunk of any length."""
+        assert self.held is not None
+        steps = np.arange(1, len(z) + 1)[:, None]
+        holds = []
+        for j, fall in enumerate(self.fall):
+            rising = np.maximum.accumulate(z + fall * steps, axis=0)
+            h = np.maximum(rising, self.held[j]) - fall * steps
+            holds.append(h)
+            self.held[j] = h[-1]
+        return holds
 
 
 def amplitude_stage(

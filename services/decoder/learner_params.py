@@ -22,6 +22,7 @@ class LearnerParams:
     feature_window_s: float = 0.2
     regression_features: str = "context"
     context_time_constants_s: tuple[float, ...] = (0.05, 0.1, 0.2, 0.5, 1.0)
+    context_hold_s: tuple[float, ...] = (3.0,)  # peak holds' fall time, s (context_features)
     amplitude_window_s: float = 0.1
     log_floor_fraction: float = 0.01
     n_trees: int = 100

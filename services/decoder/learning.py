@@ -95,6 +95,7 @@ def extractor(
             params.amplitude_window_s,
             params.filter_window_s,
             params.filter_cutoff_hz,
+            tuple(params.context_hold_s),
         )
     return feature_extractor(
         spec,

@@ -125,7 +125,11 @@ def load_subject(
         rec = read(path)
         if split:
             masks = split_by_repetition(rec, path, reps(args.train_reps))
-            train.append((rec, np.any(list(masks.values()), axis=0)))
+            keep = np.any(list(masks.values()), axis=0)
+            if args.train_order == "shuffled":
+                train.append((shuffled_movements(rec, keep, seed=0), None))
+            else:
+                train.append((rec, keep))
             for r, mask in split_by_repetition(rec, path, reps(args.test_reps)).items():
                 if args.test_order == "shuffled":
                     tests.append((shuffled_movements(rec, mask, seed=r), None))

@@ -60,6 +60,13 @@ def build_parser() -> argparse.ArgumentParser:
         "file's order",
     )
     ap.add_argument(
+        "--train-order",
+        choices=("shuffled", "recorded"),
+        default="shuffled",
+        help="with --train-reps: the training repetitions' movements shuffled alike (the "
+        "default: the model learns no cue from the file's order) or in the file's order",
+    )
+    ap.add_argument(
         "--features",
         default=None,
         help="features of the classifiers: auto (the default: tdpsd on raw EMG, the "

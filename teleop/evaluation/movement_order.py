@@ -5,7 +5,8 @@ A NinaPro-style protocol does each movement's repetitions one after the other: i
 order the last seconds before a test repetition are the same movement's previous (training)
 repetition, and a feature that remembers a few seconds learns to recall it, which no live
 operator repeats for it. Shuffling the test set's stretches (each one movement's repetition and
-the rest after it) keeps every sample and its target and takes that memory away.
+the rest after it) keeps every sample and its target and takes that memory away. The training
+set is shuffled alike, so the model does not learn the file's order as a cue either.
 """
 
 from __future__ import annotations
@@ -19,9 +20,12 @@ from common.recording import Recording
 
 def shuffled_movements(rec: Recording, keep: np.ndarray, seed: int) -> Recording:
     """The ``keep`` samples (N,) bool of ``rec`` as a recording of their own, their continuous
-    stretches in an order drawn with ``seed``: stamps (s) evenly at the recording's rate, the
-    glove sampled at the EMG, a stretch that began a file (a segment) still beginning one."""
+    stretches (split where the repetition number changes, when the recording has them) in an
+    order drawn with ``seed``: stamps (s) evenly at the recording's rate, the glove sampled at
+    the EMG, a stretch that began a file (a segment) still beginning one."""
     runs = rec.segments(keep)
+    if "repetitions" in rec.meta:
+        runs = split_at_changes(runs, np.asarray(rec.meta["repetitions"]))
     if not runs:
         raise ValueError("the test set has no samples")
     joins = {0, *rec.meta.get("segment_starts", [])}
@@ -47,3 +51,13 @@ def shuffled_movements(rec: Recording, keep: np.ndarray, seed: int) -> Recording
         glove_stamp_ns=stamps if rec.has_glove else rec.glove_stamp_ns[:0],
         meta=meta,
     )
+
+
+def split_at_changes(runs: list[tuple[int, int]], values: np.ndarray) -> list[tuple[int, int]]:
+    """(start, stop) runs cut wherever ``values`` (N,) changes inside one."""
+    out = []
+    for start, stop in runs:
+        cuts = np.flatnonzero(values[start + 1 : stop] != values[start : stop - 1]) + start + 1
+        bounds = [start, *cuts.tolist(), stop]
+        out += list(zip(bounds[:-1], bounds[1:], strict=False))
+    return out

@@ -302,10 +302,16 @@ def load_method(path: str | Path, spec: str, trust: bool = False) -> DecoderMeth
     return method_class(spec).load(path, trust)
 
 
+ADDED_LATER = {"context_hold_s": ()}
+"""Parameters added after model files were written, with the value that reproduces what such
+a file was trained with (a file without peak holds keeps its features' width)."""
+
+
 def estimator_params(cls: type[DecoderMethod], header: dict[str, Any]) -> dict[str, Any]:
-    """The estimator parameters a model file's header stores that ``cls`` still takes."""
+    """The estimator parameters a model file's header stores that ``cls`` still takes; one
+    added since the file was written takes its old behaviour (:data:`ADDED_LATER`)."""
     known = cls().get_params()
-    stored = {**header.get("params", {}), **header.get("estimator_params", {})}
+    stored = {**ADDED_LATER, **header.get("params", {}), **header.get("estimator_params", {})}
     return {k: tuple(v) if isinstance(v, list) else v for k, v in stored.items() if k in known}
 
 

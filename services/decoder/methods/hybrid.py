@@ -86,6 +86,7 @@ class HybridMethod(DecoderMethod):
         feature_window_s=_L.feature_window_s,
         regression_features=_L.regression_features,
         context_time_constants_s=_L.context_time_constants_s,
+        context_hold_s=_L.context_hold_s,
         amplitude_window_s=_L.amplitude_window_s,
         log_floor_fraction=_L.log_floor_fraction,
         n_trees=_L.n_trees,
@@ -112,6 +113,7 @@ class HybridMethod(DecoderMethod):
         self.feature_window_s = feature_window_s
         self.regression_features = regression_features
         self.context_time_constants_s = context_time_constants_s
+        self.context_hold_s = context_hold_s
         self.amplitude_window_s = amplitude_window_s
         self.log_floor_fraction = log_floor_fraction
         self.n_trees = n_trees

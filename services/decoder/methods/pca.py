@@ -71,6 +71,7 @@ class PcaMethod(DecoderMethod):
         regression_features=_L.regression_features,
         feature_window_s=_L.feature_window_s,
         context_time_constants_s=_L.context_time_constants_s,
+        context_hold_s=_L.context_hold_s,
         amplitude_window_s=_L.amplitude_window_s,
         log_floor_fraction=_L.log_floor_fraction,
         krr_max_samples=_L.krr_max_samples,
@@ -93,6 +94,7 @@ class PcaMethod(DecoderMethod):
         self.regression_features = regression_features
         self.feature_window_s = feature_window_s
         self.context_time_constants_s = context_time_constants_s
+        self.context_hold_s = context_hold_s
         self.amplitude_window_s = amplitude_window_s
         self.log_floor_fraction = log_floor_fraction
         self.krr_max_samples = krr_max_samples

@@ -1,5 +1,5 @@
 """The regressors' log-amplitude context features: streaming equals offline, time constants
-in seconds, an amplitude never rectified again."""
+and peak holds in seconds, an amplitude never rectified again."""
 
 import numpy as np
 import pytest
@@ -9,17 +9,37 @@ from services.decoder.learner_params import LearnerParams
 from services.decoder.learning import extractor, resolved_spec
 
 
-def features(rate_hz=100.0, kind="amplitude", taus=(0.1, 1.0)):
-    return ContextFeatures(rate_hz, 3, kind, 0.01, taus, 0.1, 0.5, 2.0)
+def features(rate_hz=100.0, kind="amplitude", taus=(0.1, 1.0), holds=()):
+    return ContextFeatures(rate_hz, 3, kind, 0.01, taus, 0.1, 0.5, 2.0, holds)
 
 
-def test_frame_by_frame_equals_the_whole_recording():
+@pytest.mark.parametrize("step", [1, 7, 40, 500])
+def test_frame_by_frame_equals_the_whole_recording(step):
     x = np.abs(np.random.default_rng(0).normal(size=(500, 3)))
-    whole = features()(x)
-    f = features()
-    chunks = np.vstack([f(x[i : i + 7]) for i in range(0, 500, 7)])
-    np.testing.assert_allclose(chunks, whole, atol=1e-12)
-    assert whole.shape == (500, 9)
+    x[200:] *= 0.01  # a contraction, then quiet: the holds fall
+    whole = features(holds=(0.5, 3.0))(x)
+    f = features(holds=(0.5, 3.0))
+    chunks = np.vstack([f(x[i : i + step]) for i in range(0, 500, step)])
+    np.testing.assert_allclose(chunks, whole, atol=1e-9)
+    assert whole.shape == (500, 15)
+
+
+def test_a_peak_hold_rises_at_once_and_falls_one_log_unit_per_hold_time():
+    def hold_after_a_step(rate_hz):
+        x = np.r_[np.full((int(rate_hz), 3), 1.0), np.zeros((int(3 * rate_hz), 3))]
+        out = features(rate_hz, taus=(), holds=(2.0,))(x)
+        z, h = out[:, :3], out[:, 3:]
+        assert np.all(h >= z - 1e-12)  # never below the log amplitude
+        peak = np.log(1.01)
+        assert h[int(rate_hz) - 1, 0] == pytest.approx(peak)  # held as soon as reached
+        return h[int(3 * rate_hz) - 1, 0], peak  # 2 s after the contraction stopped
+
+    for rate in (100.0, 2000.0):
+        held, peak = hold_after_a_step(rate)
+        # 2 s (one hold time) after the end: one log unit lower, whatever the rate
+        assert held == pytest.approx(peak - 1.0, abs=2.0 / rate)
+    with pytest.raises(ValueError, match="peak holds must be positive seconds"):
+        features(holds=(0.0,))
 
 
 def test_an_amplitude_is_smoothed_not_rectified_and_logged_with_its_floor():
@@ -65,7 +85,6 @@ def test_auto_features_follow_the_signal_and_unknown_ones_are_named():
         resolved_spec("auto", "rms")
     with pytest.raises(ValueError, match="feature 'bogus'"):
         resolved_spec("bogus")
-    averages = len(LearnerParams().context_time_constants_s)
-    assert extractor(100.0, 10, LearnerParams(), "context", "amplitude", 0.01).width == 10 * (
-        1 + averages
-    )
+    params = LearnerParams()
+    blocks = 1 + len(params.context_time_constants_s) + len(params.context_hold_s)
+    assert extractor(100.0, 10, params, "context", "amplitude", 0.01).width == 10 * blocks

@@ -328,25 +328,31 @@ def test_the_kernel_ridge_rows_fit_with_the_solver_asked_for():
 
 
 def test_shuffled_test_order_takes_away_the_recall_of_the_previous_repetition(tmp_path):
-    """Noisy electrodes and each movement's repetitions in a row: a 10 s memory averages the
-    same movement's earlier repetitions in the file's order and looks far better than it is;
-    in the shuffled order (the default) it does not, and the default memory scores alike."""
+    """Noisy electrodes and each movement's repetitions in a row: a 10 s memory trained in the
+    file's order averages the same movement's earlier repetitions and looks far better than it
+    is in that order; in the shuffled order (the default) it does not. Trained shuffled (the
+    default) it learns no such cue and does better on shuffled tests; the default memory
+    scores alike in both orders."""
     from fakes.db1_file import db1_like
     from teleop.evaluation.evaluate import build_parser
     from teleop.evaluation.evaluate import run as evaluate_run
 
     path = db1_like(tmp_path / "S1_A1_E1.mat", seed=1, emg_noise=2.0)
 
-    def ratio(order: str, memory_s: str) -> float:
+    def ratio(train: str, test: str, memory_s: str) -> float:
         args = build_parser().parse_args(
             ["--train", str(path), "--train-reps", "1,3,4,6", "--test-reps", "2,5"]
-            + ["--test-order", order, "--set", f"context_time_constants_s={memory_s}"]
+            + ["--train-order", train, "--test-order", test]
+            + ["--set", f"context_time_constants_s={memory_s}"]
             + ["--set", "krr_max_samples=1000", "--set", "krr_cv_samples=400"]
         )
         rows = evaluate_run(args)["regression"]["method2"]
         return rows["KRR"]["basis1"] / rows["mean predictor"]["basis1"]
 
-    long_memory = [0.1, 3, 10]
-    assert ratio("shuffled", f"{long_memory}") > 2 * ratio("recorded", f"{long_memory}")
-    default = list(LearnerParams().context_time_constants_s)
-    assert ratio("shuffled", f"{default}") < 1.5 * ratio("recorded", f"{default}")
+    long_memory = f"{[0.1, 3, 10]}"
+    recalled = ratio("recorded", "recorded", long_memory)
+    exposed = ratio("recorded", "shuffled", long_memory)
+    assert exposed > 2 * recalled
+    assert ratio("shuffled", "shuffled", long_memory) < exposed
+    default = f"{list(LearnerParams().context_time_constants_s)}"
+    assert ratio("shuffled", "shuffled", default) < 1.5 * ratio("shuffled", "recorded", default)

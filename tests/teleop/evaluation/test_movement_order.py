@@ -59,3 +59,11 @@ def test_a_recording_without_a_glove_stays_without():
     rec = replace(rec, glove_rad=np.zeros((0, 1)), glove_stamp_ns=np.zeros(0, np.int64))
     out = shuffled_movements(rec, np.ones(len(rec.emg), bool), seed=0)
     assert not out.has_glove and len(out.emg) == len(rec.emg)
+
+
+def test_a_kept_stretch_of_two_repetitions_is_shuffled_as_two():
+    rec = recording()
+    keep = rec.meta["repetitions"] < 4  # repetitions 0-3 in a row: one run of the file
+    orders = {tuple(shuffled_movements(rec, keep, seed=s).emg[::50, 0]) for s in range(8)}
+    assert all(sorted(o) == [0, 50, 100, 150] for o in orders)
+    assert len(orders) > 1  # each repetition a stretch of its own, in several orders

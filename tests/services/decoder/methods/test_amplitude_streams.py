@@ -77,3 +77,24 @@ def test_teleop_train_on_a_db1_file_and_with_paper(tmp_path):
         method = load_method(model, "pca")
         assert method.regression_features == features and method.krr_center == center
         assert method.signal_ == "amplitude" and "RMS" in res.stdout
+
+
+def test_a_model_file_from_before_the_peak_holds_loads_without_them(db1, tmp_path):
+    import json
+
+    method = fit_recording(PcaMethod(**SMALL, context_hold_s=()), db1)
+    path = method.save(tmp_path / "old.npz")
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    header = json.loads(str(arrays.pop("header")))
+    del header["estimator_params"]["context_hold_s"]  # as files written before them
+    np.savez_compressed(path, header=np.array(json.dumps(header)), **arrays)
+    loaded = PcaMethod.load(path)  # the stream check decodes a frame: widths agree
+    assert loaded.context_hold_s == ()
+    x = db1.emg[:400]
+    a, b = method.stepper(), loaded.stepper()
+    np.testing.assert_allclose(
+        [b.models(x[i : i + 5]).regression for i in range(0, 400, 5)],
+        [a.models(x[i : i + 5]).regression for i in range(0, 400, 5)],
+    )
+    assert PcaMethod().context_hold_s == (3.0,)  # a new model holds peaks
