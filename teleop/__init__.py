@@ -5,5 +5,6 @@ Foxglove view and its snapshot), ``capture/`` (prompting a person: a training se
 calibration), ``evaluation/`` (offline scores: Table II, sessions put on again, the variance
 check), ``study/`` (the pick-and-place study) and ``demo/``. Beside them: in_process.py, the
 four services' nodes in one process (the demo's and the study's), run_report.py, what a run did
-(summary and timeline), and the small `methods` and `hands` commands. Teleop imports ``common``
+(summary and timeline), cluster.py, the Dask executor of `--cluster` (the study's sessions,
+evaluate's subjects), and the small `methods` and `hands` commands. Teleop imports ``common``
 and the services; nothing imports teleop back; a command's module is named for its command."""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import signal
 import socket
 import subprocess
 import sys
@@ -124,3 +126,43 @@ def small_disk(tmp_path) -> Iterator[Path]:
         pytest.skip(f"cannot mount a tmpfs here: {done.stderr.decode().strip()}")
     yield where
     subprocess.run(["umount", "-l", str(where)], check=True)
+
+
+def _start(argv: list[str], log) -> subprocess.Popen:
+    return subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+
+
+@pytest.fixture
+def dask_cluster(tmp_path):
+    """A real Dask cluster on 127.0.0.1: a scheduler and two one-thread workers, each a
+    process of its own; (the scheduler's address, the worker processes), all stopped
+    afterwards."""
+    from distributed import Client
+
+    address = f"tcp://127.0.0.1:{free_port()}"
+    python = [sys.executable, "-m"]
+    log = (tmp_path / "cluster.log").open("w")
+    scheduler = _start([*python, "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                       "--port", address.rsplit(":", 1)[1], "--no-dashboard"], log)  # fmt: skip
+    worker = [*python, "distributed.cli.dask_worker", address, "--nthreads", "1", "--no-nanny",
+              "--no-dashboard"]  # fmt: skip
+    workers = [
+        _start([*worker, "--name", f"w{k}", "--local-directory", str(tmp_path / f"w{k}")], log)
+        for k in (1, 2)
+    ]
+    try:
+        with Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=120)
+        yield address, workers
+    finally:
+        for group in (workers, [scheduler]):  # the workers first: they say goodbye to the scheduler
+            for p in group:
+                if p.poll() is None:
+                    os.killpg(p.pid, signal.SIGTERM)
+            for p in group:
+                try:
+                    p.wait(timeout=20)
+                except subprocess.TimeoutExpired:
+                    os.killpg(p.pid, signal.SIGKILL)
+                    p.wait()
+        log.close()

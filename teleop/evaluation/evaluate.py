@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from dataclasses import fields
 from pathlib import Path
 
@@ -21,7 +22,7 @@ from services.decoder.learning import resolved_spec
 from services.decoder.progress import Steps
 from services.decoder.train import assignments
 from teleop.evaluation.evaluate_args import build_parser
-from teleop.evaluation.movement_order import shuffled_movements
+from teleop.evaluation.movement_order import order_matters, shuffled_movements
 from teleop.evaluation.table_ii import (
     Prepared,
     evaluate,
@@ -126,7 +127,7 @@ def load_subject(
         if split:
             masks = split_by_repetition(rec, path, reps(args.train_reps))
             keep = np.any(list(masks.values()), axis=0)
-            if args.train_order == "shuffled":
+            if args.train_order == "shuffled" and order_matters(rec, keep):
                 train.append((shuffled_movements(rec, keep, seed=0), None))
             else:
                 train.append((rec, keep))
@@ -192,12 +193,31 @@ def run(args: argparse.Namespace) -> dict:
             raise ValueError("--subjects: two folders have the same name")
     else:
         plan = [("subject", args.train, args.test)]
-    subjects = []
-    for name, train, test in plan:
-        print(f"reading {name}", flush=True)
-        subjects.append(load_subject(name, train, test, args, options))
-    if args.recalibrate is not None:
-        return run_sessions(args, subjects, params)
+    if args.cluster and args.recalibrate is None:
+        tables = tables_on_cluster(plan, args)
+    else:
+        subjects = []
+        for name, train, test in plan:
+            print(f"reading {name}", flush=True)
+            subjects.append(load_subject(name, train, test, args, options))
+        if args.recalibrate is not None:
+            return run_sessions(args, subjects, params)
+        tables = tables_here(subjects, human, params, args)
+    result = dict(next(iter(tables.values()))) if len(tables) == 1 else pool(tables)
+    result["subjects"] = tables
+    result["n_subjects"] = len(tables)
+    result["features"] = params.features
+    result["regression_features"] = params.regression_features
+    result["rotations"] = "on" if params.rotation_augment else "off"
+    result["paper"] = bool(args.paper)
+    result["notices"] = sorted({n for t in tables.values() for n in t["notices"]})
+    return result
+
+
+def tables_here(
+    subjects: list[Subject], human: SubspaceMap, params: LearnerParams, args: argparse.Namespace
+) -> dict[str, dict]:
+    """Each subject's Table II, computed in this process one after another."""
     print("  computing features", flush=True)
     prepared = {s.name: s.prepared(human, params) for s in subjects}
     total = sum(
@@ -213,24 +233,63 @@ def run(args: argparse.Namespace) -> dict:
     tables: dict[str, dict] = {}
     for s in subjects:
         print(f"evaluating {s.name}", flush=True)
-        table = evaluate(*prepared[s.name], params, progress=say, steps=steps)
-        if args.paper_filter:
-            paper = paper_filter(params, s.rate_hz)
-            part = evaluate(
-                *s.prepared(human, paper), paper, progress=say, steps=steps, baseline=False
-            )
-            table = _merge(table, part, " (paper filter)")
-        table["test"] = s.test_labels
-        tables[s.name] = table
-    result = dict(next(iter(tables.values()))) if len(tables) == 1 else pool(tables)
-    result["subjects"] = tables
-    result["n_subjects"] = len(tables)
-    result["features"] = params.features
-    result["regression_features"] = params.regression_features
-    result["rotations"] = "on" if params.rotation_augment else "off"
-    result["paper"] = bool(args.paper)
-    result["notices"] = sorted({n for t in tables.values() for n in t["notices"]})
-    return result
+        tables[s.name] = subject_table(s, prepared[s.name], human, params, args, say, steps)
+    return tables
+
+
+def subject_table(
+    s: Subject,
+    prepared: tuple[list[Prepared], list[Prepared]],
+    human: SubspaceMap,
+    params: LearnerParams,
+    args: argparse.Namespace,
+    say: Callable[[str], None],
+    steps: Steps | None = None,
+) -> dict:
+    """One subject's Table II from its ``prepared`` sets (with the paper filter's rows when
+    ``args.paper_filter``)."""
+    table = evaluate(*prepared, params, progress=say, steps=steps)
+    if args.paper_filter:
+        paper = paper_filter(params, s.rate_hz)
+        part = evaluate(*s.prepared(human, paper), paper, progress=say, steps=steps, baseline=False)
+        table = _merge(table, part, " (paper filter)")
+    table["test"] = s.test_labels
+    return table
+
+
+def tables_on_cluster(plan: list[tuple[str, list[Path], list[Path]]], args) -> dict[str, dict]:
+    """Each subject's Table II as a task of the Dask cluster at ``args.cluster``; every worker
+    reads the subjects' recordings at the paths given here."""
+    from teleop.cluster import cluster_client, gather_as_completed
+
+    tables: dict[str, dict] = {}
+
+    def finished(value: tuple[str, dict]) -> None:
+        name, table = value
+        tables[name] = table
+        print(f"evaluated {name} ({len(tables)} of {len(plan)})", flush=True)
+
+    with cluster_client(args.cluster) as client:
+        print(f"evaluating {len(plan)} subjects on the Dask cluster at {args.cluster}", flush=True)
+        futures = [
+            client.submit(
+                subject_task, name, train, test, args, key=f"teleop-evaluate-{name}", pure=False
+            )  # fmt: skip
+            for name, train, test in plan
+        ]
+        gather_as_completed(futures, finished)
+    return {name: tables[name] for name, *_ in plan}
+
+
+def subject_task(
+    name: str, train: list[Path], test: list[Path], args: argparse.Namespace
+) -> tuple[str, dict]:
+    """Runs on a worker: one subject read and evaluated there, one BLAS thread."""
+    with threadpool_limits(limits=1):
+        params = learner_params(args)
+        human = human_map(load_hand(args.human), args.calibration)
+        s = load_subject(name, train, test, args, ReadOptions.from_args(args))
+        return name, subject_table(s, s.prepared(human, params), human, params, args, print)
 
 
 def run_sessions(args: argparse.Namespace, subjects: list[Subject], params: LearnerParams) -> dict:

@@ -64,7 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("shuffled", "recorded"),
         default="shuffled",
         help="with --train-reps: the training repetitions' movements shuffled alike (the "
-        "default: the model learns no cue from the file's order) or in the file's order",
+        "default: the model learns no cue from the file's order; a recording whose every "
+        "stretch is a file of its own is left as it is) or in the file's order",
     )
     ap.add_argument(
         "--features",
@@ -117,6 +118,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--json", type=Path, metavar="OUT", help="also write the table as JSON")
     ap.add_argument("--plots", type=Path, metavar="DIR", help="write a PNG report into DIR")
+    ap.add_argument(
+        "--cluster",
+        metavar="ADDRESS",
+        help="with --subjects: each subject a task of the Dask cluster whose scheduler is at "
+        "ADDRESS (e.g. tcp://10.0.0.5:8786; pip install '.[cluster]'); every worker reads the "
+        "folders at the paths given (a shared disk, or the same copy on each machine)",
+    )
     ap.add_argument(
         "--threads",
         type=int,

@@ -61,3 +61,15 @@ def split_at_changes(runs: list[tuple[int, int]], values: np.ndarray) -> list[tu
         bounds = [start, *cuts.tolist(), stop]
         out += list(zip(bounds[:-1], bounds[1:], strict=False))
     return out
+
+
+def order_matters(rec: Recording, keep: np.ndarray) -> bool:
+    """Whether the features of the ``keep`` samples (N,) bool depend on the order of their
+    stretches: some stretch does not begin a segment (a file of its own), so its features
+    carry the memory of what came before it. Reordering whole segments changes nothing but
+    the rows' order."""
+    joins = {0, *rec.meta.get("segment_starts", [])}
+    runs = rec.segments(keep)
+    if "repetitions" in rec.meta:
+        runs = split_at_changes(runs, np.asarray(rec.meta["repetitions"]))
+    return any(start not in joins for start, _ in runs)

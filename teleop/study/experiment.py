@@ -106,6 +106,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="run each session's nodes in one process on an in-memory bus (no router)",
     )
     ap.add_argument(
+        "--cluster",
+        metavar="ADDRESS",
+        help="run the sessions (in process, as --in-process) as tasks of the Dask cluster whose "
+        "scheduler is at ADDRESS, e.g. tcp://10.0.0.5:8786 (`dask scheduler`, `dask worker "
+        "ADDRESS --nthreads 1` on each machine; pip install '.[cluster]'); --jobs is then "
+        "the cluster's",
+    )
+    ap.add_argument(
         "--practice",
         type=int,
         default=1,
@@ -440,7 +448,12 @@ def run_in_process(args, run: StudyRun, progress: Progress) -> list[dict]:
         )
         for s in run.sessions
     }
-    results = run_jobs(jobs, args.jobs, progress.on_result)
+    if args.cluster:
+        from teleop.study.cluster_runs import run_jobs_on_cluster
+
+        results = run_jobs_on_cluster(jobs, args.cluster, progress.on_result)
+    else:
+        results = run_jobs(jobs, args.jobs, progress.on_result)
     by_name = {s.name: s for s in run.sessions}
     trials = []
     for s in run.sessions:
@@ -453,7 +466,7 @@ def run_study(args, run: StudyRun) -> list[dict]:
     run.model.save(run.constants_file)
     progress = Progress(len(run.sessions) * (run.n_objects + args.practice))
     try:
-        if args.in_process:
+        if args.in_process or args.cluster:
             return run_in_process(args, run, progress)
         return run_over_zenoh(args, run, progress)
     finally:
@@ -521,7 +534,9 @@ def _check(args) -> tuple[list[str], list]:
         raise SystemExit(f"error: {exc}") from exc
     if not 0 <= args.practice <= len(objects):
         raise SystemExit(f"error: --practice {args.practice}: choose 0 to {len(objects)}")
-    if not args.in_process and not port_free("127.0.0.1", args.port):
+    if args.cluster and (args.gui or args.frames):
+        raise SystemExit("error: --gui and --frames need the services (leave out --cluster)")
+    if not (args.in_process or args.cluster) and not port_free("127.0.0.1", args.port):
         raise SystemExit(f"error: port {args.port} on 127.0.0.1 is in use; pass --port")
     if args.gui and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise SystemExit("error: --gui needs a display (DISPLAY is not set); try --frames")
@@ -547,7 +562,13 @@ def main(argv: list[str] | None = None) -> int:
     steps = 3 + (args.perturb > 0)
     print(f"[1/{steps}] training models for {len(operators)} operators", flush=True)
     models = train_models(args, operators, methods)
-    how = "in process" if args.in_process else f"on a router at tcp/127.0.0.1:{args.port}"
+    how = (
+        f"on the Dask cluster at {args.cluster}"
+        if args.cluster
+        else "in process"
+        if args.in_process
+        else f"on a router at tcp/127.0.0.1:{args.port}"
+    )
     print(f"[2/{steps}] {len(sessions)} sessions x {len(objects)} objects {how}", flush=True)
     run = StudyRun(args.out, model, sessions, models, names, len(objects))
     trials = run_study(args, run)

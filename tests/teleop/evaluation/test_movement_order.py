@@ -3,7 +3,7 @@ from dataclasses import replace
 import numpy as np
 
 from common.recording import Recording
-from teleop.evaluation.movement_order import shuffled_movements
+from teleop.evaluation.movement_order import order_matters, shuffled_movements
 
 RATE_HZ = 100.0
 
@@ -67,3 +67,11 @@ def test_a_kept_stretch_of_two_repetitions_is_shuffled_as_two():
     orders = {tuple(shuffled_movements(rec, keep, seed=s).emg[::50, 0]) for s in range(8)}
     assert all(sorted(o) == [0, 50, 100, 150] for o in orders)
     assert len(orders) > 1  # each repetition a stretch of its own, in several orders
+
+
+def test_the_order_matters_only_where_a_stretch_follows_others_in_a_file():
+    rec = recording()
+    assert order_matters(rec, rec.meta["repetitions"] % 2 == 1)  # stretches inside the file
+    files = recording(joins=[100 * k for k in range(1, 6)])  # each stretch pair a file
+    assert not order_matters(files, files.meta["repetitions"] % 2 == 0)  # each begins one
+    assert order_matters(files, files.meta["repetitions"] % 2 == 1)
