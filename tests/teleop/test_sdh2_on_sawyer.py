@@ -47,14 +47,26 @@ class Rig:
         return out
 
 
+def wrist_heights_m(rig: Rig) -> np.ndarray:
+    """The wrist's height above the table (m) in every state received so far."""
+    z = [s.wrist_position_m[2] for s in rig.pipeline.states if s.wrist_position_m is not None]
+    return np.array(z) - scene.TABLE_TOP_Z_M
+
+
 def test_hand_and_arm_follow_the_operator_as_one_rig(tmp_path):
     rig = Rig(tmp_path, "natural_grasp")  # reach, close the hand, lift (13 s)
+
+    def lifted_and_held() -> bool:  # the scenario's end, then the deadman (no fixed rate)
+        z = wrist_heights_m(rig)
+        descended = len(z) > 0 and min(z) < scene.GRASP_HEIGHT_M + 0.02
+        lifted = descended and abs(z[-1] - scene.LIFT_HEIGHT_M) < 0.02
+        return lifted and rig.robot() == "holding: no commands"
+
     try:
-        wait_for(lambda: len(rig.sawyer.commands) > 250 and rig.robot() == "holding: no commands",
-                 120, lambda: f"the scenario done, the deadman; robot {rig.robot()!r}, "
-                 f"{len(rig.sawyer.commands)} arm commands")  # fmt: skip
+        wait_for(lifted_and_held, 120, lambda: f"the scenario done, the deadman; robot "
+                 f"{rig.robot()!r}, {len(rig.sawyer.commands)} arm commands")  # fmt: skip
         states = [s for s in rig.pipeline.states if s.wrist_position_m is not None]
-        z = np.array([s.wrist_position_m[2] for s in states]) - scene.TABLE_TOP_Z_M
+        z = wrist_heights_m(rig)
         top = int(np.argmax(z > scene.APPROACH_HEIGHT_M - 0.05))  # reached above the object
         assert top > 0 and min(z[top:]) == pytest.approx(scene.GRASP_HEIGHT_M, abs=0.02)
         assert z[-1] == pytest.approx(scene.LIFT_HEIGHT_M, abs=0.02)  # lifted
