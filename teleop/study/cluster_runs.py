@@ -1,5 +1,5 @@
 """Runs the sessions of a pick-and-place study as tasks of a Dask distributed cluster
-(`teleop experiment --in-process --cluster ADDRESS`), as runs.py runs them in local processes.
+(`teleop experiment --cluster ADDRESS`), as runs.py runs them in local processes.
 
 * One session a task, each run in process on the worker (teleop/study/in_process_study.py)
   with one BLAS thread: a session is one core's work.
@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import tempfile
+import threading
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -44,13 +45,16 @@ def run_jobs_on_cluster(
     ``address`` (e.g. tcp://10.0.0.5:8786); ``on_trial(name, result)`` once per trial as it
     ends. Unfinished tasks are cancelled when this returns or raises."""
     seen: set[tuple[str, int, bool]] = set()
+    lock = threading.Lock()  # events arrive on the client's thread, results on this one
     done: dict[str, list[dict]] = {}
 
     def report(name: str, result: dict) -> None:
         key = (name, int(result["trial"]), bool(result.get("practice", False)))
-        if key not in seen:
+        with lock:
+            if key in seen:
+                return
             seen.add(key)
-            on_trial(name, result)
+        on_trial(name, result)
 
     def finished(value: tuple[str, list[dict]]) -> None:
         name, results = value
