@@ -29,24 +29,21 @@ from teleop.evaluation.evaluate import build_parser, load_subject
 from teleop.evaluation.table_ii import evaluate, ratios
 
 DEFAULT = LearnerParams(features="auto")
-RECORDED = "recorded"  # a candidate trained in the file's order (the others: shuffled)
-CANDIDATES: dict[str, tuple[LearnerParams, str | None, str]] = {
-    "default": (DEFAULT, None, "shuffled"),
-    "paper": (replace(PAPER, features="envelope"), None, "shuffled"),
-    "no history": (replace(DEFAULT, context_time_constants_s=(), context_hold_s=()), None,
-                   "shuffled"),
-    "no peak hold": (replace(DEFAULT, context_hold_s=()), None, "shuffled"),
-    "hold 1.5 s": (replace(DEFAULT, context_hold_s=(1.5,)), None, "shuffled"),
-    "hold 6 s": (replace(DEFAULT, context_hold_s=(6.0,)), None, "shuffled"),
-    "coarser history": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0)), None,
-                        "shuffled"),
-    "history to 3 s": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0, 3.0)), None,
-                       "shuffled"),
-    "floor 0.1 %": (replace(DEFAULT, log_floor_fraction=0.001), None, "shuffled"),
-    "contiguous folds": (replace(DEFAULT, cv_block_s=0.0), None, "shuffled"),
-    "glove from recording": (DEFAULT, "recording", "shuffled"),
-    "trained in file order": (DEFAULT, None, RECORDED),
-}  # fmt: skip
+CANDIDATES: dict[str, tuple[LearnerParams, str | None]] = {
+    "default": (DEFAULT, None),
+    "paper": (replace(PAPER, features="envelope"), None),
+    "no history": (replace(DEFAULT, context_time_constants_s=(), context_hold_s=()), None),
+    "no peak hold": (replace(DEFAULT, context_hold_s=()), None),
+    "hold 1.5 s": (replace(DEFAULT, context_hold_s=(1.5,)), None),
+    "hold 6 s": (replace(DEFAULT, context_hold_s=(6.0,)), None),
+    "coarser history": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0)), None),
+    "history to 3 s": (replace(DEFAULT, context_time_constants_s=(0.1, 0.3, 1.0, 3.0)), None),
+    "floor 0.1 %": (replace(DEFAULT, log_floor_fraction=0.001), None),
+    "contiguous folds": (replace(DEFAULT, cv_block_s=0.0), None),
+    "glove from recording": (DEFAULT, "recording"),
+    "trained in file order": (DEFAULT, None),
+}
+IN_FILE_ORDER = {"trained in file order"}  # trained on the file's order (the others: shuffled)
 COLUMNS = (
     ("method1", "sigma"),
     ("method1", "epsilon"),
@@ -93,7 +90,8 @@ def main() -> int:
     with threadpool_limits(limits=1):
         for name in names:
             t = time.perf_counter()
-            params, glove, train_order = CANDIDATES[name]
+            params, glove = CANDIDATES[name]
+            train_order = "recorded" if name in IN_FILE_ORDER else "shuffled"
             scores[name] = {
                 f.stem: krr_ratios(f, params, glove, train_order, args.test_order) for f in files
             }

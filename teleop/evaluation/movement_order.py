@@ -23,12 +23,10 @@ def shuffled_movements(rec: Recording, keep: np.ndarray, seed: int) -> Recording
     stretches (split where the repetition number changes, when the recording has them) in an
     order drawn with ``seed``: stamps (s) evenly at the recording's rate, the glove sampled at
     the EMG, a stretch that began a file (a segment) still beginning one."""
-    runs = rec.segments(keep)
-    if "repetitions" in rec.meta:
-        runs = split_at_changes(runs, np.asarray(rec.meta["repetitions"]))
+    runs = stretches(rec, keep)
     if not runs:
         raise ValueError("the test set has no samples")
-    joins = {0, *rec.meta.get("segment_starts", [])}
+    joins = segment_starts(rec)
     order = np.random.default_rng(seed).permutation(len(runs))
     idx = np.concatenate([np.arange(*runs[i]) for i in order])
     lengths = np.array([runs[i][1] - runs[i][0] for i in order])
@@ -68,8 +66,19 @@ def order_matters(rec: Recording, keep: np.ndarray) -> bool:
     stretches: some stretch does not begin a segment (a file of its own), so its features
     carry the memory of what came before it. Reordering whole segments changes nothing but
     the rows' order."""
-    joins = {0, *rec.meta.get("segment_starts", [])}
+    joins = segment_starts(rec)
+    return any(start not in joins for start, _ in stretches(rec, keep))
+
+
+def stretches(rec: Recording, keep: np.ndarray) -> list[tuple[int, int]]:
+    """(start, stop) of the continuous stretches of the ``keep`` samples, split where the
+    repetition number changes when the recording has them."""
     runs = rec.segments(keep)
     if "repetitions" in rec.meta:
         runs = split_at_changes(runs, np.asarray(rec.meta["repetitions"]))
-    return any(start not in joins for start, _ in runs)
+    return runs
+
+
+def segment_starts(rec: Recording) -> set[int]:
+    """The samples that begin a segment of ``rec`` (a file of its own), 0 included."""
+    return {0, *rec.meta.get("segment_starts", [])}

@@ -466,7 +466,7 @@ def run_study(args, run: StudyRun) -> list[dict]:
     run.model.save(run.constants_file)
     progress = Progress(len(run.sessions) * (run.n_objects + args.practice))
     try:
-        if args.in_process or args.cluster:
+        if args.in_process:
             return run_in_process(args, run, progress)
         return run_over_zenoh(args, run, progress)
     finally:
@@ -536,7 +536,8 @@ def _check(args) -> tuple[list[str], list]:
         raise SystemExit(f"error: --practice {args.practice}: choose 0 to {len(objects)}")
     if args.cluster and (args.gui or args.frames):
         raise SystemExit("error: --gui and --frames need the services (leave out --cluster)")
-    if not (args.in_process or args.cluster) and not port_free("127.0.0.1", args.port):
+    args.in_process = args.in_process or bool(args.cluster)  # a cluster runs them in process
+    if not args.in_process and not port_free("127.0.0.1", args.port):
         raise SystemExit(f"error: port {args.port} on 127.0.0.1 is in use; pass --port")
     if args.gui and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise SystemExit("error: --gui needs a display (DISPLAY is not set); try --frames")
