@@ -2,7 +2,8 @@
 Foxglove SDK refuses that first subscription ("Unknown channel ID"): a real server on
 loopback, a client speaking the WebSocket protocol, the refusal made certain by a client that
 ignores each topic's first advertisement. The SDK's own refusals (the race, likelier on a busy
-machine) are read from its status messages, so each test knows which channels were refused."""
+machine, and met again by a channel advertised anew) are read from its status messages, so each
+test knows how often each channel was refused."""
 
 import asyncio
 import json
@@ -27,18 +28,22 @@ def message(topic: str, i: int) -> ViewMessage:
     return ViewMessage(topic, "x", "jsonschema", b"{}", "json", data, 10**18 + i * STEP_NS)
 
 
-def run(refuse_first: bool) -> tuple[dict[str, int], set[str], FoxgloveSink]:
-    """Messages per topic a client got while 3 s of log time were logged, the topics whose
-    subscription the client skipped or the server refused, and the sink."""
+def run(skipped: int) -> tuple[dict[str, int], dict[str, int], FoxgloveSink]:
+    """Messages per topic a client got while 5 s of log time were logged by a client that
+    ignores the first `skipped` advertisements of each topic, how often each topic's subscription
+    was skipped by the client or refused by the server, and the sink."""
     context = Context()
     server = foxglove.start_server(name="t", host="127.0.0.1", port=0, context=context)
     sink = FoxgloveSink(context)
     connected, done = threading.Event(), threading.Event()
     got: dict[str, int] = {}
-    refused: set[str] = set()
+    refused: dict[str, int] = {}
+
+    def refuse(topic: str) -> None:
+        refused[topic] = refused.get(topic, 0) + 1
 
     async def client() -> None:
-        topics, seen = {}, set()
+        topics: dict[int, str] = {}
         url = f"ws://127.0.0.1:{server.port}"
         async with websockets.connect(url, subprotocols=["foxglove.sdk.v1"]) as ws:
             while not done.is_set():
@@ -54,12 +59,11 @@ def run(refuse_first: bool) -> tuple[dict[str, int], set[str], FoxgloveSink]:
                 connected.set()
                 unknown = re.fullmatch(r"Unknown channel ID: (\d+)", op.get("message", ""))
                 if op["op"] == "status" and unknown:
-                    refused.add(topics[int(unknown[1])])
+                    refuse(topics[int(unknown[1])])
                 for ch in op.get("channels", []) if op["op"] == "advertise" else []:
                     topics[ch["id"]] = ch["topic"]
-                    if refuse_first and ch["topic"] not in seen:
-                        seen.add(ch["topic"])  # as if answered "Unknown channel ID"
-                        refused.add(ch["topic"])
+                    if refused.get(ch["topic"], 0) < skipped:
+                        refuse(ch["topic"])  # as if answered "Unknown channel ID"
                         continue
                     subs = [{"id": ch["id"], "channelId": ch["id"]}]
                     await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
@@ -68,7 +72,7 @@ def run(refuse_first: bool) -> tuple[dict[str, int], set[str], FoxgloveSink]:
     thread.start()
     try:
         assert connected.wait(30), "the client never connected"
-        for i in range(int(3 * RECHECK_S * 1e9 / STEP_NS)):
+        for i in range(int(5 * RECHECK_S * 1e9 / STEP_NS)):
             for topic in TOPICS:
                 sink.log(message(topic, i))
             time.sleep(0.002)
@@ -81,12 +85,18 @@ def run(refuse_first: bool) -> tuple[dict[str, int], set[str], FoxgloveSink]:
 
 
 def test_a_channel_whose_first_subscription_was_refused_is_advertised_again():
-    got, refused, sink = run(refuse_first=True)
-    assert refused == set(TOPICS) and sink.readvertised == refused
+    got, refused, sink = run(skipped=1)
+    assert set(refused) == set(TOPICS) and sink.readvertised == refused
+    assert set(got) == set(TOPICS) and min(got.values()) > 100, got
+
+
+def test_a_channel_refused_again_when_advertised_again_is_advertised_once_more():
+    got, refused, sink = run(skipped=2)
+    assert min(refused.values()) >= 2 and sink.readvertised == refused, (refused, got)
     assert set(got) == set(TOPICS) and min(got.values()) > 100, got
 
 
 def test_only_a_channel_without_a_subscriber_is_advertised_again():
-    got, refused, sink = run(refuse_first=False)
+    got, refused, sink = run(skipped=0)
     assert sink.readvertised == refused, (refused, got)
     assert set(got) == set(TOPICS) and min(got.values()) > 100, got
