@@ -5,6 +5,7 @@ serial or Ethernet port, or a ROS 2 robot over zenoh."""
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import sys
 from pathlib import Path
@@ -170,6 +171,9 @@ def main(argv: list[str] | None = None) -> int:
         frame_trials=args.frame_trials,
     )
     info = {"sim": args.backend, "hand": SDH.name, "scene": args.scene}
+    if args.scene == "pick_place":
+        info["arm"] = rig.arm
+        logging.getLogger(__name__).info("the pick-and-place rig: the SDH on the %s", rig.arm)
     session = session_from_args(args)
     rt = ServiceRuntime.on_session("robot_bridge", session, args, info)
     if args.ros2_mirror:

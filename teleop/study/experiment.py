@@ -48,7 +48,7 @@ from teleop.launch.launch import local_supervisor
 from teleop.launch.processes import exit_on_sigterm, port_free, run_step, teleop_argv, wait_for_port
 from teleop.launch.spec import ServiceSpec, one_machine
 from teleop.launch.supervisor import Supervisor
-from teleop.study.plan import STUDY_HUMAN, Session, plan
+from teleop.study.plan import ARM_TITLES, STUDY_ARMS, STUDY_HUMAN, Session, plan
 from teleop.study.report import categories, comparisons, perturbation, render_perturbation
 from teleop.study.table import ordering, render, table, write_csv, write_json
 
@@ -112,6 +112,13 @@ def build_parser() -> argparse.ArgumentParser:
         "scheduler is at ADDRESS, e.g. tcp://10.0.0.5:8786 (`dask scheduler`, `dask worker "
         "ADDRESS --nthreads 1` on each machine; pip install '.[cluster]'); --jobs is then "
         "the cluster's",
+    )
+    ap.add_argument(
+        "--arm",
+        choices=STUDY_ARMS,
+        default=STUDY_ARMS[0],
+        help="the rig's 7-DOF arm under the SDH: sawyer, the paper's Rethink Sawyer (its "
+        "published URDF), or iiwa, the KUKA LBR iiwa of pybullet's data",
     )
     ap.add_argument(
         "--practice",
@@ -295,6 +302,8 @@ def start_session(args, run: StudyRun, s: Session, endpoint: str) -> Supervisor:
     bridge = ["--scene", "pick_place", "--objects", run.objects, "--clock", "sim",
               "--results", str(results), "--trial-timeout", str(args.trial_timeout),
               "--practice", str(args.practice)]  # fmt: skip
+    if args.arm != "iiwa":  # the bridge's default rig arm
+        bridge += ["--arm", args.arm]
     if args.gui:
         bridge.append("--gui")
     if args.frames:
@@ -445,6 +454,7 @@ def run_in_process(args, run: StudyRun, progress: Progress) -> list[dict]:
             practice=args.practice,
             experience=run.experience(s, args.practice),
             constants=constants,
+            arm=args.arm,
         )
         for s in run.sessions
     }
@@ -484,6 +494,7 @@ def write_report(args, run: StudyRun, trials: list[dict], wall_s: float, extra: 
         "objects": run.objects.split(","),
         "sessions": [s.__dict__ | {"name": s.name} for s in run.sessions],
         "practice_trials": args.practice,
+        "arm": args.arm,
         "wall_time_s": round(wall_s, 1),
         "simulated_time_s": round(sim_s, 1),
         "operator_constants": run.model.values,
@@ -492,7 +503,8 @@ def write_report(args, run: StudyRun, trials: list[dict], wall_s: float, extra: 
     write_json(rows, run.out / "table.json", {"run": info, "comparisons": sentences})
     ops = info["operators"]
     summary = (
-        f"{len(ops)} operators (ids {ops[0]}-{ops[-1]}), {run.n_objects} objects, "
+        f"{len(ops)} operators (ids {ops[0]}-{ops[-1]}), {run.n_objects} objects, the SDH on "
+        f"the {ARM_TITLES[args.arm]}, "
         f"{len(trials)} timed trials after {args.practice} practice per session, "
         f"{sim_s:.0f} s simulated in {wall_s / 60:.1f} min"
     )

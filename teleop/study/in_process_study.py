@@ -27,7 +27,7 @@ from services.mapper.node import build_mapper
 from services.robot_bridge.sim.node import SimRig, build_bridge
 from services.robot_bridge.sim.pick_place_trials import TrialResult
 from teleop.in_process import ORDER, step_runtimes
-from teleop.study.plan import STUDY_HUMAN
+from teleop.study.plan import STUDY_ARMS, STUDY_HUMAN
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,7 @@ class SessionJob:
     experience: int = 0  # trials of the study the operator did before this session
     constants: tuple[tuple[str, float], ...] | None = None  # operator model values
     human: str = STUDY_HUMAN
+    arm: str = STUDY_ARMS[0]  # the rig's arm, one of STUDY_ARMS
 
 
 def build_method(job: SessionJob) -> DecoderMethod:
@@ -73,7 +74,9 @@ def run_session(
         )
         for name in ORDER
     }
-    scene, trials = SimRig("pick_place", job.objects, job.trial_timeout_s, job.practice).build()
+    scene, trials = SimRig(
+        "pick_place", job.objects, job.trial_timeout_s, job.practice, arm=job.arm
+    ).build()
     assert trials is not None  # the pick-and-place rig has them
     build_bridge(rts["robot_bridge"], scene, trials)
     build_mapper(rts["mapper"])

@@ -11,6 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 
 STUDY_HUMAN = "human_cyberglove22"  # the hand model of the simulated operators' glove
+# the rig's arms (services/robot_bridge/sim/node.py ARMS), the study's default first
+ARM_TITLES = {"sawyer": "Rethink Sawyer (the paper's)", "iiwa": "KUKA LBR iiwa"}
+STUDY_ARMS = tuple(ARM_TITLES)
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,10 @@ import subprocess
 import pytest
 
 from services.decoder.node import DEFAULT_STATE_DELAY_S
+from services.robot_bridge.sim.node import ARMS
 from teleop.study.experiment import stall_state_delay_s
+from teleop.study.in_process_study import SessionJob
+from teleop.study.plan import STUDY_ARMS
 from tests.conftest import free_port, teleop
 
 
@@ -44,11 +47,20 @@ def test_a_short_study_runs_end_to_end(tmp_path):
     assert json.loads(calibration.read_text())["operator"] == "simulated operator 0"
     assert (out / "times_per_object.png").stat().st_size > 1000
     assert any((out / "frames").rglob("*.png"))
+    # the study's default rig: the SDH on the paper's arm
+    assert table["run"]["arm"] == "sawyer" and "the Rethink Sawyer" in text
+    bridge_log = (out / "logs" / "o0_glove" / "robot_bridge.log").read_text()
+    assert "the SDH on the sawyer" in bridge_log, bridge_log[-2000:]
     for service in ("emg_source", "decoder", "mapper", "robot_bridge"):
         log = (out / "logs" / "o0_hybrid" / f"{service}.log").read_text()
         assert "rejected': 0" in log and "errors': 0" in log, log[-2000:]
     # Method 1 decoded each frame with the robot state of its own instant, none cut short
     assert "state_waits_cut': 0" in (out / "logs" / "o0_hybrid" / "decoder.log").read_text()
+
+
+def test_the_study_offers_every_arm_of_the_simulated_rig_the_paper_s_first():
+    assert set(STUDY_ARMS) == set(ARMS) and STUDY_ARMS[0] == "sawyer"
+    assert SessionJob(operator=0, method="glove", objects="can", seed=0).arm == "sawyer"
 
 
 def test_lockstep_sessions_decode_with_the_decoders_default_state_delay():
@@ -63,13 +75,14 @@ def test_an_in_process_study_reports_whether_it_holds_under_perturbation(tmp_pat
     argv = teleop(
         "experiment", "--in-process", "--operators", "1", "--methods", "glove",
         "--objects", "can", "--trial-timeout", "40", "--practice", "0", "--out", str(out),
-        "--perturb", "0.3", "--perturb-runs", "2",
+        "--perturb", "0.3", "--perturb-runs", "2", "--arm", "iiwa",
     )  # fmt: skip
     run = subprocess.run(argv, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     report = json.loads((out / "perturbation.json").read_text())
     assert report["runs"] == 2 and report["ranking"] == ["glove"] and report["ranking_holds"]
     assert "Perturbed operator constants" in (out / "table.md").read_text()
+    assert json.loads((out / "table.json").read_text())["run"]["arm"] == "iiwa"
     for k in ("1", "2"):
         values = json.loads((out / "perturbed" / k / "operator_constants.json").read_text())
         base = json.loads((out / "operator_constants.json").read_text())
@@ -89,6 +102,7 @@ def test_an_in_process_study_reports_whether_it_holds_under_perturbation(tmp_pat
         (["--operators", "0"], "must be positive"),
         (["--gui"], "--gui needs a display"),
         (["--perturb", "1.5"], "--perturb must be in [0, 1)"),
+        (["--arm", "ur5"], "--arm: invalid choice: 'ur5'"),
         (["--objects", "can", "--practice", "3"], "--practice 3: choose 0 to 1"),
         (["--in-process", "--frames"], "--gui and --frames need the services"),
         (["--operator-constants", "/nonexistent.json"], "not a JSON file"),
