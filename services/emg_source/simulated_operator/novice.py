@@ -264,6 +264,11 @@ class NoviceOperator:
         up = obs.bottom_z_m > self.plan.surface_z_m + self.traits.held_m
         return up and not self._escaped(obs)
 
+    def _fits(self, obs: Observation) -> bool:
+        """The hand looks open wider than the object, if not by the clearance it wanted."""
+        assert self.plan is not None
+        return obs.opening_m > self.plan.opening_m - 2 * self.traits.clearance_m
+
     def _looks_closed(self, obs: Observation) -> bool:
         assert self.plan is not None
         near = bool(np.any(obs.gaps_m < self.traits.clear_gap_m))
@@ -324,9 +329,15 @@ class NoviceOperator:
         pass
 
     def _phase_reach(self, obs: Observation, t_s: float) -> None:
-        if self.failed:  # the hand did not open as asked: ask again
-            self.log.append((round(t_s, 2), "hand not open: again"))
-            self._perform(t_s, self.card.open)
+        if self.failed:  # the hand did not open as asked
+            if self._moved(obs):  # put back or pushed meanwhile: a plan for where it is now
+                self._start_reach(t_s, obs)
+            elif self._fits(obs):  # short of the plan, but it goes round the object
+                self.log.append((round(t_s, 2), "hand open enough: going on"))
+                self.failed = False
+            else:
+                self.log.append((round(t_s, 2), "hand not open: again"))
+                self._perform(t_s, self.card.open)
             return
         if self.steps or not self._arrived(obs, t_s):
             return
@@ -337,7 +348,8 @@ class NoviceOperator:
             self._enter(t_s, "descend")
 
     def _phase_descend(self, obs: Observation, t_s: float) -> None:
-        if self._moved(obs):
+        stuck = t_s - self.phase_started > self.traits.patience_s  # on the object, say
+        if self._moved(obs) or stuck:
             self._give_up(t_s, obs)
         elif self.phase_sight.saw(t_s, self._arrived(obs, t_s), self._react()):
             self._perform(t_s, self.card.close, may_err=True)

@@ -17,14 +17,15 @@ TABLE = 0.4
 CAN = np.array([0.066, 0.066, 0.12])
 
 
-def look(t_s, wrist, trial=0, gaps=0.08, opening=0.25, spread=0.0, obj=None, extent=CAN):
-    """The can standing at the start (or ``obj``), the fingers ``gaps`` (m) from it."""
+def look(t_s, wrist, trial=0, gaps=0.08, opening=0.25, spread=0.0, obj=None, extent=CAN, speed=0.0):
+    """The can standing at the start (or ``obj``), the fingers ``gaps`` (m) from it and
+    moving at ``speed`` (rad/s)."""
     wrist = np.asarray(wrist, float)
     obj = np.array((0.05, -0.15, TABLE + 0.06) if obj is None else obj, float)
     return Observation(
         t_s=t_s, trial=trial, object_m=obj, extent_m=np.asarray(extent, float), lying=False,
         goal_m=np.array([0.05, 0.15, TABLE]), wrist_m=wrist, gaps_m=np.full(3, gaps),
-        opening_m=opening, spread=spread, finger_speed_rad_s=0.0,
+        opening_m=opening, spread=spread, finger_speed_rad_s=speed,
     )  # fmt: skip
 
 
@@ -129,6 +130,60 @@ def test_a_step_it_never_sees_done_makes_it_try_again():
     assert any("never saw it" in what for _, what in op.log) and t > traits.patience_s
     follow(op, "reach", t)
     assert op.attempts == 2
+
+
+def test_a_hand_open_round_the_object_if_short_of_the_plan_is_good_enough_to_go_on():
+    """The fingers never look still (a hand held by a person wobbles) and the hand opens wider
+    than the can, not by the whole clearance: after its patience it goes on, not asks again."""
+    traits = steady(Traits.for_operator(0))
+    op = NoviceOperator("glove", traits, seed=4)
+    wobble = 3 * traits.still_rad_s
+    fits = CAN[0] + traits.clearance_m  # the plan wants CAN + 2 clearances
+    t = follow(op, "descend", 0.0, opening=fits, speed=wobble)
+    assert "hand open enough: going on" in [w for _, w in op.log] and op.attempts == 1
+    assert t > traits.patience_s
+
+
+def test_a_hand_that_will_not_open_round_the_object_is_asked_again():
+    traits = steady(Traits.for_operator(0))
+    op = NoviceOperator("glove", traits, seed=4)
+    t = 0.0
+    for _ in range(round(3 * traits.patience_s / 0.02)):
+        narrower = CAN[0] - 0.01
+        op.update(look(t, op.wrist_path(np.array([t]))[0], opening=narrower, speed=1.0), t)
+        t += 0.02
+    assert op.phase == "reach" and [w for _, w in op.log].count("hand not open: again") >= 2
+
+
+def test_an_object_put_back_while_the_hand_would_not_open_gets_a_new_plan():
+    traits = steady(Traits.for_operator(0))
+    op = NoviceOperator("glove", traits, seed=4)
+    t, back = 0.0, (0.12, -0.05, TABLE + 0.06)
+    for _ in range(round(3 * traits.patience_s / 0.02)):  # the hand stays shut
+        asked = "hand not open: again" in [w for _, w in op.log]
+        obj = back if asked else None  # then it fell over, and the rig stood it up elsewhere
+        op.update(look(t, op.wrist_path(np.array([t]))[0], opening=0.0, speed=1.0, obj=obj), t)
+        t += 0.02
+    assert op.attempts == 2 and op.reach.end[:2] == pytest.approx(back[:2], abs=0.01)
+
+
+def test_a_hand_stopped_on_top_of_the_object_makes_it_try_again():
+    """The fingers land on the object and the wrist cannot get down to the grasp height: it
+    backs off after its patience instead of waiting for ever."""
+    traits = steady(Traits.for_operator(0))
+    op = NoviceOperator("glove", traits, seed=5)
+    t = follow(op, "descend", 0.0)
+    top = op.reach.end[2] + 0.05  # on the can's top, above where it aimed
+
+    def on_top(op, wrist):
+        return wrist if wrist[2] > top else np.array([*wrist[:2], top])
+
+    for _ in range(round(2 * traits.patience_s / 0.02)):
+        op.update(look(t, on_top(op, op.wrist_path(np.array([t]))[0]), gaps=0.0), t)
+        t += 0.02
+        if op.phase != "descend":
+            break
+    assert op.phase == "back_off" and "try again" in [w for _, w in op.log]
 
 
 def test_an_object_pushed_out_of_the_hand_means_it_backs_off_and_aims_again():
