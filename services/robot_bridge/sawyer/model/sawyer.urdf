@@ -3,8 +3,9 @@
      (github.com/RethinkRobotics/sawyer_robot, commit d1ef3d0ca83d0a943839783efd9b162e6930f2b7; Apache License 2.0, see
      LICENSE beside this file), expanded with gazebo:=false pedestal:=false, the visuals that
      refer to meshes removed (pybullet draws the collision shapes), and the frame-only links
-     given a negligible inertial (as the file gives its other frames); joints, limits and
-     collision shapes unchanged. -->
+     given a negligible inertial (as the file gives its other frames), the negligible inertias'
+     products of inertia set to 0 (the file's 1e-8 everywhere is no valid inertia tensor, which
+     pybullet warns of and zeroes); joints, limits and collision shapes unchanged. -->
 <robot name="sawyer">
   <material name="black">
     <color rgba="0 0 0 1"/>
@@ -290,7 +291,7 @@
     <inertial>
       <origin rpy="0 0 0" xyz="1.0E-08 1.0E-08 1.0E-08"/>
       <mass value="1.0E-08"/>
-      <inertia ixx="1.0E-08" ixy="1.0E-08" ixz="1.0E-08" iyy="1.0E-08" iyz="1.0E-08" izz="1.0E-08"/>
+      <inertia ixx="1.0E-08" ixy="0" ixz="0" iyy="1.0E-08" iyz="0" izz="1.0E-08"/>
     </inertial>
 
   </link>
@@ -305,7 +306,7 @@
     <inertial>
       <origin rpy="0 0 0" xyz="1.0E-08 1.0E-08 1.0E-08"/>
       <mass value="1.0E-08"/>
-      <inertia ixx="1.0E-08" ixy="1.0E-08" ixz="1.0E-08" iyy="1.0E-08" iyz="1.0E-08" izz="1.0E-08"/>
+      <inertia ixx="1.0E-08" ixy="0" ixz="0" iyy="1.0E-08" iyz="0" izz="1.0E-08"/>
     </inertial>
 
     <collision>
@@ -326,7 +327,7 @@
     <inertial>
       <origin rpy="0 0 0" xyz="1.0E-08 1.0E-08 1.0E-08"/>
       <mass value="1.0E-08"/>
-      <inertia ixx="1.0E-08" ixy="1.0E-08" ixz="1.0E-08" iyy="1.0E-08" iyz="1.0E-08" izz="1.0E-08"/>
+      <inertia ixx="1.0E-08" ixy="0" ixz="0" iyy="1.0E-08" iyz="0" izz="1.0E-08"/>
     </inertial>
 
     <collision>
@@ -347,7 +348,7 @@
     <inertial>
       <origin rpy="0 0 0" xyz="1.0E-08 1.0E-08 1.0E-08"/>
       <mass value="1.0E-08"/>
-      <inertia ixx="1.0E-08" ixy="1.0E-08" ixz="1.0E-08" iyy="1.0E-08" iyz="1.0E-08" izz="1.0E-08"/>
+      <inertia ixx="1.0E-08" ixy="0" ixz="0" iyy="1.0E-08" iyz="0" izz="1.0E-08"/>
     </inertial>
 
     <collision>
