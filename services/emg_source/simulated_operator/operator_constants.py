@@ -59,7 +59,8 @@ CONSTANTS: dict[str, Constant] = {
         "chosen"),
     "still_rad_s": Constant(
         0.3, "rad/s", "the robot's fingers look still below this (integrated) speed",
-        "chosen: about 2 cm/s at the fingertips"),
+        "chosen: 2-5 cm/s at the SDH's fingertips (a distal joint 68.5 mm from the tip, a "
+        "proximal one 155 mm)"),
     "motion_integration_s": Constant(
         0.2, "s", "time over which it integrates seen motion",
         "temporal integration of motion perception, 0.1-0.3 s (Burr 1981)"),
@@ -162,7 +163,9 @@ CONSTANTS: dict[str, Constant] = {
     # -- fatigue and practice -----------------------------------------------------------------
     "fatigue_per_s": Constant(
         0.01, "1/s", "strength lost per second of full contraction",
-        "chosen: Rohmert's endurance curve (~1 min at 50 % MVC) gives this order"),
+        "chosen, milder than Rohmert's endurance curve: with recovery_per_s a contraction "
+        "below 2/3 MVC never tires (the curve: below ~15 %; ~1 min at 50 % MVC would take "
+        "0.02/s with 0.0036/s recovery)"),
     "recovery_per_s": Constant(0.02, "1/s", "strength regained per second at rest", "chosen"),
     "max_fatigue": Constant(0.8, "1", "the most strength it loses", "chosen"),
     "practice_exponent": Constant(
