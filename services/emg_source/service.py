@@ -30,7 +30,7 @@ from services.emg_source.simulated_operator.operator_constants import OperatorMo
 from services.emg_source.simulated_operator.scenarios import SCENARIOS
 from services.emg_source.simulated_operator.session_file import record_synthetic
 from services.emg_source.simulated_operator.synthetic_source import SourceSettings
-from services.emg_source.simulated_operator.wiring import Study, build_source
+from services.emg_source.simulated_operator.wiring import Study, build_source, hand_dynamics
 
 log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
@@ -250,7 +250,12 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
         rec.save(args.save, samples_per_frame=args.samples_per_frame)
         print(f"saved {rec.duration_s:.0f} s ({len(rec.emg)} samples) to {args.save}")
         return 0
-    op = SyntheticOperator(hand, segments, **person)
+    study = (
+        Study(args.technique, args.model, args.experience)
+        if args.scenario == "pick_place"
+        else None
+    )
+    op = SyntheticOperator(hand, segments, dynamics=hand_dynamics(args.operator, study), **person)
     rt = ServiceRuntime.from_args(
         "emg_source",
         args,
@@ -265,11 +270,6 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
         save=args.save,
         operator=args.operator,
         seed=args.seed,
-    )
-    study = (
-        Study(args.technique, args.model, args.experience)
-        if args.scenario == "pick_place"
-        else None
     )
     src = build_source(rt, op, settings, study, args.clock == "sim", args.lookahead)
     DecoderCheck(rt, amplifier.channels, args.rate_hz, amplifier.units)

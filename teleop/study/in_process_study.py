@@ -22,7 +22,7 @@ from services.decoder.node import attach
 from services.emg_source.simulated_operator.operator import SyntheticOperator
 from services.emg_source.simulated_operator.operator_constants import OperatorModel
 from services.emg_source.simulated_operator.synthetic_source import SourceSettings
-from services.emg_source.simulated_operator.wiring import Study, build_source
+from services.emg_source.simulated_operator.wiring import Study, build_source, hand_dynamics
 from services.mapper.node import build_mapper
 from services.robot_bridge.sim.node import SimRig, build_bridge
 from services.robot_bridge.sim.pick_place_trials import TrialResult
@@ -83,9 +83,13 @@ def run_session(
     method = method or build_method(job)
     attach(rts["decoder"], method, method.stepper())
     settings = SourceSettings(operator=job.operator, seed=job.seed)
-    op = SyntheticOperator(load_hand(job.human), None, job.operator, job.seed, settings.rate_hz)
     model = OperatorModel(dict(job.constants)) if job.constants else None
-    build_source(rts["emg_source"], op, settings, Study(job.method, model, job.experience))
+    study = Study(job.method, model, job.experience)
+    hand = hand_dynamics(job.operator, study)
+    op = SyntheticOperator(
+        load_hand(job.human), None, job.operator, job.seed, settings.rate_hz, dynamics=hand
+    )
+    build_source(rts["emg_source"], op, settings, study)
     limit_s = clock.now_s + len(trials.objects) * (job.trial_timeout_s + 30.0)
     reported = 0
     try:

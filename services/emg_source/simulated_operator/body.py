@@ -14,6 +14,7 @@ from services.emg_source.simulated_operator.operator import GRASP_SHAPES, Segmen
 from services.emg_source.simulated_operator.operator_constants import Traits
 from services.emg_source.simulated_operator.scenarios import OPEN_HAND
 
+FIST_SIZE = 0.0  # the latent size of a hand closed as far as it goes (a fist)
 GRADED = {
     "wrist flexion": ("wrist", "flexion", +1.0),
     "wrist extension": ("wrist", "extension", +1.0),
@@ -56,6 +57,7 @@ class Body:
         self.graded: str | None = None  # the graded gesture the effort belongs to
         self.fatigue = 0.0  # strength lost, 0..1
         self.grasp = "power"  # the grasp pose it makes for "pose ..." gestures
+        self.closing_on = False  # closed as planned and told to close on: its size to a fist's
 
     def perform(
         self,
@@ -66,13 +68,22 @@ class Body:
         spread_error: float | None = None,
     ) -> Segment:
         """Do ``gesture`` for ``dt_s`` more seconds; ``closed``: its own hand's shape when
-        closed on this object; ``pace``: the fraction of its speed it moves at (it slows down
-        near the object); ``spread_error``: how much further the robot's fingers should be
-        turned apart (0..1 of their range, as seen): its own spread then follows that instead
-        of the shape's."""
+        closed on this object (reached while still closing, as told to close until the
+        fingers touch: its size closes on to a fist's, its curl stays as planned); ``pace``:
+        the fraction of its speed it moves at (it slows down near the object);
+        ``spread_error``: how much further the robot's fingers should be turned apart (0..1 of
+        their range, as seen): its own spread then follows that instead of the shape's."""
         tr = self.traits
         if gesture in ("hand open", "hand close"):
             target = np.array(OPEN_HAND if gesture == "hand open" else closed, float)
+            if gesture == "hand close":  # at its shape and still told to close: on to a fist
+                self.closing_on = self.closing_on or bool(
+                    np.abs(self.latent[1:] - target[1:]).max() < 1e-3
+                )
+                if self.closing_on:
+                    target[1] = FIST_SIZE
+            else:
+                self.closing_on = False
             if spread_error is not None:
                 turn = tr.spread_gain_per_s * spread_error * dt_s
                 target[0] = self.latent[0] + turn

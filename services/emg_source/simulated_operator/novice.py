@@ -21,11 +21,7 @@ import numpy as np
 from common.method_card import Step
 from services.emg_source.simulated_operator.body import Body, instructions
 from services.emg_source.simulated_operator.operator import Segment
-from services.emg_source.simulated_operator.operator_constants import (
-    CLOSED_HAND,
-    GRASP_SPREAD,
-    Traits,
-)
+from services.emg_source.simulated_operator.operator_constants import CLOSED_HAND, Traits
 from services.emg_source.simulated_operator.perception import Observation
 
 HOME_M = (0.05, -0.15, 0.80)  # where the wrist waits between trials (world frame)
@@ -64,9 +60,9 @@ def plan_grasp(obs: Observation, tr: Traits) -> GraspPlan:
     along_x = obs.extent_m[0] >= obs.extent_m[1]
     return GraspPlan(
         grasp=grasp,
-        spread=GRASP_SPREAD[grasp],
+        spread=tr.grasp_spread(grasp),
         opening_m=width + 2 * tr.clearance_m,
-        closed=CLOSED_HAND[grasp],
+        closed=tr.closed_hand(grasp),
         surface_z_m=surface,
         grasp_z_m=grasp_z,
         above_z_m=max(grasp_z, surface + top + tr.grasp_height_m) + tr.approach_height_m,
@@ -141,6 +137,7 @@ class NoviceOperator:
         self.aim_xy = np.array(HOME_M[:2])
         self.goal_wrist_z = 0.0
         self.attempts = 0
+        self.release_z_m = 0.0  # the wrist's height where it began to let go (m)
         self.phase_sight, self.step_sight, self.slip_sight = Sighting(), Sighting(), Sighting()
         self.seen_speed_rad_s = 0.0
         self.touch_since: float | None = None  # since when the fingers look touching it
@@ -409,11 +406,19 @@ class NoviceOperator:
         set_down = self.reach.done(t_s) and not self._held(obs)
         if self.phase_sight.saw(t_s, self._arrived(obs, t_s) or set_down, self._react()):
             self._perform(t_s, self.card.release)
+            self.release_z_m = float(self.reach.at(np.array([t_s]))[0][2])
             self._enter(t_s, "release")
 
     def _phase_release(self, obs: Observation, t_s: float) -> None:
-        if self.failed:
-            self._perform(t_s, self.card.release)  # try again to let go
+        if self.failed:  # a finger stays on it (caught between the object and the table, say)
+            tr, wrist = self.traits, self.reach.at(np.array([t_s]))[0]
+            if wrist[2] - self.release_z_m < tr.approach_height_m:
+                self.log.append((round(t_s, 2), "not let go: up a little, again"))
+                self._move(t_s, wrist + [0, 0, tr.release_raise_m], noise=False)
+                self._perform(t_s, self.card.release)
+                return
+            self.log.append((round(t_s, 2), "cannot let go: away with it"))
+            self.steps, self.failed = [], False
         elif not self.steps:
             self._move(t_s, self.reach.end + [0, 0, self.traits.approach_height_m], noise=False)
             self._enter(t_s, "retract")

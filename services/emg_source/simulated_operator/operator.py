@@ -88,6 +88,26 @@ class Chunk:
     wrist_m: np.ndarray  # (n, 3)
 
 
+@dataclass(frozen=True)
+class HandDynamics:
+    """How the operator's own hand follows what it means, and how the glove reads it: the
+    wobble of a held shape (sd in latent units, low-passed at ``tremor_hz``), the time
+    constants of the hand shape and of a gesture's effort (s), the glove's sensor noise (sd,
+    rad). The study's novice takes them from its traits (operator_constants.py)."""
+
+    hold_tremor: float = 0.02
+    tremor_hz: float = 2.0
+    pose_lag_s: float = 0.12
+    gesture_lag_s: float = 0.10
+    glove_noise_rad: float = float(np.radians(0.5))
+
+    def __post_init__(self) -> None:
+        if min(self.tremor_hz, self.pose_lag_s, self.gesture_lag_s) <= 0:
+            raise ValueError(f"{self}: tremor_hz and the lags must be positive")
+        if min(self.hold_tremor, self.glove_noise_rad) < 0:
+            raise ValueError(f"{self}: the tremor and the glove's noise cannot be negative")
+
+
 def start_wrist(segments: list[Segment] | None) -> np.ndarray:
     for seg in segments or []:
         if seg.wrist_to_m is not None:
@@ -102,7 +122,8 @@ class SyntheticOperator:
     ``operator`` fixes the physiology (muscle-to-electrode gains); ``seed`` the session's
     motion and noise; ``redon_seed`` (optional) models taking the band off and on again
     between sessions (electrode contact varies). With ``segments=None`` the operator moves
-    freely forever. ``motion_cutoff_hz`` sets the pace of free motion. ``amplifier``
+    freely forever. ``dynamics``: its hand's tremor and lags and the glove's noise.
+    ``motion_cutoff_hz`` sets the pace of free motion. ``amplifier``
     (forward_model.AMPLIFIERS) sets the electrodes, sample type and units of the EMG.
     """
 
@@ -113,7 +134,7 @@ class SyntheticOperator:
         operator: int = 0,
         seed: int = 0,
         fs_hz: float = 200.0,
-        glove_noise_rad: float = np.radians(0.5),
+        dynamics: HandDynamics = HandDynamics(),
         motion_cutoff_hz: float = 0.1,
         redon_seed: int | None = None,
         amplifier: Amplifier = AMPLIFIERS["myo"],
@@ -135,8 +156,8 @@ class SyntheticOperator:
             phys = Physiology(np.roll(phys.gains, band_turn, axis=0), phys.full_scale_counts)
         self.emg = EmgGenerator(phys, fs_hz, emg_rng, amplifier)
         self.motion = SmoothNoise(3, motion_cutoff_hz, fs_hz, motion_rng)
-        self.tremor = SmoothNoise(3, 2.0, fs_hz, tremor_rng)
-        self.glove_noise_rad = glove_noise_rad
+        self.tremor = SmoothNoise(3, dynamics.tremor_hz, fs_hz, tremor_rng)
+        self.dynamics = dynamics
         self.segments = segments
         self.sample = 0
         self._bounds = np.cumsum([0] + [round(s.duration_s * fs_hz) for s in segments or []])
@@ -188,7 +209,8 @@ class SyntheticOperator:
         """The next ``n`` samples; ``wrist_m`` (n, 3) sets the wrist's path instead of the
         script."""
         free_z = self.motion.draw(n)
-        tremor = 0.02 * self.tremor.draw(n)
+        dyn = self.dynamics
+        tremor = dyn.hold_tremor * self.tremor.draw(n)
         free = np.stack(
             [
                 0.3 + 0.2 * np.tanh(free_z[:, 0]),
@@ -197,8 +219,8 @@ class SyntheticOperator:
             ],
             axis=1,
         )
-        k_pose = 1.0 - np.exp(-1.0 / (0.12 * self.fs_hz))
-        k_gest = 1.0 - np.exp(-1.0 / (0.10 * self.fs_hz))
+        k_pose = 1.0 - np.exp(-1.0 / (dyn.pose_lag_s * self.fs_hz))
+        k_gest = 1.0 - np.exp(-1.0 / (dyn.gesture_lag_s * self.fs_hz))
         latent = np.empty((n, 3))
         gest = np.empty((n, len(GESTURES)))
         wrist = np.empty((n, 3))
@@ -248,7 +270,7 @@ class SyntheticOperator:
             glove = self._pose_target + (start - self._pose_target) * decay
         if n:
             self._glove_state = glove[-1].copy()
-        glove = glove + self.glove_noise_rad * self.rng.standard_normal(glove.shape)
+        glove = glove + dyn.glove_noise_rad * self.rng.standard_normal(glove.shape)
         return Chunk(self.emg.generate(act), glove, latent, labels, wrist)
 
     def _with_wrist(self, glove: np.ndarray, wrist_efforts: np.ndarray) -> np.ndarray:

@@ -17,6 +17,27 @@ from pathlib import Path
 
 import numpy as np
 
+from services.emg_source.simulated_operator.operator import HandDynamics
+
+_HAND = HandDynamics()  # the hand's defaults, shared with every scripted session
+
+# The grasps a person chooses (novice.py's plan) and what it wants of each: how far the robot's
+# fingers should be turned apart (0..1: opposite the thumb, spaced around, facing each other;
+# chosen from the SDH's shapes) and its own hand's shape closed in it (latent spread, size,
+# curl; chosen). The amounts are constants below (``<grasp>_spread``, ``_size``, ``_curl``);
+# a 0 here is an end of the range (fingers opposite the thumb, the hand as closed as a fist):
+# a shape, not an amount, and a spread while closing follows what it sees instead.
+GRASP_SPREAD = {"power": 0.0, "precision": 2.0 / 3.0, "pinch": 1.0}
+CLOSED_HAND = {"power": (0.25, 0.0, 0.35), "precision": (0.6, 0.05, 0.45), "pinch": (0.1, 0.0, 0.5)}
+_SHAPED = {  # the constants that set a grasp's amounts: name -> (grasp, part)
+    "precision_spread": ("precision", "spread"),
+    "pinch_spread": ("pinch", "spread"),
+    "precision_size": ("precision", "size"),
+    "power_curl": ("power", "curl"),
+    "precision_curl": ("precision", "curl"),
+    "pinch_curl": ("pinch", "curl"),
+}
+
 
 @dataclass(frozen=True)
 class Constant:
@@ -173,15 +194,45 @@ CONSTANTS: dict[str, Constant] = {
         "Newell & Rosenbloom 1981 (exponents 0.2-0.5)"),
     "practice_floor": Constant(
         0.5, "1", "practice improves them to no less than this fraction", "chosen"),
+    # -- its own hand and the glove on it (operator.py's HandDynamics) -----------------------
+    "hold_tremor": Constant(
+        _HAND.hold_tremor, "latent", "sd of the wobble of a hand shape it holds or grips",
+        "chosen: 1-2 deg of a joint, slow drift of a held posture (physiological tremor at "
+        "8-12 Hz is smaller)"),
+    "tremor_hz": Constant(
+        _HAND.tremor_hz, "Hz", "the wobble's low-pass cutoff", "chosen"),
+    "pose_lag_s": Constant(
+        _HAND.pose_lag_s, "s", "time constant with which its hand takes the shape it means",
+        "chosen"),
+    "gesture_lag_s": Constant(
+        _HAND.gesture_lag_s, "s", "time constant with which a gesture's effort comes and goes",
+        "chosen: slower than muscle activation (10-50 ms, Zajac 1989), as a person ramps"),
+    "glove_noise_rad": Constant(
+        _HAND.glove_noise_rad, "rad", "sd of the glove's reading of a joint, per sample",
+        "chosen within the CyberGlove's stated resolution (< 1 deg)"),
+    # -- the grasps it makes (GRASP_SPREAD, CLOSED_HAND) ---------------------------------------
+    "precision_spread": Constant(
+        GRASP_SPREAD["precision"], "0..1", "how far it wants the robot's fingers turned apart "
+        "for a precision grasp", "the SDH's three-finger centric grasp at 60 deg (DESIGN.md "
+        "section 3)"),
+    "pinch_spread": Constant(
+        GRASP_SPREAD["pinch"], "0..1", "the same for a pinch (clipped to 1)",
+        "the SDH's fingers facing each other at 90 deg (DESIGN.md section 3)"),
+    "precision_size": Constant(
+        CLOSED_HAND["precision"][1], "latent", "its own hand's size closed in a precision grasp "
+        "(0: a fist)", "chosen"),
+    "power_curl": Constant(
+        CLOSED_HAND["power"][2], "latent", "its own hand's curl closed in a power grasp",
+        "chosen"),
+    "precision_curl": Constant(
+        CLOSED_HAND["precision"][2], "latent", "the same in a precision grasp", "chosen"),
+    "pinch_curl": Constant(CLOSED_HAND["pinch"][2], "latent", "the same in a pinch", "chosen"),
+    # -- added later (kept last: the draws of the others stay as they were) --------------------
+    "release_raise_m": Constant(
+        0.025, "m", "how far it raises the wrist to let go again when a finger stays on the "
+        "object (up to approach_height_m above where it let go; then it takes its hand away)",
+        "chosen"),
 }  # fmt: skip
-
-
-# The grasps a person chooses (novice.py's plan) and what it wants of each: how far the robot's
-# fingers should be turned apart (0..1: opposite the thumb, spaced around, facing each other;
-# chosen from the SDH's shapes) and its own hand's shape closed in it (latent spread, size,
-# curl; chosen). Not perturbed: they name shapes, not amounts.
-GRASP_SPREAD = {"power": 0.0, "precision": 2.0 / 3.0, "pinch": 1.0}
-CLOSED_HAND = {"power": (0.25, 0.0, 0.35), "precision": (0.6, 0.05, 0.45), "pinch": (0.1, 0.0, 0.5)}
 
 
 @dataclass(frozen=True)
@@ -244,11 +295,43 @@ class Traits:
     max_fatigue: float
     practice_exponent: float
     practice_floor: float
+    hold_tremor: float
+    tremor_hz: float
+    pose_lag_s: float
+    gesture_lag_s: float
+    glove_noise_rad: float
+    precision_spread: float
+    pinch_spread: float
+    precision_size: float
+    power_curl: float
+    precision_curl: float
+    pinch_curl: float
+    release_raise_m: float
 
     @classmethod
     def for_operator(cls, operator: int, model: OperatorModel | None = None) -> Traits:
         """Operator ``operator``'s draw (reproducible) around ``model``'s typical values."""
         return (model or OperatorModel()).traits(operator)
+
+    def hand_dynamics(self) -> HandDynamics:
+        """Its own hand and glove (the synthetic operator's dynamics)."""
+        return HandDynamics(**{f.name: getattr(self, f.name) for f in fields(HandDynamics)})
+
+    def grasp_spread(self, grasp: str) -> float:
+        """How far it wants the robot's fingers turned apart for ``grasp`` (0..1)."""
+        return float(np.clip(self._amounts(grasp).get("spread", GRASP_SPREAD[grasp]), 0.0, 1.0))
+
+    def closed_hand(self, grasp: str) -> tuple[float, float, float]:
+        """Its own hand's shape closed in ``grasp``: latent (spread, size, curl) in 0..1."""
+        spread, size, curl = CLOSED_HAND[grasp]
+        amounts = self._amounts(grasp)
+        size, curl = (
+            float(np.clip(amounts.get(k, v), 0.0, 1.0)) for k, v in [("size", size), ("curl", curl)]
+        )
+        return spread, size, curl
+
+    def _amounts(self, grasp: str) -> dict[str, float]:
+        return {part: getattr(self, name) for name, (g, part) in _SHAPED.items() if g == grasp}
 
     def practised(self, task_trials: int, method_trials: int) -> Traits:
         """After ``task_trials`` trials of the study and ``method_trials`` with this method:
@@ -335,8 +418,10 @@ def constants_table(model: OperatorModel | None = None) -> str:
         lines.append(
             f"| {name} | {values[name]:.4g} | {spread} | {c.unit} | {c.meaning} | {source} |"
         )
+    typical = Traits(**values)
     lines += ["", "| grasp | robot finger spread wanted | own hand closed (spread, size, curl) |"]
     lines.append("|---|---|---|")
-    for grasp, spread in GRASP_SPREAD.items():
-        lines.append(f"| {grasp} | {spread:.2f} | {CLOSED_HAND[grasp]} |")
+    for grasp in GRASP_SPREAD:
+        closed = ", ".join(f"{v:.2f}" for v in typical.closed_hand(grasp))
+        lines.append(f"| {grasp} | {typical.grasp_spread(grasp):.2f} | ({closed}) |")
     return "\n".join(lines)

@@ -1,27 +1,27 @@
-"""The simulated study earns its result: the same operator model, given a method that works
-and one that does not, tells them apart. In-process sessions (teleop/study/in_process_study.py) on
-the real rig: pybullet, the four nodes, the novice seeing only what a person sees."""
+"""The simulated study earns its result by mechanism, not by ranking: the same operator model,
+given a decoder that outputs noise, a dataglove, and a decoder that gives exactly what the
+operator means, orders them as their decoding does. In-process sessions
+(teleop/study/in_process_study.py) on the real rig: pybullet, the four nodes, the novice seeing
+only what a person sees. Which EMG method is fastest is the study's prediction, not a test."""
 
 import numpy as np
 import pytest
 
-from common.hand_model import load_hand
-from common.method_registry import method_card, method_class
-from common.subspace import SubspaceMap
-from services.decoder.methods.base import fit_recording
-from services.emg_source.simulated_operator.scenarios import SCENARIOS
-from services.emg_source.simulated_operator.session_file import record_synthetic
 from teleop.study.in_process_study import SessionJob, run_session
 
 OBJECTS = "can,cup_large,wood_block"
 NOISE = "tests.teleop.noise_method:NoiseMethod"
-# two sessions of three objects: one session's outcome hangs on chaotic contacts (a method
-# may be as quick as the glove on three lucky trials), the pair holds the mean apart
+# two sessions of three objects: one session's outcome hangs on chaotic contacts, the pair
+# holds the means apart
 SEEDS = (500, 501)
+# what a perfect decoder of the glove's natural hand gives: the shape the operator means, the
+# hand's wobble and the glove's noise taken out (operator 0 makes the nominal poses, so the
+# glove's default calibration is exactly its own)
+PERFECT = (("hold_tremor", 0.0), ("glove_noise_rad", 0.0))
 
 
-def session(name: str, decoder=None, seed: int = SEEDS[0], timeout_s: float = 60.0) -> list:
-    job = SessionJob(operator=0, method=name, objects=OBJECTS, seed=seed, trial_timeout_s=timeout_s)
+def session(name: str, decoder=None, seed: int = SEEDS[0], timeout_s: float = 60.0, constants=None):
+    job = SessionJob(0, name, OBJECTS, seed, trial_timeout_s=timeout_s, constants=constants)
     return run_session(job, method=decoder)
 
 
@@ -43,13 +43,7 @@ def test_a_decoder_that_outputs_noise_loses_clearly(glove):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["hybrid", "pca", "pose_force"])
-def test_the_glove_on_a_calibrated_operator_beats_each_emg_method(glove, name):
-    """Trained as the study trains them: a 2-minute synthetic session of the method's own."""
-    human = load_hand("human_cyberglove22")
-    scenario = SCENARIOS[method_card(name).training_scenario][0](2.0)
-    rec = record_synthetic(human, scenario, operator=0, seed=1)
-    method = fit_recording(method_class(name)(), rec, SubspaceMap.for_hand(human))
-    placed, mean_s = summary([r for seed in SEEDS for r in session(name, method, seed)])
+def test_a_perfect_decoder_is_at_least_as_fast_as_the_glove(glove):
+    perfect = summary([r for seed in SEEDS for r in session("glove", None, seed, 60.0, PERFECT)])
     reference = summary([r for seed in SEEDS for r in glove[seed]])
-    assert reference[0] >= placed and reference[1] < mean_s, (reference, placed, mean_s)
+    assert perfect[0] >= reference[0] and perfect[1] <= reference[1], (reference, perfect)

@@ -289,3 +289,42 @@ def test_the_grasp_follows_the_object_as_a_person_chooses():
     assert pose_for(0.08, 0.03) == "precision"  # the valve: a flat disc
     assert pose_for(0.024, 0.024) == "precision"  # a marble
     assert pose_for(0.024, 0.09) == "pinch"  # an orange peg
+
+
+def _at_release(op: NoviceOperator) -> tuple[float, np.ndarray]:
+    """Carried to the goal and letting go: the time and where the can stands now."""
+    t = follow(op, "close", 0.0)
+    t = follow(op, "lift", t, gaps=0.0)
+    below = op.plan.grasp_z_m - (TABLE + 0.06)
+    t = follow(op, "release", t, gaps=0.0, obj=lambda o, wrist: wrist + [0.0, 0.0, -below])
+    return t, op.reach.end + [0.0, 0.0, -below]
+
+
+def test_a_finger_left_on_the_object_makes_it_raise_the_wrist_and_let_go_again():
+    """A finger caught between the object and the table will not come free where it let go:
+    it raises the wrist a little and lets go again (was: it asked again for ever, 240 s)."""
+    traits = steady(Traits.for_operator(0))
+    op = NoviceOperator("glove", traits, seed=3)
+    t, placed = _at_release(op)
+    start = op.reach.end[2]
+    t = follow(
+        op,
+        "retract",
+        t,
+        gaps=lambda o, wrist: 0.005 if wrist[2] < start + 0.01 else 0.05,
+        obj=placed,
+    )
+    assert "not let go: up a little, again" in [w for _, w in op.log]
+    assert op.reach.end[2] >= start + traits.release_raise_m  # retracting from a raised wrist
+
+
+def test_an_object_that_stays_in_the_hand_is_taken_away_after_raising_it_so_far():
+    traits = steady(Traits.for_operator(0))
+    op = NoviceOperator("glove", traits, seed=4)
+    t, placed = _at_release(op)
+    start = op.reach.end[2]
+    follow(op, "retract", t, gaps=0.005, obj=placed)
+    tries = [w for _, w in op.log].count("not let go: up a little, again")
+    assert tries == int(np.ceil(traits.approach_height_m / traits.release_raise_m))
+    assert op.log[-2][1] == "cannot let go: away with it"
+    assert op.reach.end[2] > start + traits.approach_height_m

@@ -8,9 +8,11 @@ from services.emg_source.simulated_operator.forward_model import GRASPS, WRIST_M
 from services.emg_source.simulated_operator.operator import (
     GRASP_SHAPES,
     LABEL_NAMES,
+    HandDynamics,
     Segment,
     SyntheticOperator,
 )
+from services.emg_source.simulated_operator.operator_constants import OperatorModel
 from services.emg_source.simulated_operator.scenarios import (
     grasp_scenario,
     pose_training,
@@ -18,6 +20,7 @@ from services.emg_source.simulated_operator.scenarios import (
     wrist_protocol,
 )
 from services.emg_source.simulated_operator.session_file import record_synthetic
+from services.emg_source.simulated_operator.wiring import Study, hand_dynamics
 
 
 def test_emg_is_int8_eight_channels_and_chunking_does_not_matter(human):
@@ -155,3 +158,31 @@ def test_a_live_behaviour_and_wrist_path_override_the_script(human):
     assert (op.generate(1).labels == LABEL_NAMES.index("contraction")).all()
     op.act(None)
     assert (op.generate(1).labels == LABEL_NAMES.index("normal")).all()
+
+
+def test_the_hands_dynamics_set_its_wobble_its_lag_and_the_gloves_noise(human):
+    hold = [Segment("hold", 6.0, (0.5, 0.5, 0.5))]
+
+    def held(dynamics: HandDynamics) -> np.ndarray:
+        return SyntheticOperator(human, hold, seed=3, dynamics=dynamics).generate(1200).glove_rad
+
+    still = held(HandDynamics(hold_tremor=0.0, glove_noise_rad=0.0))
+    assert np.ptp(still[600:], axis=0).max() < 1e-9  # settled: nothing moves, nothing reads noise
+    wobbly = held(HandDynamics(glove_noise_rad=0.0))
+    noisy = held(HandDynamics(hold_tremor=0.0))
+    assert np.degrees(wobbly[600:].std(axis=0).max()) > 0.5  # the default wobble: a degree or so
+    assert np.degrees(noisy[600:].std(axis=0).mean()) == pytest.approx(0.5, rel=0.15)
+    slow = held(HandDynamics(hold_tremor=0.0, glove_noise_rad=0.0, pose_lag_s=1.0))
+    gap = np.abs(still[-1] - slow[:40]).max(axis=1), np.abs(still[-1] - still[:40]).max(axis=1)
+    assert gap[0][-1] > 2 * gap[1][-1]  # 0.2 s in, a slower hand is further from the shape
+    with pytest.raises(ValueError, match="lags must be positive"):
+        HandDynamics(pose_lag_s=0.0)
+
+
+def test_a_study_operators_hand_comes_from_its_constants_and_is_perturbed_with_them():
+    assert hand_dynamics(2, None) == HandDynamics()
+    assert hand_dynamics(2, Study("glove")) == HandDynamics()  # no spread between operators
+    calm = Study("glove", OperatorModel({"hold_tremor": 0.0, "pose_lag_s": 0.3}))
+    assert hand_dynamics(2, calm) == HandDynamics(hold_tremor=0.0, pose_lag_s=0.3)
+    moved = hand_dynamics(2, Study("glove", OperatorModel().perturbed(0.3, seed=1)))
+    assert all(getattr(moved, k) != v for k, v in vars(HandDynamics()).items())

@@ -7,6 +7,7 @@ from dataclasses import fields
 import pytest
 
 from services.emg_source.simulated_operator.operator_constants import (
+    CLOSED_HAND,
     CONSTANTS,
     OperatorModel,
     Traits,
@@ -67,3 +68,19 @@ def test_practice_makes_it_steadier_down_to_a_floor():
     lots = novice.practised(10_000, 10_000)
     assert lots.reaction_s == pytest.approx(novice.reaction_s * novice.practice_floor)
     assert novice.practised(0, 0) == novice
+
+
+def test_the_grasps_amounts_are_constants_perturbed_with_the_others():
+    typical = Traits.for_operator(0)
+    assert typical.grasp_spread("precision") == pytest.approx(2 / 3)
+    assert typical.closed_hand("pinch") == CLOSED_HAND["pinch"]
+    model = OperatorModel().perturbed(0.3, seed=4)
+    moved = model.traits(0)
+    assert moved.closed_hand("power")[2] == pytest.approx(model.values["power_curl"])
+    assert moved.closed_hand("power")[:2] == CLOSED_HAND["power"][:2]  # a fist stays a fist
+    assert moved.grasp_spread("precision") == pytest.approx(model.values["precision_spread"])
+    wide = OperatorModel({"pinch_spread": 1.3, "pinch_curl": 1.2}).traits(0)
+    assert (
+        wide.grasp_spread("pinch") == 1.0 and wide.closed_hand("pinch")[2] == 1.0
+    )  # as far as it goes
+    assert "| precision | 0.67 | (0.60, 0.05, 0.45) |" in constants_table()

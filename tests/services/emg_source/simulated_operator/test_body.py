@@ -1,0 +1,29 @@
+"""The operator's body: its own hand closing on an object as it is told to."""
+
+import numpy as np
+import pytest
+
+from services.emg_source.simulated_operator.body import FIST_SIZE, Body
+from services.emg_source.simulated_operator.operator_constants import Traits
+
+
+def test_a_hand_told_to_close_on_closes_past_its_planned_size_to_a_fist():
+    """'Close your hand until the fingers touch it': at its planned shape and still closing
+    (nothing touched yet), the hand closes on, its size to a fist's, its curl as planned (a
+    curl closing on would turn the fingertips over a thin lying object); opening ends that."""
+    traits = Traits.for_operator(1)
+    body = Body(traits)
+    planned = traits.closed_hand("precision")
+    for _ in range(100):  # 2 s: enough to reach the planned shape, and more
+        body.perform("hand close", 0.02, planned)
+    assert body.latent[1] < planned[1] and body.latent[2] == pytest.approx(planned[2])
+    for _ in range(200):
+        body.perform("hand close", 0.02, planned)
+    assert np.allclose(body.latent[1:], (FIST_SIZE, planned[2]))
+    body.perform("hand open", 0.02, planned)
+    assert not body.closing_on
+    for _ in range(100):
+        body.perform("hand open", 0.02, planned)
+    for _ in range(5):
+        body.perform("hand close", 0.02, planned)
+    assert not body.closing_on and body.latent[1] > planned[1]  # closing again, not yet there
