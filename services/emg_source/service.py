@@ -26,11 +26,11 @@ from services.emg_source.replay.source import ReplaySource
 from services.emg_source.simulated_operator.body import instructions
 from services.emg_source.simulated_operator.forward_model import AMPLIFIERS
 from services.emg_source.simulated_operator.operator import SyntheticOperator
-from services.emg_source.simulated_operator.operator_constants import OperatorModel
+from services.emg_source.simulated_operator.operator_constants import OperatorModel, Traits
 from services.emg_source.simulated_operator.scenarios import SCENARIOS
 from services.emg_source.simulated_operator.session_file import record_synthetic
 from services.emg_source.simulated_operator.synthetic_source import SourceSettings
-from services.emg_source.simulated_operator.wiring import Study, build_source, hand_dynamics
+from services.emg_source.simulated_operator.wiring import Study, build_source
 
 log = logging.getLogger("emg_source")
 SOURCES = ("synthetic", "replay", "myo", "cyberglove")
@@ -127,8 +127,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--operator-constants",
         type=Path,
         metavar="FILE",
-        help="pick_place: a JSON object of operator constants (name -> typical value) to use "
-        "instead of the defaults (services/emg_source/simulated_operator/operator_constants.py)",
+        help="a JSON object of operator constants (name -> typical value) to use instead of the "
+        "defaults (services/emg_source/simulated_operator/operator_constants.py): the person's "
+        "hand (tremor, lags, grasp poses) in every scenario, its policy in pick_place",
     )
     g.add_argument(
         "--experience",
@@ -205,12 +206,12 @@ def main(argv: list[str] | None = None) -> int:
             raise SystemExit(f"error: --technique: {exc}") from exc
         if args.experience < 0:
             raise SystemExit("error: --experience must be >= 0 trials")
-        try:
-            args.model = (
-                OperatorModel.load(args.operator_constants) if args.operator_constants else None
-            )
-        except ValueError as exc:
-            raise SystemExit(f"error: --operator-constants {exc}") from exc
+    try:
+        args.model = (
+            OperatorModel.load(args.operator_constants) if args.operator_constants else None
+        )
+    except ValueError as exc:
+        raise SystemExit(f"error: --operator-constants {exc}") from exc
     if args.clock == "sim" and args.scenario != "pick_place":
         raise SystemExit("error: --clock sim needs --scenario pick_place (the robot sets the pace)")
     try:
@@ -242,6 +243,7 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
         "fs_hz": args.rate_hz,
         "amplifier": amplifier,
         "band_turn": args.band_turn,
+        "dynamics": Traits.for_operator(args.operator, args.model).hand_dynamics(),
     }
     if args.offline:
         if segments is None or args.save is None:
@@ -255,7 +257,7 @@ def run_synthetic(args: argparse.Namespace, hand) -> int:
         if args.scenario == "pick_place"
         else None
     )
-    op = SyntheticOperator(hand, segments, dynamics=hand_dynamics(args.operator, study), **person)
+    op = SyntheticOperator(hand, segments, **person)
     rt = ServiceRuntime.from_args(
         "emg_source",
         args,

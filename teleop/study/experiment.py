@@ -13,7 +13,8 @@ Every operator follows the same model of a person
 (services/emg_source/simulated_operator/novice.py): it knows a method only by its card's
 instructions, sees the rig late and noisily, and gets better with practice; its constants, with
 their sources, are in operator_model.md. --perturb F reruns the study --perturb-runs times with
-every constant drawn within +-F and reports whether the result holds.
+every constant drawn within +-F (each perturbed person's models trained on its own sessions)
+and reports whether the result holds.
 
 Writes into --out: trials.csv (every timed trial), table.md and table.json (Table III and the
 per-category times, the paper's figures beside, a sentence per comparison), times_per_object.png,
@@ -41,7 +42,11 @@ from common.messages import TaskEvent
 from common.method_registry import method_card
 from common.session import client_config, open_session
 from services.emg_source.simulated_operator.body import techniques
-from services.emg_source.simulated_operator.operator_constants import OperatorModel, constants_table
+from services.emg_source.simulated_operator.operator_constants import (
+    OperatorModel,
+    Traits,
+    constants_table,
+)
 from services.robot_bridge.sim.objects import select
 from services.robot_bridge.sim.trial_scoring import TIMEOUT_S
 from teleop.launch.launch import local_supervisor
@@ -140,6 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=0.0,
         metavar="F",
         help="also rerun the study with every operator constant drawn within +-F (e.g. 0.3) "
+        "(each perturbed person's models trained on its own sessions, in --out/perturbed/K) "
         "and report whether the ranking and the success counts hold",
     )
     ap.add_argument("--perturb-runs", type=int, default=3, metavar="K", help="reruns of --perturb")
@@ -151,18 +157,29 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def train_models(args, operators: list[int], methods: list[str]) -> dict[tuple[int, str], Path]:
-    """What each session's decoder loads, per operator and method (kept in --out/models and
+def train_models(
+    args, out: Path, model: OperatorModel, operators: list[int], methods: list[str]
+) -> dict[tuple[int, str], Path]:
+    """What each session's decoder loads, per operator and method (kept in ``out``/models and
     reused): a model trained on a synthetic session of the operator's own, or, for a method
     that reads the glove, the operator's glove calibration, made as a participant makes it
-    (`teleop calibrate`'s protocol on the simulated operator). The fits one after the other:
-    they use both cores (two at once took two to five times longer each)."""
-    folder = args.out / "models"
+    (`teleop calibrate`'s protocol on the simulated operator); both by the person ``model``
+    describes (its hand: tremor, lags, grasp poses). The fits one after the other: they use
+    both cores (two at once took two to five times longer each)."""
+    folder = out / "models"
+    folder.mkdir(parents=True, exist_ok=True)
+    constants = folder / "operator_constants.json"  # the person the models were made for
+    if constants.exists() and OperatorModel.load(constants).values != model.values:
+        raise SystemExit(
+            f"error: the models in {folder} were made for other operator constants "
+            f"({constants}): remove them or choose another --out"
+        )
+    model.save(constants)
     tag = "_paper" if args.paper else ""
     models = {(op, m): folder / f"o{op}_{m}{tag}.npz" for op in operators for m in methods}
     models = {k: v for k, v in models.items() if method_card(k[1]).targets != "none"}
     for op in operators:
-        _train_operator(args, op, methods, models)
+        _train_operator(args, out, constants, op, methods, models)
     from common.calibration import save_calibration  # pydantic models: not for --help
     from common.hand_model import load_hand
     from services.emg_source.simulated_operator.glove_calibration import calibrate_operator
@@ -173,14 +190,15 @@ def train_models(args, operators: list[int], methods: list[str]) -> dict[tuple[i
         if path.exists():
             print(f"  calibration {path} exists: reused", flush=True)
         else:
-            hand = load_hand(STUDY_HUMAN)
-            save_calibration(calibrate_operator(hand, op, seed=1000 * args.seed + op), path)
+            hand, own = load_hand(STUDY_HUMAN), Traits.for_operator(op, model).hand_dynamics()
+            calib = calibrate_operator(hand, op, seed=1000 * args.seed + op, dynamics=own)
+            save_calibration(calib, path)
         models.update({(op, m): path for m in gloves})
     return models
 
 
-def _train_operator(args, op: int, methods: list[str], models) -> None:
-    folder, logs = args.out / "models", args.out / "logs"
+def _train_operator(args, out: Path, constants: Path, op: int, methods: list[str], models) -> None:
+    folder, logs = out / "models", out / "logs"
     for m in methods:
         if (op, m) not in models:
             continue
@@ -195,6 +213,7 @@ def _train_operator(args, op: int, methods: list[str], models) -> None:
                 "training session",
                 teleop_argv("run", "emg_source", "--scenario", scenario, "--offline",
                             "--save", str(rec), "--operator", str(op),
+                            "--operator-constants", str(constants),
                             "--seed", str(1000 * args.seed + op),
                             "--minutes", str(args.training_minutes)),
                 logs / f"training_o{op}_{scenario}.log",
@@ -574,7 +593,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.monotonic()
     steps = 3 + (args.perturb > 0)
     print(f"[1/{steps}] training models for {len(operators)} operators", flush=True)
-    models = train_models(args, operators, methods)
+    models = train_models(args, args.out, model, operators, methods)
     how = (
         f"on the Dask cluster at {args.cluster}"
         if args.cluster
@@ -592,8 +611,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[3/{steps}] {args.perturb_runs} reruns, constants within +-{args.perturb:.0%}")
         runs = []
         for k in range(args.perturb_runs):
-            other = StudyRun(args.out / "perturbed" / str(k + 1), model.perturbed(args.perturb, k),
-                             sessions, models, names, len(objects))  # fmt: skip
+            out, person = args.out / "perturbed" / str(k + 1), model.perturbed(args.perturb, k)
+            trained = train_models(args, out, person, operators, methods)  # on its own sessions
+            other = StudyRun(out, person, sessions, trained, names, len(objects))
             started = time.monotonic()
             rerun = run_study(args, other)
             runs.append(write_report(args, other, rerun, time.monotonic() - started))

@@ -20,9 +20,9 @@ from common.runtime import ServiceRuntime
 from services.decoder.methods.base import DecoderMethod, load_method
 from services.decoder.node import attach
 from services.emg_source.simulated_operator.operator import SyntheticOperator
-from services.emg_source.simulated_operator.operator_constants import OperatorModel
+from services.emg_source.simulated_operator.operator_constants import OperatorModel, Traits
 from services.emg_source.simulated_operator.synthetic_source import SourceSettings
-from services.emg_source.simulated_operator.wiring import Study, build_source, hand_dynamics
+from services.emg_source.simulated_operator.wiring import Study, build_source
 from services.mapper.node import build_mapper
 from services.robot_bridge.sim.node import SimRig, build_bridge
 from services.robot_bridge.sim.pick_place_trials import TrialResult
@@ -85,7 +85,7 @@ def run_session(
     settings = SourceSettings(operator=job.operator, seed=job.seed)
     model = OperatorModel(dict(job.constants)) if job.constants else None
     study = Study(job.method, model, job.experience)
-    hand = hand_dynamics(job.operator, study)
+    hand = Traits.for_operator(job.operator, model).hand_dynamics()
     op = SyntheticOperator(
         load_hand(job.human), None, job.operator, job.seed, settings.rate_hz, dynamics=hand
     )

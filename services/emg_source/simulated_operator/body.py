@@ -10,7 +10,7 @@ import numpy as np
 
 from common.method_card import Instructions
 from common.method_registry import method_card, method_names
-from services.emg_source.simulated_operator.operator import GRASP_SHAPES, Segment
+from services.emg_source.simulated_operator.operator import Segment
 from services.emg_source.simulated_operator.operator_constants import Traits
 from services.emg_source.simulated_operator.scenarios import OPEN_HAND
 
@@ -100,7 +100,7 @@ class Body:
             self.effort = float(np.clip(self.effort + step, tr.relaxed_effort, tr.max_effort))
             self.graded = gesture
             if kind == "grip":
-                self.latent = np.array(GRASP_SHAPES[self.grasp], float)
+                self.latent = tr.grasp_shape(self.grasp)
             self._tire(dt_s)
         else:
             self._rest(dt_s)

@@ -8,7 +8,11 @@ from datetime import datetime, timezone
 
 from common.calibration import HOLD_S, SETTLE_S, CalibrationFile, make_calibration
 from common.hand_model import CALIBRATION_POSES, HandModel
-from services.emg_source.simulated_operator.operator import SyntheticOperator
+from services.emg_source.simulated_operator.operator import (
+    TYPICAL_HAND,
+    HandDynamics,
+    SyntheticOperator,
+)
 
 
 def calibrate_operator(
@@ -18,10 +22,11 @@ def calibrate_operator(
     fs_hz: float = 200.0,
     settle_s: float = SETTLE_S,
     hold_s: float = HOLD_S,
+    dynamics: HandDynamics = TYPICAL_HAND,
 ) -> CalibrationFile:
     """Operator ``operator``'s calibration of the human model ``hand``: their own poses (with
-    the glove's noise and their tremor), not the model's nominal ones."""
-    op = SyntheticOperator(hand, None, operator, seed, fs_hz)
+    the glove's noise and their tremor, ``dynamics``), not the model's nominal ones."""
+    op = SyntheticOperator(hand, None, operator, seed, fs_hz, dynamics=dynamics)
     poses, noise = {}, {}
     for name in CALIBRATION_POSES:
         op.hold_pose(name)

@@ -38,7 +38,7 @@ LABEL_NAMES = ("normal", "spread", "contraction", *WRIST_MOTIONS, *GRASPS)
 GESTURES = ("spread", "contraction", *WRIST_MOTIONS, *GRASPS)
 SegmentKind = Literal["free", "hold", "spread", "contraction", "wrist", "grip"]
 _SPREAD_POSE = np.array([1.0, 1.0, 0.0])
-# the hand's latent (spread, size, curl) in each grasp pose
+# the hand's latent (spread, size, curl) in each grasp pose, typically (HandDynamics)
 GRASP_SHAPES = {
     "power": (0.2, 0.35, 0.45),
     "precision": (0.6, 0.45, 0.6),
@@ -93,19 +93,31 @@ class HandDynamics:
     """How the operator's own hand follows what it means, and how the glove reads it: the
     wobble of a held shape (sd in latent units, low-passed at ``tremor_hz``), the time
     constants of the hand shape and of a gesture's effort (s), the glove's sensor noise (sd,
-    rad). The study's novice takes them from its traits (operator_constants.py)."""
+    rad), and its latent (spread, size, curl) in each grasp pose of GRASPS (Method 4's
+    gestures). The study's novice takes them from its traits (operator_constants.py)."""
 
     hold_tremor: float = 0.02
     tremor_hz: float = 2.0
     pose_lag_s: float = 0.12
     gesture_lag_s: float = 0.10
     glove_noise_rad: float = float(np.radians(0.5))
+    grasp_shapes: tuple[tuple[float, float, float], ...] = tuple(GRASP_SHAPES[g] for g in GRASPS)
 
     def __post_init__(self) -> None:
         if min(self.tremor_hz, self.pose_lag_s, self.gesture_lag_s) <= 0:
             raise ValueError(f"{self}: tremor_hz and the lags must be positive")
         if min(self.hold_tremor, self.glove_noise_rad) < 0:
             raise ValueError(f"{self}: the tremor and the glove's noise cannot be negative")
+        shapes = np.asarray(self.grasp_shapes, float)
+        if shapes.shape != (len(GRASPS), 3) or shapes.min() < 0 or shapes.max() > 1:
+            raise ValueError(f"{self}: grasp_shapes needs one latent in 0..1 for each of {GRASPS}")
+
+    def grasp_shape(self, grasp: str) -> np.ndarray:
+        """The latent (spread, size, curl) of the grasp pose ``grasp`` (one of GRASPS)."""
+        return np.asarray(self.grasp_shapes[GRASPS.index(grasp)], float)
+
+
+TYPICAL_HAND = HandDynamics()  # the scripted sessions' hand, the constants' typical values
 
 
 def start_wrist(segments: list[Segment] | None) -> np.ndarray:
@@ -134,7 +146,7 @@ class SyntheticOperator:
         operator: int = 0,
         seed: int = 0,
         fs_hz: float = 200.0,
-        dynamics: HandDynamics = HandDynamics(),
+        dynamics: HandDynamics = TYPICAL_HAND,
         motion_cutoff_hz: float = 0.1,
         redon_seed: int | None = None,
         amplifier: Amplifier = AMPLIFIERS["myo"],
@@ -242,7 +254,7 @@ class SyntheticOperator:
             elif seg.kind == "spread":
                 target = _SPREAD_POSE
             elif seg.kind == "grip":
-                target = np.asarray(GRASP_SHAPES[seg.grasp]) + tremor[j]  # type: ignore[index]
+                target = dyn.grasp_shape(seg.grasp) + tremor[j]  # type: ignore[arg-type]
             elif seg.kind == "wrist" and seg.latent:
                 target = np.asarray(seg.latent) + tremor[j]
             else:

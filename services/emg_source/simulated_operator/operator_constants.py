@@ -17,9 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from services.emg_source.simulated_operator.operator import HandDynamics
-
-_HAND = HandDynamics()  # the hand's defaults, shared with every scripted session
+from services.emg_source.simulated_operator.forward_model import GRASPS
+from services.emg_source.simulated_operator.operator import GRASP_SHAPES, TYPICAL_HAND, HandDynamics
 
 # The grasps a person chooses (novice.py's plan) and what it wants of each: how far the robot's
 # fingers should be turned apart (0..1: opposite the thumb, spaced around, facing each other;
@@ -29,6 +28,7 @@ _HAND = HandDynamics()  # the hand's defaults, shared with every scripted sessio
 # a shape, not an amount, and a spread while closing follows what it sees instead.
 GRASP_SPREAD = {"power": 0.0, "precision": 2.0 / 3.0, "pinch": 1.0}
 CLOSED_HAND = {"power": (0.25, 0.0, 0.35), "precision": (0.6, 0.05, 0.45), "pinch": (0.1, 0.0, 0.5)}
+_PARTS = ("spread", "size", "curl")  # the latent's axes
 _SHAPED = {  # the constants that set a grasp's amounts: name -> (grasp, part)
     "precision_spread": ("precision", "spread"),
     "pinch_spread": ("pinch", "spread"),
@@ -196,19 +196,20 @@ CONSTANTS: dict[str, Constant] = {
         0.5, "1", "practice improves them to no less than this fraction", "chosen"),
     # -- its own hand and the glove on it (operator.py's HandDynamics) -----------------------
     "hold_tremor": Constant(
-        _HAND.hold_tremor, "latent", "sd of the wobble of a hand shape it holds or grips",
+        TYPICAL_HAND.hold_tremor, "latent", "sd of the wobble of a hand shape it holds or grips",
         "chosen: 1-2 deg of a joint, slow drift of a held posture (physiological tremor at "
         "8-12 Hz is smaller)"),
     "tremor_hz": Constant(
-        _HAND.tremor_hz, "Hz", "the wobble's low-pass cutoff", "chosen"),
+        TYPICAL_HAND.tremor_hz, "Hz", "the wobble's low-pass cutoff", "chosen"),
     "pose_lag_s": Constant(
-        _HAND.pose_lag_s, "s", "time constant with which its hand takes the shape it means",
+        TYPICAL_HAND.pose_lag_s, "s", "time constant with which its hand takes the shape it means",
         "chosen"),
     "gesture_lag_s": Constant(
-        _HAND.gesture_lag_s, "s", "time constant with which a gesture's effort comes and goes",
+        TYPICAL_HAND.gesture_lag_s, "s",
+        "time constant with which a gesture's effort comes and goes",
         "chosen: slower than muscle activation (10-50 ms, Zajac 1989), as a person ramps"),
     "glove_noise_rad": Constant(
-        _HAND.glove_noise_rad, "rad", "sd of the glove's reading of a joint, per sample",
+        TYPICAL_HAND.glove_noise_rad, "rad", "sd of the glove's reading of a joint, per sample",
         "chosen within the CyberGlove's stated resolution (< 1 deg)"),
     # -- the grasps it makes (GRASP_SPREAD, CLOSED_HAND) ---------------------------------------
     "precision_spread": Constant(
@@ -232,6 +233,12 @@ CONSTANTS: dict[str, Constant] = {
         0.025, "m", "how far it raises the wrist to let go again when a finger stays on the "
         "object (up to approach_height_m above where it let go; then it takes its hand away)",
         "chosen"),
+    **{  # the grasp poses Method 4 classifies (operator.py's GRASP_SHAPES)
+        f"{grasp}_pose_{part}": Constant(
+            GRASP_SHAPES[grasp][i], "latent", f"its own hand's {part} in the {grasp} grasp pose",
+            "chosen: three poses of a hand apart enough to tell, each a common grasp")
+        for grasp in GRASPS for i, part in enumerate(_PARTS)
+    },
 }  # fmt: skip
 
 
@@ -307,6 +314,15 @@ class Traits:
     precision_curl: float
     pinch_curl: float
     release_raise_m: float
+    power_pose_spread: float
+    power_pose_size: float
+    power_pose_curl: float
+    precision_pose_spread: float
+    precision_pose_size: float
+    precision_pose_curl: float
+    pinch_pose_spread: float
+    pinch_pose_size: float
+    pinch_pose_curl: float
 
     @classmethod
     def for_operator(cls, operator: int, model: OperatorModel | None = None) -> Traits:
@@ -315,7 +331,16 @@ class Traits:
 
     def hand_dynamics(self) -> HandDynamics:
         """Its own hand and glove (the synthetic operator's dynamics)."""
-        return HandDynamics(**{f.name: getattr(self, f.name) for f in fields(HandDynamics)})
+        shapes = tuple(tuple(float(v) for v in self.grasp_shape(g)) for g in GRASPS)
+        given = {
+            f.name: getattr(self, f.name) for f in fields(HandDynamics) if hasattr(self, f.name)
+        }
+        return HandDynamics(**given, grasp_shapes=shapes)  # type: ignore[arg-type]
+
+    def grasp_shape(self, grasp: str) -> np.ndarray:
+        """Its own hand's latent (spread, size, curl) in the grasp pose ``grasp``, in 0..1."""
+        shape = [getattr(self, f"{grasp}_pose_{part}") for part in _PARTS]
+        return np.clip(np.array(shape, float), 0.0, 1.0)
 
     def grasp_spread(self, grasp: str) -> float:
         """How far it wants the robot's fingers turned apart for ``grasp`` (0..1)."""
@@ -419,9 +444,16 @@ def constants_table(model: OperatorModel | None = None) -> str:
             f"| {name} | {values[name]:.4g} | {spread} | {c.unit} | {c.meaning} | {source} |"
         )
     typical = Traits(**values)
-    lines += ["", "| grasp | robot finger spread wanted | own hand closed (spread, size, curl) |"]
-    lines.append("|---|---|---|")
+    lines += [
+        "",
+        "| grasp | robot finger spread wanted | own hand closed | own hand in the grasp pose |",
+        "|---|---|---|---|",
+    ]
     for grasp in GRASP_SPREAD:
-        closed = ", ".join(f"{v:.2f}" for v in typical.closed_hand(grasp))
-        lines.append(f"| {grasp} | {typical.grasp_spread(grasp):.2f} | ({closed}) |")
+        closed, pose = (
+            ", ".join(f"{v:.2f}" for v in shape)
+            for shape in (typical.closed_hand(grasp), typical.grasp_shape(grasp))
+        )
+        lines.append(f"| {grasp} | {typical.grasp_spread(grasp):.2f} | ({closed}) | ({pose}) |")
+    lines.append("\n(latent spread, size, curl; the grasp pose is Method 4's gesture)")
     return "\n".join(lines)

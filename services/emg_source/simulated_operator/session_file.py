@@ -9,7 +9,13 @@ import numpy as np
 from common.hand_model import HandModel
 from common.recording import Recording
 from services.emg_source.simulated_operator.forward_model import AMPLIFIERS, Amplifier
-from services.emg_source.simulated_operator.operator import LABEL_NAMES, Segment, SyntheticOperator
+from services.emg_source.simulated_operator.operator import (
+    LABEL_NAMES,
+    TYPICAL_HAND,
+    HandDynamics,
+    Segment,
+    SyntheticOperator,
+)
 
 
 def record_synthetic(
@@ -21,10 +27,11 @@ def record_synthetic(
     glove_every: int | None = None,
     amplifier: Amplifier = AMPLIFIERS["myo"],
     band_turn: int = 0,
+    dynamics: HandDynamics = TYPICAL_HAND,
 ) -> Recording:
     """Generate a whole script at ``fs_hz`` (default: the amplifier's rate) with the
     ``amplifier``'s electrodes and samples, the band turned by ``band_turn`` electrodes; glove
-    kept every ``glove_every`` samples (default: 100 Hz)."""
+    kept every ``glove_every`` samples (default: 100 Hz); ``dynamics``: the operator's hand."""
     fs_hz = fs_hz or amplifier.rate_hz
     glove_every = glove_every or max(1, round(fs_hz / 100.0))
     op = SyntheticOperator(
@@ -35,6 +42,7 @@ def record_synthetic(
         fs_hz=fs_hz,
         amplifier=amplifier,
         band_turn=band_turn,
+        dynamics=dynamics,
     )
     chunk = op.generate(op.total_samples)
     t0 = time.time_ns()

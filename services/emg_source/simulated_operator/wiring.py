@@ -6,8 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from common.runtime import ServiceRuntime
-from services.emg_source.simulated_operator.operator import HandDynamics, SyntheticOperator
-from services.emg_source.simulated_operator.operator_constants import OperatorModel, Traits
+from services.emg_source.simulated_operator.operator import SyntheticOperator
+from services.emg_source.simulated_operator.operator_constants import OperatorModel
 from services.emg_source.simulated_operator.study_source import StudySource
 from services.emg_source.simulated_operator.synthetic_source import SourceSettings, SyntheticSource
 
@@ -23,14 +23,6 @@ class Study:
     technique: str
     model: OperatorModel | None = None
     experience: int = 0
-
-
-def hand_dynamics(operator: int, study: Study | None) -> HandDynamics:
-    """The hand of operator ``operator``: in a study, its traits' (tremor, lags, glove noise:
-    perturbed with the other constants); otherwise the scripted sessions' default."""
-    if study is None:
-        return HandDynamics()
-    return Traits.for_operator(operator, study.model).hand_dynamics()
 
 
 def build_source(

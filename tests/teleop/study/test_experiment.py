@@ -4,6 +4,7 @@ each through emg_source, decoder, mapper and robot_bridge over a real router, in
 simulated time; the table, the chart and the CSV are written. In process, with its operator
 constants perturbed: the reruns and whether the result holds are reported."""
 
+import argparse
 import csv
 import json
 import subprocess
@@ -11,8 +12,9 @@ import subprocess
 import pytest
 
 from services.decoder.node import DEFAULT_STATE_DELAY_S
+from services.emg_source.simulated_operator.operator_constants import OperatorModel
 from services.robot_bridge.sim.node import ARMS
-from teleop.study.experiment import stall_state_delay_s
+from teleop.study.experiment import stall_state_delay_s, train_models
 from teleop.study.in_process_study import SessionJob
 from teleop.study.plan import STUDY_ARMS
 from tests.conftest import free_port, teleop
@@ -58,6 +60,25 @@ def test_a_short_study_runs_end_to_end(tmp_path):
     assert "state_waits_cut': 0" in (out / "logs" / "o0_hybrid" / "decoder.log").read_text()
 
 
+def test_the_models_are_made_by_the_runs_person_and_not_reused_for_another(tmp_path):
+    """An operator's glove calibration (as its training sessions) is made by the person the
+    run's constants describe: four times the glove's noise reads four times as noisy; models
+    made for other constants are not reused."""
+    args = argparse.Namespace(seed=0, paper=False, training_minutes=1.0)
+    typical = OperatorModel()
+    noisy = OperatorModel({"glove_noise_rad": 4 * typical.values["glove_noise_rad"]})
+    made = [
+        train_models(args, tmp_path / k, m, [0], ["glove"])
+        for k, m in [("a", typical), ("b", noisy)]
+    ]
+    calm, rough = (json.loads(m[(0, "glove")].read_text())["noise_rad"] for m in made)
+    assert all(rough[pose] / calm[pose] == pytest.approx(4.0, rel=0.1) for pose in calm)
+    again = train_models(args, tmp_path / "a", typical, [0], ["glove"])
+    assert again == made[0]
+    with pytest.raises(SystemExit, match="made for other operator constants"):
+        train_models(args, tmp_path / "a", noisy, [0], ["glove"])
+
+
 def test_the_study_offers_every_arm_of_the_simulated_rig_the_paper_s_first():
     assert set(STUDY_ARMS) == set(ARMS) and STUDY_ARMS[0] == "sawyer"
     assert SessionJob(operator=0, method="glove", objects="can", seed=0).arm == "sawyer"
@@ -67,6 +88,9 @@ def test_lockstep_sessions_decode_with_the_decoders_default_state_delay():
     """What `teleop experiment` passes as --state-delay, from the bridge's and the source's
     settings, is what the decoder's help gives as its default for those settings."""
     assert stall_state_delay_s() == pytest.approx(DEFAULT_STATE_DELAY_S)
+
+
+CALIBRATION = "o0_glove_calibration.json"
 
 
 @pytest.mark.slow
@@ -89,8 +113,12 @@ def test_an_in_process_study_reports_whether_it_holds_under_perturbation(tmp_pat
         ratios = [values[c] / base[c] for c in base if base[c]]
         assert all(0.7 <= r <= 1.3 for r in ratios) and max(ratios) > 1.05
         assert values["grasp_height_m"] == base["grasp_height_m"]  # the rig's, not perturbed
+        # the perturbed person calibrated the glove (as it trains a model) on its own
+        calibration = json.loads((out / "perturbed" / k / "models" / CALIBRATION).read_text())
+        assert (
+            calibration["poses"] != json.loads((out / "models" / CALIBRATION).read_text())["poses"]
+        )
     assert len(list(csv.DictReader((out / "trials.csv").open()))) == 1
-    assert (out / "models" / "o0_glove_calibration.json").exists()  # made once, reused
 
 
 @pytest.mark.parametrize(

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from services.emg_source.simulated_operator.body import FIST_SIZE, Body
-from services.emg_source.simulated_operator.operator_constants import Traits
+from services.emg_source.simulated_operator.operator_constants import OperatorModel, Traits
 
 
 def test_a_hand_told_to_close_on_closes_past_its_planned_size_to_a_fist():
@@ -27,3 +27,12 @@ def test_a_hand_told_to_close_on_closes_past_its_planned_size_to_a_fist():
     for _ in range(5):
         body.perform("hand close", 0.02, planned)
     assert not body.closing_on and body.latent[1] > planned[1]  # closing again, not yet there
+
+
+def test_a_grip_takes_the_operators_own_grasp_pose():
+    traits = Traits.for_operator(0, OperatorModel().perturbed(0.3, seed=2))
+    body = Body(traits)
+    body.grasp = "pinch"
+    body.perform("pose contract", 0.02, traits.closed_hand("pinch"))
+    assert body.latent == pytest.approx(traits.grasp_shape("pinch"))
+    assert body.latent != pytest.approx(Traits.for_operator(0).grasp_shape("pinch"))

@@ -8,11 +8,12 @@ from services.emg_source.simulated_operator.forward_model import GRASPS, WRIST_M
 from services.emg_source.simulated_operator.operator import (
     GRASP_SHAPES,
     LABEL_NAMES,
+    TYPICAL_HAND,
     HandDynamics,
     Segment,
     SyntheticOperator,
 )
-from services.emg_source.simulated_operator.operator_constants import OperatorModel
+from services.emg_source.simulated_operator.operator_constants import OperatorModel, Traits
 from services.emg_source.simulated_operator.scenarios import (
     grasp_scenario,
     pose_training,
@@ -20,7 +21,6 @@ from services.emg_source.simulated_operator.scenarios import (
     wrist_protocol,
 )
 from services.emg_source.simulated_operator.session_file import record_synthetic
-from services.emg_source.simulated_operator.wiring import Study, hand_dynamics
 
 
 def test_emg_is_int8_eight_channels_and_chunking_does_not_matter(human):
@@ -179,10 +179,25 @@ def test_the_hands_dynamics_set_its_wobble_its_lag_and_the_gloves_noise(human):
         HandDynamics(pose_lag_s=0.0)
 
 
-def test_a_study_operators_hand_comes_from_its_constants_and_is_perturbed_with_them():
-    assert hand_dynamics(2, None) == HandDynamics()
-    assert hand_dynamics(2, Study("glove")) == HandDynamics()  # no spread between operators
-    calm = Study("glove", OperatorModel({"hold_tremor": 0.0, "pose_lag_s": 0.3}))
-    assert hand_dynamics(2, calm) == HandDynamics(hold_tremor=0.0, pose_lag_s=0.3)
-    moved = hand_dynamics(2, Study("glove", OperatorModel().perturbed(0.3, seed=1)))
+def test_an_operators_hand_comes_from_its_constants_and_is_perturbed_with_them():
+    def hand(model: OperatorModel | None) -> HandDynamics:
+        return Traits.for_operator(2, model).hand_dynamics()
+
+    assert hand(None) == HandDynamics() == TYPICAL_HAND  # no spread between operators
+    calm = OperatorModel({"hold_tremor": 0.0, "pose_lag_s": 0.3})
+    assert hand(calm) == HandDynamics(hold_tremor=0.0, pose_lag_s=0.3)
+    moved = hand(OperatorModel().perturbed(0.3, seed=1))
     assert all(getattr(moved, k) != v for k, v in vars(HandDynamics()).items())
+
+
+def test_a_grip_takes_the_hands_own_grasp_pose(human):
+    own = ((0.3, 0.2, 0.5), (0.7, 0.5, 0.5), (0.0, 0.4, 0.9))
+    dynamics = HandDynamics(hold_tremor=0.0, grasp_shapes=own)
+    for grasp, shape in zip(GRASPS, own, strict=True):
+        grip = [Segment("grip", 3.0, grasp=grasp, effort=0.3)]
+        latent = SyntheticOperator(human, grip, dynamics=dynamics).generate(600).latent
+        np.testing.assert_allclose(latent[-1], shape, atol=1e-3)
+    with pytest.raises(ValueError, match="one latent in 0..1 for each"):
+        HandDynamics(grasp_shapes=own[:2])
+    with pytest.raises(ValueError, match="one latent in 0..1 for each"):
+        HandDynamics(grasp_shapes=(*own[:2], (0.0, 0.4, 1.2)))

@@ -6,6 +6,7 @@ from dataclasses import fields
 
 import pytest
 
+from services.emg_source.simulated_operator.operator import GRASP_SHAPES
 from services.emg_source.simulated_operator.operator_constants import (
     CLOSED_HAND,
     CONSTANTS,
@@ -84,3 +85,15 @@ def test_the_grasps_amounts_are_constants_perturbed_with_the_others():
         wide.grasp_spread("pinch") == 1.0 and wide.closed_hand("pinch")[2] == 1.0
     )  # as far as it goes
     assert "| precision | 0.67 | (0.60, 0.05, 0.45) |" in constants_table()
+
+
+def test_the_grasp_poses_are_constants_perturbed_with_the_others():
+    typical = Traits.for_operator(0)
+    for grasp in GRASP_SHAPES:
+        assert tuple(typical.grasp_shape(grasp)) == pytest.approx(GRASP_SHAPES[grasp])
+    model = OperatorModel().perturbed(0.3, seed=4)
+    moved = model.traits(0)
+    pose = [model.values[f"precision_pose_{part}"] for part in ("spread", "size", "curl")]
+    assert moved.grasp_shape("precision") == pytest.approx(pose)
+    assert moved.hand_dynamics().grasp_shape("precision") == pytest.approx(pose)
+    assert "| pinch | 1.00 | (0.10, 0.00, 0.50) | (0.10, 0.30, 0.75) |" in constants_table()

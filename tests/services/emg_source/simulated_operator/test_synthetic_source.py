@@ -1,5 +1,6 @@
 """The synthetic source's node logic on an in-memory bus, driven by a manual clock."""
 
+import json
 import subprocess
 
 import numpy as np
@@ -107,3 +108,25 @@ def test_offline_session_of_another_amplifier(tmp_path):
     assert rec.rate_hz == 2000.0 and rec.emg.shape == (12000, 16)
     assert rec.sample_type == "float32" and rec.units == "V"
     assert 1e-7 < float(np.abs(rec.emg).mean()) < 1e-3  # volts, not counts
+
+
+def test_an_offline_session_is_made_by_the_person_its_constants_describe(tmp_path):
+    """`--operator-constants` sets the hand of a training session too (the study trains each
+    person on its own): a power pose curled further reads on the glove from the first grip
+    on, and not before."""
+    constants = tmp_path / "curled.json"
+    constants.write_text(json.dumps({"power_pose_curl": 0.9}))
+    recs = []
+    for extra in ([], ["--operator-constants", str(constants)]):
+        out = tmp_path / f"pose{len(recs)}.mcap"
+        argv = teleop("run", "emg_source", "--scenario", "pose_training", "--offline",
+                      "--save", str(out), *extra)  # fmt: skip
+        res = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+        assert res.returncode == 0, res.stderr
+        recs.append(load_recording(out))
+    typical, curled = recs
+    first_grip = typical.glove_stamp_ns[0] + 4.0e9  # after the first free motion (s -> ns)
+    before = typical.glove_stamp_ns < first_grip
+    assert np.array_equal(typical.glove_rad[before], curled.glove_rad[before])
+    gap = np.degrees(np.abs(curled.glove_rad - typical.glove_rad).max(axis=1))
+    assert gap[~before].max() > 10.0
