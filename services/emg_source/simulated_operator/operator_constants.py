@@ -99,8 +99,9 @@ CONSTANTS: dict[str, Constant] = {
         "at the table", "the SDH's finger length", rig=True),
     "low_object_m": Constant(0.05, "m", "see low_grasp_height_m", "chosen"),
     "palm_clearance_m": Constant(
-        0.09, "m", "wrist above an object's top when grasping a tall object", "SDH palm depth",
-        rig=True),
+        0.11, "m", "wrist above an object's top when grasping a tall object",
+        "the SDH's finger bases and proximal joints reach 0.091 m below the wrist (its URDF), "
+        "the proximal links 1 cm more as they open; 1 cm kept above the top", rig=True),
     "lift_m": Constant(0.10, "m", "how far it lifts an object", "chosen"),
     "approach_height_m": Constant(
         0.12, "m", "how far above the grasp height it brings the wrist before going down, and "
