@@ -104,3 +104,35 @@ def test_a_cup_is_at_its_goal_only_on_the_cup_before_it(rig):
     rig.step(300)
     obs = rig.observe(1.0)
     assert obs.at_goal and obs.resting and obs.upright
+
+
+def _peak_torques_closing_on_the_can(rig: PickPlaceScene, gradual: bool) -> np.ndarray:
+    """Each hand joint's largest motor torque (N m) while the hand closes on the can:
+    ``gradual``, in small steps until two fingers stall (as a glove stops at the touch);
+    otherwise told at once to close fully (as Method 1's contraction ramps to the end)."""
+    rig.load(BY_NAME["can"])
+    s, top = Script(rig), rig.layout.table_top_z_m
+    (x, y) = rig.layout.start_xy_m
+    s.hand([0.6, 0.7, 0.2])
+    s.run(3.0, [x, y, top + 0.40])
+    s.run(2.0, [x, y, top + 0.26])
+    peak, size = np.zeros(len(HAND_JOINTS)), 0.7
+    for _ in range(300):
+        if gradual and sum(rig.hand.stalled.values()) < 2:
+            size -= 0.003
+        s.hand([0.6, size if gradual else 0.0, 0.2])
+        s.run(CONTROL_S)
+        peak = np.maximum(peak, np.abs(rig.joint_state()[2]))
+    return peak
+
+
+def test_every_command_squeezes_within_the_same_force_caps(rig):
+    """The grip's force limits are the hand's (its URDF's joint efforts) whatever sends the
+    targets: closing in steps to the touch (a glove) and closing fully at once (Method 1)
+    both stay within them and both press the proximal joints at the caps."""
+    caps = rig.hand.force_limits
+    proximal = [HAND_JOINTS.index(j) for j in ("f1_prox", "thumb_prox", "f2_prox")]
+    for gradual in (True, False):
+        peak = _peak_torques_closing_on_the_can(rig, gradual)
+        assert (peak <= caps + 1e-6).all(), gradual
+        assert peak[proximal] == pytest.approx(caps[proximal], rel=0.01), gradual
