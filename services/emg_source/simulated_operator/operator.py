@@ -134,8 +134,8 @@ class SyntheticOperator:
     ``operator`` fixes the physiology (muscle-to-electrode gains); ``seed`` the session's
     motion and noise; ``redon_seed`` (optional) models taking the band off and on again
     between sessions (electrode contact varies). With ``segments=None`` the operator moves
-    freely forever. ``dynamics``: its hand's tremor and lags and the glove's noise.
-    ``motion_cutoff_hz`` sets the pace of free motion. ``amplifier``
+    freely forever. ``dynamics``: its hand's tremor, lags and grasp poses and the glove's
+    noise. ``motion_cutoff_hz`` sets the pace of free motion. ``amplifier``
     (forward_model.AMPLIFIERS) sets the electrodes, sample type and units of the EMG.
     """
 

@@ -29,14 +29,6 @@ from services.emg_source.simulated_operator.operator import GRASP_SHAPES, TYPICA
 GRASP_SPREAD = {"power": 0.0, "precision": 2.0 / 3.0, "pinch": 1.0}
 CLOSED_HAND = {"power": (0.25, 0.0, 0.35), "precision": (0.6, 0.05, 0.45), "pinch": (0.1, 0.0, 0.5)}
 _PARTS = ("spread", "size", "curl")  # the latent's axes
-_SHAPED = {  # the constants that set a grasp's amounts: name -> (grasp, part)
-    "precision_spread": ("precision", "spread"),
-    "pinch_spread": ("pinch", "spread"),
-    "precision_size": ("precision", "size"),
-    "power_curl": ("power", "curl"),
-    "precision_curl": ("precision", "curl"),
-    "pinch_curl": ("pinch", "curl"),
-}
 
 
 @dataclass(frozen=True)
@@ -345,19 +337,17 @@ class Traits:
 
     def grasp_spread(self, grasp: str) -> float:
         """How far it wants the robot's fingers turned apart for ``grasp`` (0..1)."""
-        return float(np.clip(self._amounts(grasp).get("spread", GRASP_SPREAD[grasp]), 0.0, 1.0))
+        return self._amount(grasp, "spread", GRASP_SPREAD[grasp])
 
     def closed_hand(self, grasp: str) -> tuple[float, float, float]:
         """Its own hand's shape closed in ``grasp``: latent (spread, size, curl) in 0..1."""
         spread, size, curl = CLOSED_HAND[grasp]
-        amounts = self._amounts(grasp)
-        size, curl = (
-            float(np.clip(amounts.get(k, v), 0.0, 1.0)) for k, v in [("size", size), ("curl", curl)]
-        )
-        return spread, size, curl
+        return spread, self._amount(grasp, "size", size), self._amount(grasp, "curl", curl)
 
-    def _amounts(self, grasp: str) -> dict[str, float]:
-        return {part: getattr(self, name) for name, (g, part) in _SHAPED.items() if g == grasp}
+    def _amount(self, grasp: str, part: str, end: float) -> float:
+        """The constant ``<grasp>_<part>`` clipped to 0..1; ``end`` where the table has none
+        (an end of the range)."""
+        return float(np.clip(getattr(self, f"{grasp}_{part}", end), 0.0, 1.0))
 
     def practised(self, task_trials: int, method_trials: int) -> Traits:
         """After ``task_trials`` trials of the study and ``method_trials`` with this method:
